@@ -1,0 +1,20 @@
+// The `ballistic` program's subcommands. Each registers itself on a CLI11 app; its callback
+// does the work and throws CommandError (or a library exception) for bad input, which main()
+// prints as one line on stderr before exiting with status 1.
+#pragma once
+
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
+
+namespace ballistic::cli {
+
+class CommandError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// synth, inspect, perturb, sphere: motion files in and out.
+void add_motion_commands(CLI::App& app);
+
+}  // namespace ballistic::cli

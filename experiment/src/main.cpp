@@ -1,0 +1,23 @@
+// ballistic: adaptive perception experiments on errors in animated human motion.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "ballistic/experiment/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ballistic: adaptive perception experiments on errors in ballistic human motion"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", BALLISTIC_VERSION_STRING);
+  ballistic::cli::add_motion_commands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ballistic: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,194 @@
+// synth, inspect, perturb and sphere: the motion-file subcommands.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ballistic/experiment/commands.h"
+#include "ballistic/experiment/output_file.h"
+#include "ballistic/stimulus/bvh.h"
+#include "ballistic/stimulus/perturb.h"
+#include "ballistic/stimulus/resample.h"
+#include "ballistic/stimulus/source_jump.h"
+#include "ballistic/stimulus/sphere.h"
+#include "ballistic/stimulus/synthetic.h"
+
+namespace ballistic::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// A library exception about a file becomes "FILE: message".
+template <class F>
+auto about(const fs::path& file, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const BvhError&) {
+    throw;  // already names file and line
+  } catch (const CommandError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw CommandError(file.string() + ": " + e.what());
+  }
+}
+
+SourceJump load_source(const fs::path& file, double clearance) {
+  Motion m = read_bvh(file);
+  SourceJumpOptions options;
+  options.flight.clearance = clearance;
+  return about(file, [&] { return prepare_source(std::move(m), options); });
+}
+
+json describe(const fs::path& file, const SourceJump& s) {
+  const Motion& m = s.motion;
+  int joints = 0, end_sites = 0;
+  for (const Joint& j : m.skeleton.joints) (j.end_site ? end_sites : joints)++;
+  const auto cols = m.skeleton.root_position_columns();
+  const int T = s.flight.start_frame;
+  // Root velocity at the flight's first frame by central differences, as CMU's manifest gives it.
+  const auto root = [&](int f) {
+    auto r = m.frame(f);
+    return glm::dvec3(r[cols[0]], r[cols[1]], r[cols[2]]);
+  };
+  const glm::dvec3 v = (root(T + 1) - root(T - 1)) / (2.0 * m.frame_time);
+  const glm::dvec3 dir = s.com_fit.direction();
+  return json{
+      {"file", file.string()},
+      {"frames", m.frames},
+      {"fps", m.fps()},
+      {"frame_time_s", m.frame_time},
+      {"duration_s", (m.frames - 1) * m.frame_time},
+      {"joints", joints},
+      {"end_sites", end_sites},
+      {"channels", m.skeleton.channel_count},
+      {"ground_m", s.ground},
+      {"flights", s.flight_count},
+      {"flight_start_frame", s.flight.start_frame},
+      {"flight_end_frame", s.flight.end_frame},
+      {"flight_duration_s", s.flight.duration(m.frame_time)},
+      {"takeoff_velocity", {{"horizontal", std::hypot(v.x, v.z)}, {"vertical", v.y}}},
+      {"com_takeoff_velocity",
+       {{"horizontal", s.com_fit.horizontal_speed()}, {"vertical", s.com_fit.vertical_velocity}}},
+      {"com_gravity", s.com_fit.gravity},
+      {"root_gravity", s.root_fit.gravity},
+      {"jump_direction", {dir.x, dir.y, dir.z}},
+  };
+}
+
+void print_summary(const json& j) {
+  std::printf("%s: %d frames at %.1f Hz, %d joints; flight frames %d-%d (%.3f s); takeoff root velocity "
+              "%.2f m/s horizontal, %.2f m/s vertical; centre-of-mass gravity %.2f m/s^2\n",
+              j["file"].get<std::string>().c_str(), j["frames"].get<int>(), j["fps"].get<double>(),
+              j["joints"].get<int>(), j["flight_start_frame"].get<int>(), j["flight_end_frame"].get<int>(),
+              j["flight_duration_s"].get<double>(), j["takeoff_velocity"]["horizontal"].get<double>(),
+              j["takeoff_velocity"]["vertical"].get<double>(), j["com_gravity"].get<double>());
+}
+
+void check_output_path(const fs::path& out) {
+  std::error_code ec;
+  if (fs::is_directory(out, ec)) throw CommandError(out.string() + ": is a directory, expected a file name");
+  const fs::path parent = out.parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw CommandError(out.string() + ": folder " + parent.string() + " does not exist");
+}
+
+}  // namespace
+
+void add_motion_commands(CLI::App& app) {
+  // synth
+  {
+    auto* cmd = app.add_subcommand("synth", "Write the 7 built-in synthetic jumps as BVH (jump01.bvh ... jump07.bvh)");
+    auto out = std::make_shared<std::string>();
+    cmd->add_option("--out", *out, "Folder to write them into (created if missing)")->required();
+    cmd->callback([out] {
+      std::error_code ec;
+      fs::create_directories(*out, ec);
+      if (ec) throw CommandError(*out + ": cannot create folder (" + ec.message() + ")");
+      const int n = static_cast<int>(builtin_jump_params().size());
+      for (int i = 1; i <= n; ++i) {
+        char name[32];
+        std::snprintf(name, sizeof name, "jump%02d.bvh", i);
+        write_file_atomically(fs::path(*out) / name, format_bvh(builtin_jump(i)));
+      }
+      std::printf("wrote %d built-in jumps to %s\n", n, out->c_str());
+    });
+  }
+  // inspect
+  {
+    auto* cmd = app.add_subcommand("inspect", "Describe a BVH jump: frames, flight phase, takeoff velocity");
+    struct Args { std::string file; bool json = false; double clearance = 0.07; };
+    auto a = std::make_shared<Args>();
+    cmd->add_option("FILE", a->file, "BVH file")->required();
+    cmd->add_flag("--json", a->json, "Print one JSON object");
+    cmd->add_option("--clearance", a->clearance, "Flight threshold above the ground, metres")
+        ->capture_default_str()->check(CLI::Range(0.001, 1.0));
+    cmd->callback([a] {
+      const SourceJump s = load_source(a->file, a->clearance);
+      const json j = describe(a->file, s);
+      if (a->json) std::printf("%s\n", j.dump(2).c_str());
+      else print_summary(j);
+    });
+  }
+  // perturb
+  {
+    auto* cmd = app.add_subcommand("perturb", "Add a physics error to a jump's flight phase (paper appendix)");
+    struct Args {
+      std::string file, out, error;
+      double magnitude = NAN, vertical = NAN, fps = 0.0;
+    };
+    auto a = std::make_shared<Args>();
+    cmd->add_option("FILE", a->file, "Source BVH file")->required();
+    cmd->add_option("--error", a->error, "horizontal, vertical, gravity or composite")
+        ->required()->check(CLI::IsMember({"horizontal", "vertical", "gravity", "composite"}));
+    cmd->add_option("--magnitude", a->magnitude,
+                    "m/s for horizontal and vertical (composite: the horizontal part); for gravity the new "
+                    "constant G' in m/s^2, e.g. -12")->required();
+    cmd->add_option("--vertical", a->vertical, "Composite only: the vertical part, m/s");
+    cmd->add_option("--out", a->out, "Output BVH file")->required();
+    cmd->add_option("--fps", a->fps, "Resample the output to this rate, Hz (default: the capture rate)");
+    cmd->callback([a] {
+      const ErrorVariety variety = parse_variety(a->error);
+      ErrorSpec spec;
+      switch (variety) {
+        case ErrorVariety::Horizontal: spec = ErrorSpec::horizontal_error(a->magnitude); break;
+        case ErrorVariety::Vertical: spec = ErrorSpec::vertical_error(a->magnitude); break;
+        case ErrorVariety::Gravity: spec = ErrorSpec::gravity_error(a->magnitude); break;
+        default:
+          if (std::isnan(a->vertical)) throw CommandError("--error composite needs --vertical E2 (m/s)");
+          spec = ErrorSpec::composite_error(a->magnitude, a->vertical);
+      }
+      if (variety != ErrorVariety::Composite && !std::isnan(a->vertical))
+        throw CommandError("--vertical goes only with --error composite");
+      if (a->fps < 0.0 || !std::isfinite(a->fps)) throw CommandError("--fps must be a positive rate in Hz");
+      validate(spec);
+      check_output_path(a->out);
+      const SourceJump s = load_source(a->file, 0.07);
+      Motion out = about(a->file, [&] { return apply_error(s, spec); });
+      if (a->fps > 0.0) out = resample(out, a->fps);
+      write_file_atomically(a->out, format_bvh(out));
+      std::printf("wrote %s: %s error, %d frames at %.1f Hz\n", a->out.c_str(), std::string(variety_name(variety)).c_str(),
+                  out.frames, out.fps());
+    });
+  }
+  // sphere
+  {
+    auto* cmd = app.add_subcommand("sphere", "Write the centre-of-mass path of a motion as a one-joint sphere BVH");
+    struct Args { std::string file, out; };
+    auto a = std::make_shared<Args>();
+    cmd->add_option("FILE", a->file, "BVH file")->required();
+    cmd->add_option("--out", a->out, "Output BVH file")->required();
+    cmd->callback([a] {
+      check_output_path(a->out);
+      const Motion m = read_bvh(a->file);
+      const Motion s = about(a->file, [&] { return sphere_motion(m); });
+      write_file_atomically(a->out, format_bvh(s));
+      std::printf("wrote %s: sphere on the centre-of-mass path, %d frames\n", a->out.c_str(), s.frames);
+    });
+  }
+}
+
+}  // namespace ballistic::cli

@@ -1,0 +1,52 @@
+// The error-generation routines of Reitsma & Pollard (2003), Appendix, one function each.
+//
+// They work on the root translation of one flight, given as a span of positions (metres) whose
+// index 0 is the flight's first frame. None of them allocates; scratch arrays come from the caller.
+#pragma once
+
+#include <span>
+
+#include <glm/vec3.hpp>
+
+#include "ballistic/stimulus/motion.h"
+#include "ballistic/stimulus/source_jump.h"
+
+namespace ballistic {
+
+// The ease curve of Rampin, s(x) = -2x^3 + 3x^2 on [0, 1].
+constexpr double smoothstep(double x) { return x * x * (3.0 - 2.0 * x); }
+
+// Rampin(E, U, a, b): U[i] = 0 before frame a, E * s((i - a) / (b - a)) from a to b, E after b.
+void rampin(double magnitude, int a, int b, std::span<double> u);
+
+// GetPosition(U, V): integrates a velocity error U (m/s per frame) into a position change V
+// (metres) by the trapezoidal rule, V[0] = 0.
+void get_position(std::span<const double> u, double frame_time, std::span<double> v);
+
+// AddError(E, D, M, a, b): ramps a velocity error of E m/s along unit direction D in from frame
+// a to frame b and adds the resulting position change to `root` (it persists after b).
+// `u` and `v` are scratch arrays at least root.size() long.
+void add_error(double magnitude, const glm::dvec3& direction, int a, int b, double frame_time,
+               std::span<glm::dvec3> root, std::span<double> u, std::span<double> v);
+
+// Duration(M, G, E): flight time (s) of a jump with takeoff vertical velocity V_i (m/s), gravity
+// G (m/s^2, negative), and vertical velocity error E ramped in from 0.1 s to 0.2 s, landing dy
+// metres above its takeoff height: the positive root of G/2 t^2 + (V_i + E) t - 0.15 E - dy = 0.
+// Throws std::domain_error if the jump never comes back down to dy.
+double duration(double takeoff_vertical_velocity, double gravity, double vertical_error, double dy);
+
+// Timewarp(M, N, t_m, t_n): resamples the flight frames [flight.start_frame, flight.end_frame]
+// of `source` onto `new_frames` + 1 rows of `out` starting at row flight.start_frame, with the
+// ease-in/ease-out time map that keeps joint velocities continuous at both ends. The root's
+// ballistic part (fit's mean horizontal velocity; vertical V_i and fit.gravity) is removed before
+// the warp and added back afterwards with `new_gravity` over the new duration.
+// `out` must already have room for those rows.
+void timewarp(const Motion& source, const FlightPhase& flight, const BallisticFit& fit,
+              int new_frames, double new_gravity, Motion& out);
+
+// Deseam(M, dY, dV): adds to root heights over frames [a, b] of `root` the cubic D with
+// D(a) = D'(a) = 0, D(b) = dy (m) and D(b) - D(b - 1) = dv * frame_time (dv in m/s), so the
+// seam at b is closed in position and in discrete velocity. Needs b - a >= 2.
+void deseam(double dy, double dv, int a, int b, double frame_time, std::span<glm::dvec3> root);
+
+}  // namespace ballistic

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(stimulus_tests
+  stimulus/bvh_test.cpp
+  stimulus/kinematics_test.cpp
+  stimulus/flight_test.cpp
+  stimulus/appendix_test.cpp
+  stimulus/perturb_test.cpp
+  stimulus/synthetic_test.cpp
+  stimulus/align_resample_test.cpp
+)
+target_link_libraries(stimulus_tests PRIVATE ballistic::stimulus GTest::gtest_main)
+target_include_directories(stimulus_tests PRIVATE .)
+target_compile_definitions(stimulus_tests PRIVATE
+  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
+  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(stimulus_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(cli_tests cli/cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(cli_tests PRIVATE .)
+target_compile_definitions(cli_tests PRIVATE
+  BALLISTIC_EXE="$<TARGET_FILE:ballistic>"
+  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
+  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(cli_tests ballistic)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)

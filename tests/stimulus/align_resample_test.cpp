@@ -1,0 +1,84 @@
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include "ballistic/stimulus/align.h"
+#include "ballistic/stimulus/bvh.h"
+#include "ballistic/stimulus/kinematics.h"
+#include "ballistic/stimulus/resample.h"
+#include "ballistic/stimulus/source_jump.h"
+#include "ballistic/stimulus/sphere.h"
+#include "ballistic/stimulus/synthetic.h"
+#include "support.h"
+
+using namespace ballistic;
+using namespace ballistic::testing;
+
+TEST(Euler, DecompositionInvertsCompositionForEveryOrder) {
+  const Channel orders[][3] = {
+      {Channel::Zrotation, Channel::Yrotation, Channel::Xrotation}, {Channel::Xrotation, Channel::Yrotation, Channel::Zrotation},
+      {Channel::Yrotation, Channel::Xrotation, Channel::Zrotation}, {Channel::Zrotation, Channel::Xrotation, Channel::Yrotation},
+      {Channel::Xrotation, Channel::Zrotation, Channel::Yrotation}, {Channel::Yrotation, Channel::Zrotation, Channel::Xrotation}};
+  for (const auto& order : orders) {
+    const glm::dvec3 angles(35.0, -20.0, 110.0);
+    glm::dmat3 r(1.0);
+    for (int a = 0; a < 3; ++a) r = r * axis_rotation(channel_axis(order[a]), angles[a]);
+    const glm::dvec3 back = euler_degrees(r, order);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(back[a], angles[a], 1e-9);
+  }
+}
+
+// Alignment moves every joint rigidly: the aligned pose is the source pose turned and shifted.
+void check_alignment(const Motion& m) {
+  const SourceJump s = prepare_source(m);
+  const Alignment al = alignment_for(m, s.ground, s.com_fit.direction());
+  const Motion aligned = align(m, al);
+  const auto before = joint_positions(m);
+  const auto after = joint_positions(aligned);
+  for (std::size_t i = 0; i < before.size(); ++i) ASSERT_NEAR(glm::length(after[i] - al.apply(before[i])), 0.0, 1e-9) << i;
+  const auto c = aligned.skeleton.root_position_columns();
+  EXPECT_NEAR(aligned.frame(0)[c[0]], 0.0, 1e-9);
+  EXPECT_NEAR(aligned.frame(0)[c[2]], 0.0, 1e-9);
+  // Ground at y = 0 and the jump along +X.
+  const SourceJump a = prepare_source(aligned);
+  EXPECT_NEAR(a.ground, 0.0, 1e-9);
+  EXPECT_NEAR(a.com_fit.direction().x, 1.0, 1e-9);
+}
+
+TEST(Align, BuiltinJump) { check_alignment(builtin_jump(3)); }
+
+TEST(Align, CmuClipsTowardsBothDirections) {
+  BALLISTIC_REQUIRE_SHARED();
+  for (const auto& clip : cmu_clips()) check_alignment(read_bvh(clip));
+}
+
+TEST(Resample, From120To30HzKeepsEveryFourthFrame) {
+  const Motion m = builtin_jump(1);
+  const Motion r = resample(m, 30.0);
+  EXPECT_NEAR(r.frame_time, 1.0 / 30, 1e-15);
+  EXPECT_EQ(r.frames, (m.frames - 1) / 4 + 1);
+  for (int f = 0; f < r.frames; ++f)
+    for (int c = 0; c < m.skeleton.channel_count; ++c) ASSERT_DOUBLE_EQ(r.frame(f)[c], m.frame(4 * f)[c]);
+}
+
+TEST(Resample, NonIntegerRatioInterpolates) {
+  const Motion m = builtin_jump(1);
+  const Motion r = resample(m, 50.0);  // 2.4 source frames per output frame
+  EXPECT_NEAR(r.frame(5)[1], m.frame(12)[1], 1e-12);  // 5 * 2.4 = 12
+  EXPECT_NEAR(r.frame(1)[1], 0.6 * m.frame(2)[1] + 0.4 * m.frame(3)[1], 1e-12);
+  EXPECT_THROW(resample(m, 0.0), std::invalid_argument);
+  EXPECT_THROW(resample(m, -30.0), std::invalid_argument);
+}
+
+TEST(Sphere, FollowsTheCentreOfMassAndIsValidBvh) {
+  const Motion m = builtin_jump(2);
+  const Motion s = sphere_motion(m);
+  const auto com = centre_of_mass_path(m);
+  ASSERT_EQ(s.frames, m.frames);
+  for (int f = 0; f < m.frames; ++f)
+    for (int a = 0; a < 3; ++a) ASSERT_DOUBLE_EQ(s.frame(f)[a], com[f][a]);
+  const Motion again = parse_bvh(format_bvh(s), "sphere");
+  EXPECT_EQ(again.skeleton.joints.size(), 1u);
+  EXPECT_NEAR(again.frame(10)[1], s.frame(10)[1], 1e-9);
+}
