@@ -1,5 +1,6 @@
 #include "ballistic/stimulus/appendix.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -49,17 +50,21 @@ double wrap_degrees(double d) {
 }
 }  // namespace
 
-void timewarp(const Motion& src, const FlightPhase& flight, const BallisticFit& fit, int new_frames,
-              double new_gravity, Motion& out) {
+void timewarp(const Motion& src, const FlightPhase& flight, const BallisticFit& fit, double new_duration,
+              double new_gravity, Motion& out, int hold_frames) {
   const int T = flight.start_frame;
   const int m = flight.end_frame - flight.start_frame;
-  const int cc = src.skeleton.channel_count;
   const double dt = src.frame_time;
-  if (m < 1 || new_frames < 1) throw std::invalid_argument("timewarp: the flight needs at least one frame");
-  if (static_cast<std::size_t>(T + new_frames + 1) * cc > out.values.size())
-    throw std::invalid_argument("timewarp: output too small");
-  const double k = static_cast<double>(new_frames) / m;  // t_n / t_m
+  const double t_m = m * dt, t_n = new_duration;
+  const double hold = hold_frames * dt;
+  if (m < 1 || !(t_n > hold) || hold_frames < 0 || hold_frames >= m)
+    throw std::invalid_argument("timewarp: the held frames must lie inside both flights");
+  // After the held part, time is stretched by k, with slope 1 at both ends of the stretch.
+  const double k = (t_n - hold) / (t_m - hold);
   if (!(k < 3.0)) throw std::domain_error("timewarp: stretching a flight more than 3 times is not supported");
+  const int rows = out.frames - T;
+  if (rows < 1 || static_cast<std::size_t>(out.frames) * src.skeleton.channel_count > out.values.size())
+    throw std::invalid_argument("timewarp: output too small");
 
   const auto cols = src.skeleton.root_position_columns();
   const auto root_at = [&](int f) {
@@ -71,42 +76,53 @@ void timewarp(const Motion& src, const FlightPhase& flight, const BallisticFit& 
     return glm::dvec3(fit.horizontal_velocity.x * t, fit.vertical_velocity * t + 0.5 * g * t * t,
                       fit.horizontal_velocity.y * t);
   };
-  const auto residual = [&](int i) { return root_at(T + i) - origin - ballistic(i * dt, fit.gravity); };
+  // Where the new flight's ballistic part lands, relative to where the source's does.
+  const glm::dvec3 landing_offset = ballistic(t_n, new_gravity) - ballistic(t_m, fit.gravity);
+  const int last = src.frames - 1;
 
-  for (int j = 0; j <= new_frames; ++j) {
-    const double u = static_cast<double>(j) / new_frames;
-    // Ease-in/ease-out map with slope 1 (in frames) at both ends: h(0)=0, h(1)=1, h'(0)=h'(1)=k.
-    const double h = u * u * (3.0 - 2.0 * u) + k * u * (1.0 - u) * (1.0 - u) - k * u * u * (1.0 - u);
-    const double s = h * m;
-    int i0 = static_cast<int>(std::floor(s));
-    if (i0 < 0) i0 = 0;
-    if (i0 > m - 1) i0 = m - 1;
-    const double w = s - i0;
-    const auto a = src.frame(T + i0), b = src.frame(T + i0 + 1);
+  for (int j = 0; j < rows; ++j) {
+    const double tau = j * dt;                   // output time since takeoff
+    const bool in_flight = tau <= t_n + 1e-12;
+    double sigma;                                // source time since takeoff
+    if (!in_flight) {
+      sigma = t_m + (tau - t_n);
+    } else if (tau <= hold) {
+      sigma = tau;
+    } else {
+      const double u = (tau - hold) / (t_n - hold);
+      // Ease-in/ease-out map: h(0)=0, h(1)=1, h'(0)=h'(1)=k, so dsigma/dtau = 1 at both ends.
+      const double h = u * u * (3.0 - 2.0 * u) + k * u * (1.0 - u) * (1.0 - u) - k * u * u * (1.0 - u);
+      sigma = hold + h * (t_m - hold);
+    }
+    const double s = T + sigma / dt;             // fractional source frame
+    int i0 = static_cast<int>(std::floor(s + 1e-9));
+    i0 = std::clamp(i0, 0, last);
+    const double w = i0 < last ? std::max(0.0, s - i0) : 0.0;
+    const int i1 = std::min(i0 + 1, last);
+    const auto a = src.frame(i0), b = src.frame(i1);
     auto o = out.frame(T + j);
     for (const Joint& joint : src.skeleton.joints)
-      for (std::size_t k = 0; k < joint.channels.size(); ++k) {
-        const int c = joint.first_channel + static_cast<int>(k);
-        const double step = is_rotation(joint.channels[k]) ? wrap_degrees(b[c] - a[c]) : b[c] - a[c];
-        o[c] = a[c] + w * step;
+      for (std::size_t c = 0; c < joint.channels.size(); ++c) {
+        const int col = joint.first_channel + static_cast<int>(c);
+        const double step = is_rotation(joint.channels[c]) ? wrap_degrees(b[col] - a[col]) : b[col] - a[col];
+        o[col] = a[col] + w * step;
       }
-    const glm::dvec3 r = residual(i0) + w * (residual(i0 + 1) - residual(i0));
-    const glm::dvec3 p = origin + ballistic(j * dt, new_gravity) + r;
+    const glm::dvec3 src_root = root_at(i0) + w * (root_at(i1) - root_at(i0));
+    glm::dvec3 p;
+    if (in_flight) p = origin + ballistic(tau, new_gravity) + (src_root - origin - ballistic(sigma, fit.gravity));
+    else p = src_root + landing_offset;
     o[cols[0]] = p.x; o[cols[1]] = p.y; o[cols[2]] = p.z;
   }
 }
 
-void deseam(double dy, double dv, int a, int b, double dt, std::span<glm::dvec3> root) {
-  const int n = b - a;
-  if (n < 2 || b >= static_cast<int>(root.size()) || a < 0)
-    throw std::invalid_argument("deseam: the window needs at least 2 frames inside the flight");
-  const double h = 1.0 / n;
-  const double a1 = 1.0 - (1.0 - h) * (1.0 - h) * (1.0 - h);
-  const double a2 = 1.0 - (1.0 - h) * (1.0 - h);
-  const double p = (dv * dt - dy * a2) / (a1 - a2);
-  const double q = dy - p;
-  for (int i = a; i <= b; ++i) {
-    const double u = static_cast<double>(i - a) / n;
+void deseam(double dy, double dv, double t_a, double t_b, double dt, std::span<glm::dvec3> root) {
+  const double w = t_b - t_a;
+  if (!(w > 0.0)) throw std::invalid_argument("deseam: the window must have positive length");
+  const double p = -2.0 * dy + w * dv, q = 3.0 * dy - w * dv;
+  for (std::size_t i = 0; i < root.size(); ++i) {
+    const double t = i * dt;
+    if (t < t_a - 1e-9 * w || t > t_b + 1e-9 * w) continue;
+    const double u = (t - t_a) / w;
     root[i].y += (p * u + q) * u * u;
   }
 }

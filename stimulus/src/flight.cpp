@@ -18,7 +18,7 @@ const FlightPhase& FlightDetection::main() const {
 FlightDetection detect_flights(std::span<const double> lowest, double frame_time, const FlightOptions& options) {
   FlightDetection d;
   if (lowest.empty()) return d;
-  d.ground = *std::min_element(lowest.begin(), lowest.end());
+  d.ground = options.ground ? *options.ground : *std::min_element(lowest.begin(), lowest.end());
   const double level = d.ground + options.clearance;
   const int n = static_cast<int>(lowest.size());
   for (int f = 0; f < n;) {

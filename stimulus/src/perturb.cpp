@@ -49,6 +49,7 @@ StimulusSummary apply_error(const SourceJump& source, const ErrorSpec& spec, Mot
   const int L = source.flight.end_frame;
   const int m = L - T;
   const double dt = src.frame_time;
+  const double t_m = m * dt;
   const int cc = src.skeleton.channel_count;
   const auto cols = src.skeleton.root_position_columns();
   const BallisticFit& fit = source.com_fit;
@@ -58,23 +59,28 @@ StimulusSummary apply_error(const SourceJump& source, const ErrorSpec& spec, Mot
   const bool horizontal = spec.variety == ErrorVariety::Horizontal || spec.variety == ErrorVariety::Composite;
   const bool vertical = spec.variety == ErrorVariety::Vertical || spec.variety == ErrorVariety::Composite;
   const bool warp = vertical || spec.variety == ErrorVariety::Gravity;
+  const double e_v = vertical ? spec.vertical : 0.0;
+  const double new_gravity = spec.variety == ErrorVariety::Gravity ? spec.gravity : fit.gravity;
 
   StimulusSummary summary;
-  summary.predicted_duration = m * dt;
-  int new_m = m;
-  double new_gravity = fit.gravity;
+  double t_n = t_m;
+  int flight_rows = m;        // last output row of the flight, relative to T (time <= t_n)
+  int rows_after_t = src.frames - 1 - T;
+  summary.flight = source.flight;
   if (warp) {
-    const double e = vertical ? spec.vertical : 0.0;
-    if (spec.variety == ErrorVariety::Gravity) new_gravity = spec.gravity;
-    summary.predicted_duration = duration(fit.vertical_velocity, new_gravity, e, fit.rise);
-    new_m = static_cast<int>(std::lround(summary.predicted_duration / dt));
-    if (new_m < ramp_b + 3)
-      throw std::domain_error("the error makes the flight " + std::to_string(summary.predicted_duration) +
-                              " s long, too short for the 0.2 s error window");
-    if (new_m >= 3 * m - 1)
-      throw std::domain_error("the error makes the flight " + std::to_string(summary.predicted_duration) +
-                              " s long, more than 3 times the source's " + std::to_string(m * dt) + " s");
+    t_n = duration(fit.vertical_velocity, new_gravity, e_v, fit.rise);
+    const int hold = vertical ? ramp_b : 0;
+    if (vertical ? t_n < (ramp_b + 3) * dt : t_n < 6 * dt)
+      throw std::domain_error("the error makes the flight " + std::to_string(t_n) +
+                              " s long, too short for the error window");
+    if ((t_n - hold * dt) >= 2.9 * (t_m - hold * dt))
+      throw std::domain_error("the error makes the flight " + std::to_string(t_n) +
+                              " s long: too much stretch of the source's " + std::to_string(t_m) + " s");
+    flight_rows = static_cast<int>(std::floor(t_n / dt + 1e-9));
+    rows_after_t = static_cast<int>(std::floor((t_n + (src.frames - 1 - L) * dt) / dt + 1e-9));
+    summary.flight.end_frame = T + (flight_rows * dt >= t_n - 1e-9 ? flight_rows : flight_rows + 1);
   }
+  summary.predicted_duration = t_n;
 
   // Output layout: the source's skeleton, its frames with the flight resized.
   const auto same_skeleton = [](const Skeleton& a, const Skeleton& b) {
@@ -88,52 +94,53 @@ StimulusSummary apply_error(const SourceJump& source, const ErrorSpec& spec, Mot
   if (!same_skeleton(out.skeleton, src.skeleton)) out.skeleton = src.skeleton;
   out.frame_time = src.frame_time;
   out.metres_per_unit = src.metres_per_unit;
-  out.frames = src.frames + (new_m - m);
+  out.frames = T + rows_after_t + 1;
   out.values.resize(static_cast<std::size_t>(out.frames) * cc);
 
-  const auto row_bytes = static_cast<std::size_t>(cc);
-  std::copy_n(src.values.begin(), static_cast<std::size_t>(T) * row_bytes, out.values.begin());
-  if (warp) timewarp(src, source.flight, fit, new_m, new_gravity, out);
-  else std::copy_n(src.values.begin() + T * row_bytes, (m + 1) * row_bytes, out.values.begin() + T * row_bytes);
-  summary.flight = {T, T + new_m};
-
-  if (spec.variety != ErrorVariety::None) {
-    const auto n = static_cast<std::size_t>(new_m + 1);
-    ws.root.resize(n);
-    ws.u.resize(n);
-    ws.v.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      auto row = out.frame(T + static_cast<int>(i));
-      ws.root[i] = {row[cols[0]], row[cols[1]], row[cols[2]]};
-    }
-    if (horizontal) {
-      const glm::dvec3 dir = fit.direction();
-      add_error(spec.horizontal, dir, ramp_a, ramp_b, dt, ws.root, ws.u, ws.v);
-      add_error(-spec.horizontal, dir, ramp_b + 1, new_m, dt, ws.root, ws.u, ws.v);
-    }
-    if (vertical) add_error(spec.vertical, {0.0, 1.0, 0.0}, ramp_a, ramp_b, dt, ws.root, ws.u, ws.v);
-    if (warp) {
-      const auto src_y = [&](int f) { return src.frame(f)[cols[1]]; };
-      const double dy = src_y(L) - ws.root[new_m].y;
-      const double dv = (src_y(L) - src_y(L - 1)) / dt - (ws.root[new_m].y - ws.root[new_m - 1].y) / dt;
-      deseam(dy, dv, ramp_b, new_m, dt, ws.root);
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      auto row = out.frame(T + static_cast<int>(i));
-      row[cols[0]] = ws.root[i].x; row[cols[1]] = ws.root[i].y; row[cols[2]] = ws.root[i].z;
-    }
+  const auto row = static_cast<std::size_t>(cc);
+  if (warp) {
+    std::copy_n(src.values.begin(), T * row, out.values.begin());
+    timewarp(src, source.flight, fit, t_n, new_gravity, out, vertical ? ramp_b : 0);
+  } else {
+    std::copy(src.values.begin(), src.values.end(), out.values.begin());
   }
+  if (spec.variety == ErrorVariety::None) return summary;
 
-  // After the flight: the source's frames, moved by the landing offset.
-  const auto landing = out.frame(T + new_m);
-  const auto src_landing = src.frame(L);
-  const glm::dvec3 offset(landing[cols[0]] - src_landing[cols[0]], landing[cols[1]] - src_landing[cols[1]],
-                          landing[cols[2]] - src_landing[cols[2]]);
-  for (int k = 1; L + k < src.frames; ++k) {
-    const auto s = src.frame(L + k);
-    auto o = out.frame(T + new_m + k);
-    std::copy(s.begin(), s.end(), o.begin());
-    for (int a = 0; a < 3; ++a) o[cols[a]] += offset[a];
+  // AddError and Deseam on the root of the flight rows.
+  const auto n = static_cast<std::size_t>(flight_rows + 1);
+  ws.root.resize(n);
+  ws.base.resize(n);
+  ws.u.resize(n);
+  ws.v.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto r = out.frame(T + static_cast<int>(i));
+    ws.root[i] = ws.base[i] = {r[cols[0]], r[cols[1]], r[cols[2]]};
+  }
+  if (horizontal) {
+    const glm::dvec3 dir = fit.direction();
+    add_error(spec.horizontal, dir, ramp_a, ramp_b, dt, ws.root, ws.u, ws.v);
+    add_error(-spec.horizontal, dir, ramp_b + 1, flight_rows, dt, ws.root, ws.u, ws.v);
+  }
+  if (vertical) add_error(e_v, {0.0, 1.0, 0.0}, ramp_a, ramp_b, dt, ws.root, ws.u, ws.v);
+  // The errors' displacement where the flight ends moves every later frame with it; a vertical
+  // error still rising at e_v covers the part of a frame between the last flight row and t_n.
+  glm::dvec3 landing_shift = ws.root[flight_rows] - ws.base[flight_rows];
+  landing_shift.y += e_v * (t_n - flight_rows * dt);
+  if (warp) {
+    // The new flight lands at the source's landing height (Duration); close the remaining
+    // velocity seam, V_i + G' t_n + E against the source's V_i + G t_m, over the post-ramp part.
+    // The paper starts the window 0.2 s after takeoff; a short gravity-error flight starts it
+    // half-way instead.
+    const double dv = fit.gravity * t_m - (new_gravity * t_n + e_v);
+    deseam(0.0, dv, vertical ? ramp_b * dt : std::min(ramp_b * dt, 0.5 * t_n), t_n, dt, ws.root);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    auto r = out.frame(T + static_cast<int>(i));
+    r[cols[0]] = ws.root[i].x; r[cols[1]] = ws.root[i].y; r[cols[2]] = ws.root[i].z;
+  }
+  for (int f = T + flight_rows + 1; f < out.frames; ++f) {
+    auto r = out.frame(f);
+    for (int a = 0; a < 3; ++a) r[cols[a]] += landing_shift[a];
   }
   return summary;
 }

@@ -55,13 +55,16 @@ TEST(Appendix, DurationIsTheKinematicFlightTime) {
 }
 
 TEST(Appendix, DeseamClosesPositionAndVelocity) {
-  const double dt = 1.0 / 120;
-  std::vector<glm::dvec3> root(40, glm::dvec3(0.0));
-  deseam(0.01, -0.2, 24, 39, dt, root);
-  EXPECT_DOUBLE_EQ(root[24].y, 0.0);
-  EXPECT_NEAR(root[39].y, 0.01, 1e-12);
-  EXPECT_NEAR((root[39].y - root[38].y) / dt, -0.2, 1e-9);
-  EXPECT_LT(std::abs(root[25].y), 0.001);  // starts with zero slope
+  // Sampled finely so that finite differences show the continuous cubic's end conditions.
+  const double dt = 1e-5, t_a = 0.2, t_b = 0.3;
+  std::vector<glm::dvec3> root(30001, glm::dvec3(0.0));
+  deseam(0.01, -0.2, t_a, t_b, dt, root);
+  const int a = 20000, b = 30000;
+  EXPECT_DOUBLE_EQ(root[a].y, 0.0);
+  EXPECT_NEAR(root[b].y, 0.01, 1e-12);
+  EXPECT_NEAR((root[b].y - root[b - 1].y) / dt, -0.2, 1e-3);
+  EXPECT_NEAR((root[a + 1].y - root[a].y) / dt, 0.0, 1e-3);
+  EXPECT_EQ(root[a - 1].y, 0.0);
   for (const auto& p : root) { EXPECT_EQ(p.x, 0.0); EXPECT_EQ(p.z, 0.0); }
 }
 
@@ -69,6 +72,6 @@ TEST(Appendix, TimewarpToTheSameDurationChangesNothing) {
   const SourceJump s = prepare_source(builtin_jump(2));
   const int m = s.flight.end_frame - s.flight.start_frame;
   Motion out = s.motion;
-  timewarp(s.motion, s.flight, s.com_fit, m, s.com_fit.gravity, out);
+  timewarp(s.motion, s.flight, s.com_fit, m * s.motion.frame_time, s.com_fit.gravity, out);
   for (std::size_t i = 0; i < out.values.size(); ++i) ASSERT_NEAR(out.values[i], s.motion.values[i], 1e-9) << i;
 }

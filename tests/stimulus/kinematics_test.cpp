@@ -45,7 +45,9 @@ TEST(Kinematics, CmuZeroPoseHeightMatchesManifest) {
     std::vector<double> zero(m.skeleton.channel_count, 0.0);
     std::vector<glm::dvec3> p(m.skeleton.joints.size());
     forward_kinematics(m.skeleton, zero, p);
-    const double h = p[m.skeleton.find("Head/End")].y - p[m.skeleton.find("LeftToeBase/End")].y;
+    // The lower toe End Site (the right one: the zero pose is not symmetric) to the head's.
+    const double toe = std::min(p[m.skeleton.find("LeftToeBase/End")].y, p[m.skeleton.find("RightToeBase/End")].y);
+    const double h = p[m.skeleton.find("Head/End")].y - toe;
     EXPECT_NEAR(h, std::stod(row.at("skeleton_height_m")), 0.01) << row.at("file");
   }
 }

@@ -36,8 +36,8 @@ TEST_P(SyntheticJump, FlightIsExactlyBallistic) {
     EXPECT_NEAR((com[f + 1].z - com[f - 1].z) / (2 * dt), p.takeoff_horizontal, 1e-6);
     EXPECT_NEAR(com[f].x, 0.0, 1e-9);
   }
-  const double t0 = first * dt - timing.takeoff;
-  EXPECT_NEAR((com[first + 1].y - com[first - 1].y) / (2 * dt) - p.gravity * t0, p.takeoff_vertical, 0.02);
+  const double t1 = (first + 1) * dt - timing.takeoff;
+  EXPECT_NEAR((com[first + 2].y - com[first].y) / (2 * dt) - p.gravity * t1, p.takeoff_vertical, 1e-6);
 }
 
 TEST_P(SyntheticJump, FeetStayPlantedInStanceAndClearTheGroundInFlight) {

@@ -35,18 +35,21 @@ void add_error(double magnitude, const glm::dvec3& direction, int a, int b, doub
 // Throws std::domain_error if the jump never comes back down to dy.
 double duration(double takeoff_vertical_velocity, double gravity, double vertical_error, double dy);
 
-// Timewarp(M, N, t_m, t_n): resamples the flight frames [flight.start_frame, flight.end_frame]
-// of `source` onto `new_frames` + 1 rows of `out` starting at row flight.start_frame, with the
-// ease-in/ease-out time map that keeps joint velocities continuous at both ends. The root's
-// ballistic part (fit's mean horizontal velocity; vertical V_i and fit.gravity) is removed before
-// the warp and added back afterwards with `new_gravity` over the new duration.
-// `out` must already have room for those rows.
+// Timewarp(M, N, t_m, t_n): writes rows flight.start_frame .. out.frames-1 of `out` (sized by
+// the caller) from `source`, whose flight [flight.start_frame, flight.end_frame] lasts t_m, so
+// that the flight lasts `new_duration` (t_n, seconds; the landing may fall between frames).
+// The time map eases in and out, keeping joint velocities continuous at takeoff and landing; the
+// first `hold_frames` frames keep their timing (a vertical error holds its 0.2 s ramp window so
+// the ramp sits on unwarped motion). The root's ballistic part (the fit's mean horizontal
+// velocity; V_i and fit.gravity vertically) is removed before the warp and added back with
+// `new_gravity` over the new duration. After landing the source's frames follow, at the same
+// phase of their own landing, moved by where the new ballistic flight lands relative to the old.
 void timewarp(const Motion& source, const FlightPhase& flight, const BallisticFit& fit,
-              int new_frames, double new_gravity, Motion& out);
+              double new_duration, double new_gravity, Motion& out, int hold_frames = 0);
 
-// Deseam(M, dY, dV): adds to root heights over frames [a, b] of `root` the cubic D with
-// D(a) = D'(a) = 0, D(b) = dy (m) and D(b) - D(b - 1) = dv * frame_time (dv in m/s), so the
-// seam at b is closed in position and in discrete velocity. Needs b - a >= 2.
-void deseam(double dy, double dv, int a, int b, double frame_time, std::span<glm::dvec3> root);
+// Deseam(M, dY, dV): adds to the root heights of frames at times t = i * frame_time within
+// [t_a, t_b] the cubic D with D(t_a) = D'(t_a) = 0, D(t_b) = dy (m) and D'(t_b) = dv (m/s): the
+// paper's (-2dY + w dV) x^3 + (3dY - w dV) x^2 over a window of w seconds.
+void deseam(double dy, double dv, double t_a, double t_b, double frame_time, std::span<glm::dvec3> root);
 
 }  // namespace ballistic

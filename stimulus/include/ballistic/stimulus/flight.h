@@ -1,6 +1,8 @@
 // Flight-phase detection, as the paper's appendix defines it.
 #pragma once
 
+#include <optional>
+#include <span>
 #include <vector>
 
 #include "ballistic/stimulus/motion.h"
@@ -10,6 +12,8 @@ namespace ballistic {
 struct FlightOptions {
   double clearance = 0.07;   // metres above the ground the lowest joint must rise (paper: 7 cm)
   double min_duration = 0.1; // seconds; shorter airborne spells (a foot glitch) are not flights
+  // Ground height in metres; unset: estimated as the clip's lowest joint height.
+  std::optional<double> ground;
 };
 
 struct FlightPhase {
@@ -19,7 +23,7 @@ struct FlightPhase {
 };
 
 struct FlightDetection {
-  double ground = 0.0;              // estimated ground height, metres: the clip's lowest joint height
+  double ground = 0.0;              // ground height used, metres
   std::vector<FlightPhase> flights; // in time order; a flight still airborne at the clip's end is left out
   // The longest flight; throws std::runtime_error if none was found.
   const FlightPhase& main() const;

@@ -44,12 +44,12 @@ inline constexpr double kRampEnd = 0.2;    // s
 // Reusable scratch memory: after the first few calls apply_error allocates nothing.
 struct StimulusWorkspace {
   std::vector<double> u, v;
-  std::vector<glm::dvec3> root;
+  std::vector<glm::dvec3> root, base;
 };
 
 struct StimulusSummary {
-  FlightPhase flight;                // the output's flight, frames of the output
-  double predicted_duration = 0.0;   // Duration()'s flight time, s (the source's for h errors)
+  FlightPhase flight;                // the output's flight, frames of the output (end: first frame at or after landing)
+  double predicted_duration = 0.0;   // Duration()'s flight time t_n, s (the source's for h errors)
 };
 
 // Writes into `out` (its buffers are reused) the source motion with the error added at the
