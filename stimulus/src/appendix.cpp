@@ -43,10 +43,11 @@ double duration(double vi, double g, double e, double dy) {
 }
 
 namespace {
+// The shorter way round between two angles a frame apart (they never differ by a full turn).
 double wrap_degrees(double d) {
-  d = std::fmod(d + 180.0, 360.0);
-  if (d < 0.0) d += 360.0;
-  return d - 180.0;
+  while (d > 180.0) d -= 360.0;
+  while (d < -180.0) d += 360.0;
+  return d;
 }
 }  // namespace
 

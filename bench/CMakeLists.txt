@@ -1,0 +1,4 @@
+find_package(benchmark REQUIRED)
+add_executable(bench_stimulus bench_stimulus.cpp)
+target_link_libraries(bench_stimulus PRIVATE ballistic::stimulus benchmark::benchmark)
+target_compile_definitions(bench_stimulus PRIVATE BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}")
