@@ -178,7 +178,7 @@ Plan plan_jump(const Body& body, const SyntheticJumpParams& p) {
   const Pose stand = stand_pose();
   const Pose crouch = {26 * c, 14 * c, 50 * c, -32 * c, 0, -55 * a, 15};
   const Pose takeoff = {26, 10, -5, -30, 40, 100 * a, 15};
-  const Pose tuck = {18, 12, 72, -22, 28, 75 * a, 30};
+  const Pose tuck = {18, 12, 50, -30, 30, 75 * a, 30};
   const Pose touchdown = {14, 10, 48, 10, 12, 45 * a, 20};
   const Pose absorb = {22, 12, 45, -22, 0, 15 * a, 30};
 

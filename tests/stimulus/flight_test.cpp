@@ -30,7 +30,9 @@ TEST(Flight, CmuClipsMatchTheManifest) {
 TEST(Flight, ThresholdIsConfigurable) {
   const Motion m = builtin_jump(4);
   const FlightPhase seven = detect_flights(m).main();
-  const FlightPhase fifteen = detect_flights(m, {0.15, 0.1}).main();
+  FlightOptions options;
+  options.clearance = 0.15;
+  const FlightPhase fifteen = detect_flights(m, options).main();
   EXPECT_GT(fifteen.start_frame, seven.start_frame);
   EXPECT_LT(fifteen.end_frame, seven.end_frame);
 }
