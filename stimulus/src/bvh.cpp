@@ -112,22 +112,18 @@ void parse_joint(Reader& r, Skeleton& sk, int parent, std::string name, double s
   sk.joints[index].channels = std::move(channels);
   sk.channel_count += n;
 
-  bool has_child = false;
   for (;;) {
     std::string_view t = r.expect_token("JOINT, End Site or '}'");
     if (t == "}") break;
     if (t == "JOINT") {
       parse_joint(r, sk, index, std::string(r.expect_token("a joint name")), scale, false);
-      has_child = true;
     } else if (t == "End") {
       r.expect("Site");
       parse_joint(r, sk, index, sk.joints[index].name + "/End", scale, true);
-      has_child = true;
     } else {
       r.fail("expected JOINT, End Site or '}', found '" + std::string(t) + "'");
     }
   }
-  (void)has_child;
 }
 
 }  // namespace
