@@ -34,8 +34,12 @@ class Reader {
   }
   void expect(std::string_view keyword) {
     std::string_view t = token();
-    if (t != keyword)
-      fail("expected '" + std::string(keyword) + "', found " + (t.empty() ? "end of file" : "'" + std::string(t) + "'"));
+    if (t == keyword) return;
+    std::string message = "expected '";
+    message.append(keyword).append("', found ");
+    if (t.empty()) message.append("end of file");
+    else message.append("'").append(t).append("'");
+    fail(message);
   }
   double number(std::string_view what) { return parse_number(expect_token(what), what, line_); }
   int integer(std::string_view what) {
