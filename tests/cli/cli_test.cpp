@@ -138,7 +138,7 @@ TEST(Cli, MalformedFilesGiveOneLineErrors) {
   rows.push_back({{"file", "../does-not-exist.bvh"}, {"line", "0"}, {"fragment", "no such file"}});
   for (const auto& row : rows) {
     const fs::path bad = test_data_dir() / "malformed" / row.at("file");
-    for (const std::string cmd : {"inspect " + quoted(bad),
+    for (const std::string& cmd : {"inspect " + quoted(bad),
                                   "perturb " + quoted(bad) + " --error horizontal --magnitude 0.1 --out " + quoted(out)}) {
       const Outcome r = run(cmd);
       EXPECT_EQ(r.status, 1) << cmd << ": " << r.err;
