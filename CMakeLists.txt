@@ -27,6 +27,7 @@ find_package(nlohmann_json 3 REQUIRED)
 set(BALLISTIC_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Shared reference data (paper tables, CMU clips)")
 
 add_subdirectory(stimulus)
+add_subdirectory(staircase)
 add_subdirectory(experiment)
 
 include(CTest)

@@ -2,3 +2,6 @@ find_package(benchmark REQUIRED)
 add_executable(bench_stimulus bench_stimulus.cpp)
 target_link_libraries(bench_stimulus PRIVATE ballistic::stimulus benchmark::benchmark)
 target_compile_definitions(bench_stimulus PRIVATE BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}")
+
+add_executable(bench_staircase bench_staircase.cpp)
+target_link_libraries(bench_staircase PRIVATE ballistic::staircase benchmark::benchmark)

@@ -17,6 +17,19 @@ target_compile_definitions(stimulus_tests PRIVATE
   BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(stimulus_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(staircase_tests
+  staircase/staircase_test.cpp
+  staircase/convergence_test.cpp
+  staircase/state_test.cpp
+  staircase/observer_test.cpp
+)
+target_link_libraries(staircase_tests PRIVATE ballistic::staircase GTest::gtest_main)
+target_include_directories(staircase_tests PRIVATE .)
+target_compile_definitions(staircase_tests PRIVATE
+  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
+  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(staircase_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(cli_tests cli/cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(cli_tests PRIVATE .)

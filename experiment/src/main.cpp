@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", BALLISTIC_VERSION_STRING);
   ballistic::cli::add_motion_commands(app);
+  ballistic::cli::add_staircase_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

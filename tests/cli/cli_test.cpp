@@ -150,3 +150,38 @@ TEST(Cli, MalformedFilesGiveOneLineErrors) {
     }
   }
 }
+
+TEST(Cli, StaircaseSimReportsConvergence) {
+  const std::string common = " --start 0.9 --steps 0.16,0.08,0.04 --reversals 20 --runs 300 --seed 3 --json"
+                             " --observer cumnorm:alpha=0.5,beta=0.2,gamma=0.5,lambda=0.02";
+  const Outcome a = run("staircase-sim --rule 3-down-1-up" + common);
+  ASSERT_EQ(a.status, 0) << a.err;
+  const auto j = nlohmann::json::parse(a.out);
+  for (const char* key : {"target_p", "true_level", "mean_estimate", "sd_estimate", "mean_trials", "runs", "trials_per_second"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_NEAR(j["target_p"].get<double>(), 0.793701, 1e-5);
+  EXPECT_EQ(j["runs"].get<int>(), 300);
+  EXPECT_NEAR(j["mean_estimate"].get<double>(), j["true_level"].get<double>(), 0.04);
+  // Both spellings of the rule run the same staircases.
+  const Outcome b = run("staircase-sim --rule 1-up-3-down" + common);
+  const auto k = nlohmann::json::parse(b.out);
+  EXPECT_EQ(j["mean_estimate"], k["mean_estimate"]);
+  EXPECT_EQ(j["mean_trials"], k["mean_trials"]);
+}
+
+TEST(Cli, StaircaseSimRefusesBadSpecs) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--rule 3-down --start 1 --observer sdt2afc:alpha=0.1", "rule"},
+      {"--start 1 --observer gauss:alpha=1", "kind"},
+      {"--start 1 --observer cumnorm:alpha=1", "beta"},
+      {"--start 1 --steps 0.1,-0.2 --observer sdt2afc:alpha=0.1", "steps"},
+      {"--start 1 --steps 0.1,x --observer sdt2afc:alpha=0.1", "--steps"},
+      {"--start 5 --max 2 --observer sdt2afc:alpha=0.1", "start"},
+      {"--start 1 --step-type cubits --observer sdt2afc:alpha=0.1", "step type"},
+  };
+  for (const auto& [args, fragment] : cases) {
+    const Outcome r = run("staircase-sim " + args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.err.find(fragment), std::string::npos) << args << ": " << r.err;
+  }
+}

@@ -16,5 +16,7 @@ class CommandError : public std::runtime_error {
 
 // synth, inspect, perturb, sphere: motion files in and out.
 void add_motion_commands(CLI::App& app);
+// staircase-sim: Monte Carlo staircases against a simulated observer.
+void add_staircase_commands(CLI::App& app);
 
 }  // namespace ballistic::cli

@@ -1,0 +1,37 @@
+// Monte Carlo runs of one staircase against a simulated observer: how well a rule, its steps and
+// its stopping point recover a threshold, before anyone sits down.
+#pragma once
+
+#include <cstdint>
+
+#include "ballistic/staircase/observer.h"
+#include "ballistic/staircase/staircase.h"
+
+namespace ballistic::staircase {
+
+struct SimulationOptions {
+  int runs = 1000;
+  std::uint64_t seed = 1;          // run i draws from its own generator, seeded from (seed, i)
+  int count_after_reversal = 4;    // positive-response rate counted after this many reversals
+  int max_trials_per_run = 100000; // a run that has not finished by then counts as unfinished
+};
+
+struct SimulationSummary {
+  double target_p = 0;        // what the rule and final steps converge on
+  double true_level = 0;      // where the observer's P(positive) equals target_p
+  double mean_estimate = 0;   // over runs with a valid estimate
+  double sd_estimate = 0;
+  double mean_trials = 0;
+  double positive_rate = 0;   // of all responses after count_after_reversal reversals
+  double mean_trials_at_bound = 0;
+  int runs = 0;
+  int valid_runs = 0;         // with an estimate
+  int unfinished_runs = 0;
+  long long total_trials = 0;
+};
+
+// Throws std::invalid_argument for a bad config or options, std::domain_error when the
+// observer never reaches target_p between the bounds (or, unbounded, near the start).
+SimulationSummary simulate(const StaircaseConfig& config, const Observer& observer, const SimulationOptions& options = {});
+
+}  // namespace ballistic::staircase

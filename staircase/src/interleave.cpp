@@ -1,0 +1,82 @@
+#include "ballistic/staircase/interleave.h"
+
+#include <stdexcept>
+
+namespace ballistic::staircase {
+
+std::string_view order_name(Order o) {
+  switch (o) {
+    case Order::Sequential: return "sequential";
+    case Order::Random: return "random";
+    case Order::FullyRandom: return "fully-random";
+  }
+  return "?";
+}
+
+Order parse_order(std::string_view s) {
+  for (Order o : {Order::Sequential, Order::Random, Order::FullyRandom})
+    if (order_name(o) == s) return o;
+  throw std::invalid_argument("order '" + std::string(s) + "' is not sequential, random or fully-random");
+}
+
+std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n) {
+  if (n == 0) throw std::invalid_argument("uniform_below: empty range");
+  const std::uint64_t limit = UINT64_MAX - UINT64_MAX % n;  // reject the incomplete last block
+  std::uint64_t x;
+  do x = rng(); while (x >= limit);
+  return x % n;
+}
+
+double uniform_unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+Interleaver::Interleaver(std::vector<Staircase> staircases, Order order, std::uint64_t seed)
+    : staircases_(std::move(staircases)), order_(order), rng_(seed) {
+  if (staircases_.empty()) throw std::invalid_argument("interleaver: no staircases");
+}
+
+bool Interleaver::finished() const {
+  for (const Staircase& s : staircases_)
+    if (!s.finished()) return false;
+  return true;
+}
+
+void Interleaver::refill() {
+  const int n = static_cast<int>(staircases_.size());
+  round_.clear();
+  if (order_ == Order::FullyRandom) {
+    std::vector<int> open;
+    for (int i = 0; i < n; ++i) if (!staircases_[i].finished()) open.push_back(i);
+    if (!open.empty()) round_.push_back(open[uniform_below(rng_, open.size())]);
+    return;
+  }
+  for (int i = 0; i < n; ++i)
+    if (!staircases_[i].finished()) round_.push_back(i);
+  if (order_ == Order::Random)  // Fisher-Yates with the portable draw
+    for (std::size_t i = round_.size(); i > 1; --i) std::swap(round_[i - 1], round_[uniform_below(rng_, i)]);
+}
+
+std::optional<Interleaver::Pick> Interleaver::next() {
+  if (!pending_) {
+    // Drop staircases that finished since the round was drawn.
+    while (!round_.empty() && staircases_[round_.front()].finished()) round_.erase(round_.begin());
+    if (round_.empty()) refill();
+    if (round_.empty()) return std::nullopt;
+    pending_ = round_.front();
+    round_.erase(round_.begin());
+  }
+  return Pick{*pending_, staircases_[*pending_].level()};
+}
+
+void Interleaver::respond(bool positive) {
+  if (!pending_) throw std::logic_error("interleaver: respond() without a pending trial");
+  staircases_[*pending_].update(positive);
+  pending_.reset();
+}
+
+void Interleaver::put_back() {
+  if (!pending_) throw std::logic_error("interleaver: put_back() without a pending trial");
+  round_.push_back(*pending_);
+  pending_.reset();
+}
+
+}  // namespace ballistic::staircase

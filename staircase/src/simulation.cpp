@@ -1,0 +1,67 @@
+#include "ballistic/staircase/simulation.h"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace ballistic::staircase {
+
+namespace {
+std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser: independent seeds per run
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+}  // namespace
+
+SimulationSummary simulate(const StaircaseConfig& config, const Observer& observer, const SimulationOptions& options) {
+  config.validate();
+  if (options.runs <= 0) throw std::invalid_argument("simulation runs: must be positive");
+  if (options.max_trials_per_run <= 0) throw std::invalid_argument("simulation max_trials_per_run: must be positive");
+  SimulationSummary out;
+  const Staircase prototype(config);
+  out.target_p = prototype.target_probability();
+  // Search range for the true level: the bounds, or a wide bracket around the start.
+  const bool positive_only = config.step_type != StepType::Linear;
+  double lo = std::isfinite(config.min_level) ? config.min_level : (positive_only ? 0.0 : config.start - 1e3 * (std::abs(config.start) + 1));
+  double hi = std::isfinite(config.max_level) ? config.max_level : config.start + 1e3 * (std::abs(config.start) + 1);
+  if (positive_only && lo <= 0) lo = 1e-12;
+  out.true_level = observer.level_for(out.target_p, lo, hi);
+
+  double sum = 0, sum2 = 0, trials = 0, at_bound = 0;
+  long long counted = 0, positives = 0;
+  for (int run = 0; run < options.runs; ++run) {
+    std::mt19937_64 rng(mix(options.seed ^ mix(static_cast<std::uint64_t>(run))));
+    Staircase s(config);
+    while (!s.finished() && s.trials() < options.max_trials_per_run) {
+      const bool counting = s.reversals() >= options.count_after_reversal;
+      const bool r = observer.respond(s.level(), rng).positive;
+      if (counting) { ++counted; positives += r; }
+      s.update(r);
+    }
+    if (!s.finished()) ++out.unfinished_runs;
+    trials += s.trials();
+    at_bound += s.trials_at_bound();
+    const Estimate e = s.estimate();
+    if (e.valid()) {
+      ++out.valid_runs;
+      sum += e.mean;
+      sum2 += e.mean * e.mean;
+    }
+  }
+  out.runs = options.runs;
+  out.total_trials = static_cast<long long>(trials);
+  out.mean_trials = trials / options.runs;
+  out.mean_trials_at_bound = at_bound / options.runs;
+  out.positive_rate = counted ? static_cast<double>(positives) / counted : NAN;
+  if (out.valid_runs > 0) {
+    out.mean_estimate = sum / out.valid_runs;
+    out.sd_estimate = out.valid_runs > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / out.valid_runs) / (out.valid_runs - 1))) : 0.0;
+  } else {
+    out.mean_estimate = out.sd_estimate = NAN;
+  }
+  return out;
+}
+
+}  // namespace ballistic::staircase

@@ -1,0 +1,136 @@
+// Done-when 2 and 3: saved, restored and replayed staircases continue exactly; interleaving is
+// reproducible and a put-back trial changes nothing.
+#include <algorithm>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "ballistic/staircase/interleave.h"
+#include "ballistic/staircase/observer.h"
+
+using namespace ballistic::staircase;
+
+namespace {
+
+StaircaseConfig config() {
+  StaircaseConfig c;
+  c.rule = {3, 1};
+  c.start = 0.6;
+  c.steps = {0.08, 0.04, 0.02};
+  c.step_type = StepType::Linear;
+  c.min_level = 0.0;
+  c.max_reversals = 14;
+  c.initial_one_up_one_down = true;
+  return c;
+}
+
+const Observer kObserver(PsychometricFunction{Family::Logistic, 0.3, 0.05, 0.5, 0.02});
+
+std::vector<double> run_levels(Staircase s, std::mt19937_64& rng) {
+  std::vector<double> levels;
+  while (!s.finished()) {
+    levels.push_back(s.level());
+    s.update(kObserver.respond(s.level(), rng).positive);
+  }
+  return levels;
+}
+
+}  // namespace
+
+TEST(State, SaveRestoreContinuesIdentically) {
+  std::mt19937_64 rng(42);
+  Staircase s(config());
+  for (int i = 0; i < 17; ++i) s.update(kObserver.respond(s.level(), rng).positive);
+  const std::string saved = s.to_json();
+  std::mt19937_64 rng_a = rng, rng_b = rng;
+  const auto uninterrupted = run_levels(s, rng_a);
+  const Staircase restored = Staircase::from_json(saved);
+  EXPECT_TRUE(restored == s);
+  EXPECT_EQ(run_levels(restored, rng_b), uninterrupted);
+  EXPECT_FALSE(uninterrupted.empty());
+}
+
+TEST(State, ReplayRebuildsTheSameState) {
+  std::mt19937_64 rng(5);
+  Staircase s(config());
+  for (int i = 0; i < 40 && !s.finished(); ++i) s.update(kObserver.respond(s.level(), rng).positive);
+  const Staircase replayed = Staircase::replay(config(), s.history());
+  EXPECT_TRUE(replayed == s);
+  EXPECT_EQ(replayed.to_json(), s.to_json());
+  auto tampered = s.history();
+  tampered[3].level += 0.01;
+  EXPECT_THROW(Staircase::replay(config(), tampered), std::invalid_argument);
+  EXPECT_THROW(Staircase::from_json("{\"level\": 1}"), std::invalid_argument);
+  EXPECT_THROW(Staircase::from_json("not json"), std::invalid_argument);
+}
+
+namespace {
+std::vector<Staircase> two_per_condition() {
+  std::vector<Staircase> v;
+  for (double start : {0.1, 0.6, 0.15, 0.7}) {
+    StaircaseConfig c = config();
+    c.start = start;
+    c.initial_one_up_one_down = false;
+    c.max_reversals = 6;
+    v.emplace_back(c);
+  }
+  return v;
+}
+
+// Runs an interleaved session; every 7th trial is put back. Returns the schedule.
+std::vector<int> schedule(Interleaver& it, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<int> order;
+  int n = 0;
+  while (auto pick = it.next()) {
+    order.push_back(pick->staircase);
+    if (++n % 7 == 0) { it.put_back(); continue; }
+    it.respond(kObserver.respond(pick->level, rng).positive);
+  }
+  return order;
+}
+}  // namespace
+
+TEST(Interleave, SameSeedSameScheduleForEveryOrder) {
+  for (Order o : {Order::Sequential, Order::Random, Order::FullyRandom}) {
+    Interleaver a(two_per_condition(), o, 99), b(two_per_condition(), o, 99), c(two_per_condition(), o, 100);
+    const auto sa = schedule(a, 1), sb = schedule(b, 1), sc = schedule(c, 1);
+    EXPECT_EQ(sa, sb) << order_name(o);
+    if (o != Order::Sequential) EXPECT_NE(sa, sc) << order_name(o);
+    EXPECT_TRUE(a.finished());
+    for (const Staircase& s : a.staircases()) EXPECT_TRUE(s.finished());
+  }
+}
+
+TEST(Interleave, RandomOrderVisitsEveryStaircaseOncePerRound) {
+  Interleaver it(two_per_condition(), Order::Random, 3);
+  std::vector<int> seen;
+  for (int i = 0; i < 4; ++i) { seen.push_back(it.next()->staircase); it.respond(true); }
+  std::sort(seen.begin(), seen.end());
+  EXPECT_EQ(seen, (std::vector<int>{0, 1, 2, 3}));
+}
+
+TEST(Interleave, PutBackChangesNoStaircase) {
+  Interleaver it(two_per_condition(), Order::Random, 8);
+  const auto pick = it.next();
+  ASSERT_TRUE(pick);
+  const std::vector<Staircase> stairs = it.staircases();
+  it.put_back();
+  for (std::size_t i = 0; i < stairs.size(); ++i) EXPECT_TRUE(stairs[i] == it.staircases()[i]);
+  // The same staircase comes back, at the same level, before the round ends.
+  bool back = false;
+  for (int i = 0; i < 4 && !back; ++i) {
+    const auto p = it.next();
+    back = p->staircase == pick->staircase && p->level == pick->level;
+    it.respond(true);
+  }
+  EXPECT_TRUE(back);
+}
+
+TEST(Interleave, StateRoundTripsMidSession) {
+  Interleaver a(two_per_condition(), Order::FullyRandom, 21);
+  std::mt19937_64 rng(4);
+  for (int i = 0; i < 9; ++i) { auto p = a.next(); a.respond(kObserver.respond(p->level, rng).positive); }
+  Interleaver b = Interleaver::from_json(a.to_json());
+  EXPECT_EQ(schedule(a, 77), schedule(b, 77));
+}
