@@ -28,6 +28,7 @@ set(BALLISTIC_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Shared refe
 
 add_subdirectory(stimulus)
 add_subdirectory(staircase)
+add_subdirectory(analysis)
 add_subdirectory(experiment)
 
 include(CTest)

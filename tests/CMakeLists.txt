@@ -30,6 +30,16 @@ target_compile_definitions(staircase_tests PRIVATE
   BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(staircase_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(analysis_tests
+  analysis/fit_test.cpp
+)
+target_link_libraries(analysis_tests PRIVATE ballistic::analysis GTest::gtest_main)
+target_include_directories(analysis_tests PRIVATE .)
+target_compile_definitions(analysis_tests PRIVATE
+  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
+  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(analysis_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
 add_executable(cli_tests cli/cli_test.cpp)
 target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_include_directories(cli_tests PRIVATE .)

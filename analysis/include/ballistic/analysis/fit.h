@@ -1,0 +1,71 @@
+// Maximum-likelihood fits of psychometric functions with Ceres, and their thresholds.
+//
+//   Data d = Data::grouped({0.05, 0.1, 0.2}, {12, 15, 19}, {20, 20, 20});
+//   FitOptions o;  o.task = Task::TwoInterval;
+//   FitResult r = fit(d, o);
+//   double t = threshold(r, Target::dprime(0.25));
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ballistic/analysis/psychometric.h"
+
+namespace ballistic::analysis {
+
+// Responses grouped by level: k positive of n at each level. Levels are distinct.
+struct Data {
+  std::vector<double> level, k, n;
+  // Throws std::invalid_argument naming the row for negative or non-finite counts, k > n,
+  // n = 0 rows, or mismatched lengths; merges repeated levels.
+  static Data grouped(std::vector<double> level, std::vector<double> k, std::vector<double> n);
+  // Trial-level data: one (level, response) per trial, response 0 or 1.
+  static Data trials(const std::vector<double>& level, const std::vector<int>& response);
+  double total() const;
+};
+
+struct FitOptions {
+  Family family = Family::CumulativeNormal;
+  Task task = Task::TwoInterval;
+  // Lapse rate: free within [lambda_min, lambda_max], or fixed when they are equal.
+  double lambda_min = 0.0, lambda_max = 0.06;
+  // Yes/no guess rate (false alarms): free in [0, gamma_max] unless fixed (>= 0), e.g. from
+  // catch trials. 2AFC always uses 0.5.
+  double fixed_gamma = -1.0, gamma_max = 0.5;
+};
+
+struct FitResult {
+  Parameters params;
+  Parameters se;                  // standard errors from the observed information; 0 for fixed ones
+  Family family = Family::CumulativeNormal;
+  Task task = Task::TwoInterval;
+  double criterion = 0;           // sdt yes/no only: c, with gamma = Phi(-c)
+  double loglik = 0;              // binomial log-likelihood, coefficients included
+  double deviance = 0;            // against the saturated model
+  bool converged = false;
+  std::string message;            // why not, when not
+  // P(positive | x) under the fitted parameters.
+  double probability(double x) const;
+};
+
+// Fits by maximum likelihood: a coarse grid picks the start, then Ceres' gradient solver
+// (L-BFGS) finishes. Throws std::invalid_argument for data that cannot be fitted (no rows, one
+// level, weibull/sdt with non-positive levels); returns converged = false with a message when the
+// solver does not converge. Never returns NaN parameters.
+FitResult fit(const Data& data, const FitOptions& options = {});
+
+// What a threshold is the level of: a probability of a positive response (lapses and guesses
+// included), or a sensitivity d' (2AFC: Pc = Phi(d'/sqrt 2); yes/no: H = Phi(d' + z(gamma))),
+// which is read off the function without lapses.
+struct Target {
+  enum class Kind { Probability, Dprime } kind = Kind::Dprime;
+  double value = 0.25;
+  static Target probability(double p) { return {Kind::Probability, p}; }
+  static Target dprime(double d) { return {Kind::Dprime, d}; }
+};
+
+// The level at which the fitted function reaches the target. Throws std::domain_error if it
+// never does (e.g. a probability above 1 - lambda).
+double threshold(const FitResult& fit, const Target& target);
+
+}  // namespace ballistic::analysis

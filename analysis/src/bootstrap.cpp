@@ -1,0 +1,171 @@
+#include "ballistic/analysis/bootstrap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "ballistic/staircase/interleave.h"  // uniform_unit: portable draws
+
+namespace ballistic::analysis {
+namespace {
+
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Binomial(n, p) by counting Bernoulli draws (n is a trial count; fractional n rounds).
+double binomial(std::mt19937_64& rng, double n, double p) {
+  const long count = std::lround(n);
+  long k = 0;
+  for (long i = 0; i < count; ++i) k += staircase::uniform_unit(rng) < p;
+  return static_cast<double>(k);
+}
+
+Data simulate(const Data& like, const FitResult& model, std::mt19937_64& rng) {
+  Data d = like;
+  for (std::size_t i = 0; i < d.level.size(); ++i) {
+    d.n[i] = std::round(d.n[i]);
+    d.k[i] = binomial(rng, d.n[i], model.probability(d.level[i]));
+  }
+  return d;
+}
+
+// Runs f(i) for i in [0, n) on `threads` threads; f writes only its own slot.
+template <class F>
+void parallel_for(int n, int threads, F&& f) {
+  threads = std::max(1, std::min(threads, n));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      for (int i = t; i < n; i += threads) f(i);
+    });
+  for (auto& th : pool) th.join();
+}
+
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
+  const double w = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - w) + v[i + 1] * w : v[i];
+}
+
+}  // namespace
+
+BootstrapResult bootstrap(const Data& data, const FitOptions& options, const FitResult& fitted, const BootstrapOptions& b) {
+  if (b.samples < 10) throw std::invalid_argument("bootstrap: need at least 10 samples");
+  if (!(b.level > 0 && b.level < 1)) throw std::invalid_argument("bootstrap: interval level must lie in (0, 1)");
+  BootstrapResult out;
+  out.samples = b.samples;
+  out.threshold = threshold(fitted, b.target);
+  struct Sample { bool ok = false; double threshold, alpha, beta, lambda, deviance; };
+  std::vector<Sample> samples(b.samples);
+  parallel_for(b.samples, b.threads, [&](int i) {
+    std::mt19937_64 rng(mix(b.seed ^ mix(static_cast<std::uint64_t>(i) + 1)));
+    const Data d = simulate(data, fitted, rng);
+    Sample& s = samples[i];
+    try {
+      const FitResult r = fit(d, options);
+      if (!r.converged) return;
+      s = {true, threshold(r, b.target), r.params.alpha, r.params.beta, r.params.lambda, r.deviance};
+    } catch (const std::exception&) {
+      // a degenerate sample (e.g. every response the same) that never reaches the target
+    }
+  });
+  std::vector<double> th, al, be, la;
+  int exceed = 0;
+  for (const Sample& s : samples) {
+    if (!s.ok) continue;
+    th.push_back(s.threshold);
+    al.push_back(s.alpha);
+    be.push_back(s.beta);
+    la.push_back(s.lambda);
+    exceed += s.deviance >= fitted.deviance;
+  }
+  out.used = static_cast<int>(th.size());
+  if (out.used < 10) throw std::runtime_error("bootstrap: fewer than 10 refits succeeded");
+  const double lo = 0.5 * (1 - b.level), hi = 1 - lo;
+  out.threshold_ci = {quantile(th, lo), quantile(th, hi)};
+  out.alpha_ci = {quantile(al, lo), quantile(al, hi)};
+  out.beta_ci = {quantile(be, lo), quantile(be, hi)};
+  out.lambda_ci = {quantile(la, lo), quantile(la, hi)};
+  out.deviance_p = (1.0 + exceed) / (1.0 + out.used);
+  return out;
+}
+
+double chi_squared_sf(double x, int df) {
+  if (df <= 0) throw std::invalid_argument("chi_squared_sf: df must be positive");
+  if (x <= 0) return 1.0;
+  // Regularised upper incomplete gamma Q(df/2, x/2): series for small x, continued fraction otherwise.
+  const double a = 0.5 * df, z = 0.5 * x;
+  const double lg = std::lgamma(a);
+  if (z < a + 1) {
+    double sum = 1.0 / a, term = sum;
+    for (int n = 1; n < 500; ++n) { term *= z / (a + n); sum += term; if (term < sum * 1e-15) break; }
+    return std::max(0.0, 1.0 - sum * std::exp(-z + a * std::log(z) - lg));
+  }
+  double bq = z + 1 - a, c = 1e300, d = 1 / bq, h = d;
+  for (int i = 1; i < 500; ++i) {
+    const double an = -i * (i - a);
+    bq += 2;
+    d = an * d + bq; if (std::abs(d) < 1e-300) d = 1e-300;
+    c = bq + an / c; if (std::abs(c) < 1e-300) c = 1e-300;
+    d = 1 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::abs(del - 1) < 1e-15) break;
+  }
+  return std::exp(-z + a * std::log(z) - lg) * h;
+}
+
+ComparisonResult compare_conditions(const Data& a, const Data& b, const FitOptions& options, const ComparisonOptions& c) {
+  if (c.samples < 10) throw std::invalid_argument("comparison: need at least 10 Monte Carlo samples");
+  const auto pooled = [](const Data& x, const Data& y) {
+    std::vector<double> level = x.level, k = x.k, n = x.n;
+    level.insert(level.end(), y.level.begin(), y.level.end());
+    k.insert(k.end(), y.k.begin(), y.k.end());
+    n.insert(n.end(), y.n.begin(), y.n.end());
+    return Data::grouped(level, k, n);
+  };
+  // The shared model's log-likelihood, evaluated on the two data sets kept apart (pooling
+  // merges equal levels, which changes the binomial coefficients but not the fit).
+  const auto loglik_on = [](const FitResult& model, const Data& d) {
+    double ll = 0;
+    for (std::size_t i = 0; i < d.level.size(); ++i) {
+      const double p = std::clamp(model.probability(d.level[i]), 1e-12, 1 - 1e-12);
+      ll += std::lgamma(d.n[i] + 1) - std::lgamma(d.k[i] + 1) - std::lgamma(d.n[i] - d.k[i] + 1) + d.k[i] * std::log(p) +
+            (d.n[i] - d.k[i]) * std::log(1 - p);
+    }
+    return ll;
+  };
+  const auto statistic = [&](const Data& x, const Data& y, FitResult* shared, FitResult* fx, FitResult* fy) {
+    const FitResult s = fit(pooled(x, y), options), rx = fit(x, options), ry = fit(y, options);
+    if (shared) { *shared = s; *fx = rx; *fy = ry; }
+    return std::max(0.0, 2 * (rx.loglik + ry.loglik - loglik_on(s, x) - loglik_on(s, y)));
+  };
+  ComparisonResult out;
+  out.lr = statistic(a, b, &out.shared, &out.a, &out.b);
+  int free_params = 2;
+  if (options.lambda_max > options.lambda_min) ++free_params;
+  if (options.task == Task::YesNo && options.fixed_gamma < 0) ++free_params;
+  out.df = free_params;
+  out.p_asymptotic = chi_squared_sf(out.lr, out.df);
+  std::vector<double> lr(c.samples, -1.0);
+  parallel_for(c.samples, c.threads, [&](int i) {
+    std::mt19937_64 rng(mix(c.seed ^ mix(static_cast<std::uint64_t>(i) + 7)));
+    const Data x = simulate(a, out.shared, rng), y = simulate(b, out.shared, rng);
+    try { lr[i] = statistic(x, y, nullptr, nullptr, nullptr); } catch (const std::exception&) {}
+  });
+  int used = 0, exceed = 0;
+  for (double v : lr) if (v >= 0) { ++used; exceed += v >= out.lr; }
+  out.p_monte_carlo = (1.0 + exceed) / (1.0 + used);
+  return out;
+}
+
+}  // namespace ballistic::analysis

@@ -1,0 +1,323 @@
+#include "ballistic/analysis/fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+#include <ceres/autodiff_first_order_function.h>
+#include <ceres/gradient_problem.h>
+#include <ceres/gradient_problem_solver.h>
+
+#include "ballistic/staircase/observer.h"  // normal_quantile
+
+namespace ballistic::analysis {
+
+using staircase::normal_cdf;
+using staircase::normal_quantile;
+
+std::string_view family_name(Family f) {
+  switch (f) {
+    case Family::CumulativeNormal: return "cumnorm";
+    case Family::Logistic: return "logistic";
+    case Family::Weibull: return "weibull";
+    case Family::SignalDetection: return "sdt";
+  }
+  return "?";
+}
+
+Family parse_family(std::string_view s) {
+  for (Family f : {Family::CumulativeNormal, Family::Logistic, Family::Weibull, Family::SignalDetection})
+    if (family_name(f) == s) return f;
+  throw std::invalid_argument("family '" + std::string(s) + "' is not cumnorm, logistic, weibull or sdt");
+}
+
+std::string_view task_name(Task t) { return t == Task::TwoInterval ? "2afc" : "yesno"; }
+
+Task parse_task(std::string_view s) {
+  if (s == "2afc") return Task::TwoInterval;
+  if (s == "yesno") return Task::YesNo;
+  throw std::invalid_argument("task '" + std::string(s) + "' is not 2afc or yesno");
+}
+
+Data Data::grouped(std::vector<double> level, std::vector<double> k, std::vector<double> n) {
+  if (level.size() != k.size() || level.size() != n.size()) throw std::invalid_argument("data: columns differ in length");
+  std::map<double, std::pair<double, double>> by_level;
+  for (std::size_t i = 0; i < level.size(); ++i) {
+    const std::string row = "row " + std::to_string(i + 1);
+    if (!std::isfinite(level[i]) || !std::isfinite(k[i]) || !std::isfinite(n[i]))
+      throw std::invalid_argument("data " + row + ": values must be finite numbers");
+    if (n[i] <= 0) throw std::invalid_argument("data " + row + ": n must be positive");
+    if (k[i] < 0 || k[i] > n[i]) throw std::invalid_argument("data " + row + ": k must lie between 0 and n");
+    auto& [kk, nn] = by_level[level[i]];
+    kk += k[i];
+    nn += n[i];
+  }
+  Data d;
+  for (const auto& [x, kn] : by_level) { d.level.push_back(x); d.k.push_back(kn.first); d.n.push_back(kn.second); }
+  return d;
+}
+
+Data Data::trials(const std::vector<double>& level, const std::vector<int>& response) {
+  if (level.size() != response.size()) throw std::invalid_argument("data: columns differ in length");
+  std::vector<double> k(level.size()), n(level.size(), 1.0);
+  for (std::size_t i = 0; i < level.size(); ++i) {
+    if (response[i] != 0 && response[i] != 1)
+      throw std::invalid_argument("data row " + std::to_string(i + 1) + ": response must be 0 or 1");
+    k[i] = response[i];
+  }
+  return grouped(level, k, n);
+}
+
+double Data::total() const {
+  double t = 0;
+  for (double x : n) t += x;
+  return t;
+}
+
+namespace {
+
+constexpr double kEps = 1e-12;
+
+// The model in unconstrained coordinates u: alpha (or log alpha), log beta, logit lambda, and
+// logit gamma (yes/no) or the criterion c (sdt yes/no).
+struct Model {
+  const Data* data;
+  Family family;
+  Task task;
+  double lmin, lmax;
+  bool lambda_free;
+  bool fourth_free;   // gamma or c
+  double fourth_fixed;
+  double gmax;
+  double u_lo[4], u_hi[4];  // box that keeps every evaluation finite
+
+  bool log_alpha() const { return family == Family::Weibull || family == Family::SignalDetection; }
+  bool sdt_yes_no() const { return family == Family::SignalDetection && task == Task::YesNo; }
+
+  template <class T>
+  void natural(const T* raw, T& alpha, T& beta, T& lambda, T& fourth) const {
+    using std::exp;
+    T u[4];
+    for (int i = 0; i < 4; ++i) u[i] = raw[i] < T(u_lo[i]) ? T(u_lo[i]) : raw[i] > T(u_hi[i]) ? T(u_hi[i]) : raw[i];
+    alpha = log_alpha() ? exp(u[0]) : u[0];
+    beta = exp(u[1]);
+    lambda = lambda_free ? T(lmin) + T(lmax - lmin) / (T(1.0) + exp(-u[2])) : T(lmin);
+    if (!fourth_free) fourth = T(fourth_fixed);
+    else if (sdt_yes_no()) fourth = u[3];
+    else fourth = T(gmax) / (T(1.0) + exp(-u[3]));
+  }
+
+  template <class T>
+  T nll_natural(const T& alpha, const T& beta, const T& lambda, const T& fourth) const {
+    using std::log;
+    T sum(0.0);
+    for (std::size_t i = 0; i < data->level.size(); ++i) {
+      T p = probability(family, task, alpha, beta, lambda, fourth, data->level[i]);
+      if (p < T(kEps)) p = T(kEps);
+      if (p > T(1.0 - kEps)) p = T(1.0 - kEps);
+      const double k = data->k[i], n = data->n[i];
+      if (k > 0) sum -= T(k) * log(p);
+      if (n - k > 0) sum -= T(n - k) * log(T(1.0) - p);
+    }
+    return sum;
+  }
+
+  template <class T>
+  bool operator()(const T* u, T* cost) const {
+    T a, b, l, f;
+    natural(u, a, b, l, f);
+    *cost = nll_natural(a, b, l, f);
+    using std::isfinite;
+    return isfinite(*cost);  // an invalid point makes the line search step back
+  }
+};
+
+double logit(double p) { return std::log(p / (1 - p)); }
+
+}  // namespace
+
+double FitResult::probability(double x) const {
+  const double fourth = family == Family::SignalDetection && task == Task::YesNo ? criterion : params.gamma;
+  return analysis::probability(family, task, params.alpha, params.beta, params.lambda, fourth, x);
+}
+
+FitResult fit(const Data& data, const FitOptions& o) {
+  if (data.level.size() < 2) throw std::invalid_argument("fit: need at least two distinct levels");
+  if (!(o.lambda_min >= 0 && o.lambda_max >= o.lambda_min && o.lambda_max < 0.5))
+    throw std::invalid_argument("fit: lapse bounds must satisfy 0 <= min <= max < 0.5");
+  const bool positive_levels = o.family == Family::Weibull || o.family == Family::SignalDetection;
+  double lo = data.level.front(), hi = data.level.back();
+  if (positive_levels) {
+    for (double x : data.level)
+      if (x < 0) throw std::invalid_argument("fit: the " + std::string(family_name(o.family)) + " family needs levels >= 0");
+    lo = std::numeric_limits<double>::infinity();
+    for (double x : data.level) if (x > 0) lo = std::min(lo, x);
+    if (!std::isfinite(lo) || lo == hi) throw std::invalid_argument("fit: need at least two distinct positive levels");
+  }
+
+  Model m{&data, o.family, o.task, o.lambda_min, o.lambda_max, o.lambda_max > o.lambda_min, false, 0.0, o.gamma_max, {}, {}};
+  {
+    const double span = hi - lo;
+    if (positive_levels) {
+      m.u_lo[0] = std::log(lo) - 5; m.u_hi[0] = std::log(hi) + 5;
+      m.u_lo[1] = std::log(0.05); m.u_hi[1] = std::log(50.0);
+    } else {
+      m.u_lo[0] = lo - 5 * span; m.u_hi[0] = hi + 5 * span;
+      m.u_lo[1] = std::log(1e-4 * span); m.u_hi[1] = std::log(100 * span);
+    }
+    m.u_lo[2] = -30; m.u_hi[2] = 30;
+    m.u_lo[3] = -30; m.u_hi[3] = 30;
+  }
+  const bool yes_no = o.task == Task::YesNo;
+  // Starting guess rate: the response rate at the lowest level.
+  const double low_rate = std::clamp((data.k.front() + 0.5) / (data.n.front() + 1.0), 0.02, o.gamma_max - 0.02);
+  if (yes_no) {
+    m.fourth_free = o.fixed_gamma < 0;
+    if (!m.fourth_free) {
+      if (!(o.fixed_gamma > 0 && o.fixed_gamma < 1)) throw std::invalid_argument("fit: a fixed guess rate must lie in (0, 1)");
+      m.fourth_fixed = m.sdt_yes_no() ? -normal_quantile(o.fixed_gamma) : o.fixed_gamma;
+    }
+  }
+
+  // Coarse grid for the start.
+  std::vector<double> alphas, betas;
+  for (int i = 0; i < 7; ++i) {
+    const double t = (i + 0.5) / 7.0;
+    alphas.push_back(positive_levels ? std::log(lo) + t * (std::log(hi) - std::log(lo)) : lo + t * (hi - lo));
+  }
+  switch (o.family) {
+    case Family::CumulativeNormal:
+    case Family::Logistic:
+      for (double f : {0.03, 0.1, 0.3, 1.0}) betas.push_back(std::log(f * (hi - lo)));
+      break;
+    case Family::Weibull: for (double b : {1.0, 2.0, 4.0}) betas.push_back(std::log(b)); break;
+    case Family::SignalDetection: for (double b : {0.6, 1.0, 1.6, 2.5}) betas.push_back(std::log(b)); break;
+  }
+  double u[4] = {0, 0, 0, 0};
+  u[2] = 0.0;  // lambda in the middle of its range
+  if (m.fourth_free) u[3] = m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max);
+  double best = std::numeric_limits<double>::infinity();
+  double best_u[2] = {alphas[3], betas[1]};
+  for (double a : alphas)
+    for (double b : betas) {
+      u[0] = a;
+      u[1] = b;
+      double c = 0;
+      m(u, &c);
+      if (c < best) { best = c; best_u[0] = a; best_u[1] = b; }
+    }
+  u[0] = best_u[0];
+  u[1] = best_u[1];
+
+  ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<Model, 4>(new Model(m)));
+  ceres::GradientProblemSolver::Options options;
+  options.max_num_iterations = 500;
+  options.function_tolerance = 1e-13;
+  options.gradient_tolerance = 1e-11;
+  options.parameter_tolerance = 1e-12;
+  options.logging_type = ceres::SILENT;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(options, problem, u, &summary);
+
+  FitResult r;
+  r.family = o.family;
+  r.task = o.task;
+  double a, b, l, f;
+  m.natural(u, a, b, l, f);
+  r.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE && std::isfinite(a) &&
+                std::isfinite(b) && std::isfinite(l) && std::isfinite(f);
+  if (!r.converged) {
+    r.message = "the solver did not converge: " + summary.message;
+    if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(l) || !std::isfinite(f)) {
+      const double grid_best[4] = {best_u[0], best_u[1], 0.0, m.fourth_free && m.sdt_yes_no() ? -normal_quantile(low_rate) : (m.fourth_free ? logit(low_rate / o.gamma_max) : 0.0)};
+      m.natural(grid_best, a, b, l, f);  // report the grid's best start rather than NaN
+    }
+  }
+  r.params.alpha = a;
+  r.params.beta = b;
+  r.params.lambda = l;
+  if (m.sdt_yes_no()) { r.criterion = f; r.params.gamma = normal_cdf(-f); }
+  else r.params.gamma = yes_no ? f : 0.5;
+
+  // Log-likelihood and deviance.
+  r.loglik = 0;
+  r.deviance = 0;
+  for (std::size_t i = 0; i < data.level.size(); ++i) {
+    const double p = std::clamp(r.probability(data.level[i]), kEps, 1 - kEps);
+    const double k = data.k[i], n = data.n[i];
+    r.loglik += std::lgamma(n + 1) - std::lgamma(k + 1) - std::lgamma(n - k + 1) + k * std::log(p) + (n - k) * std::log(1 - p);
+    if (k > 0) r.deviance += 2 * k * std::log(k / (n * p));
+    if (n - k > 0) r.deviance += 2 * (n - k) * std::log((n - k) / (n * (1 - p)));
+  }
+
+  // Standard errors from the observed information in natural parameters; parameters that are
+  // fixed or sit on a bound have none (0).
+  const double theta[4] = {a, b, l, f};
+  std::vector<int> free_params = {0, 1};
+  if (m.lambda_free && l > o.lambda_min + 1e-4 && l < o.lambda_max - 1e-4) free_params.push_back(2);
+  if (m.fourth_free && (m.sdt_yes_no() || (f > 1e-4 && f < o.gamma_max - 1e-4))) free_params.push_back(3);
+  const auto nll = [&](const double* t) { return m.nll_natural(t[0], t[1], t[2], t[3]); };
+  const int q = static_cast<int>(free_params.size());
+  Eigen::MatrixXd h(q, q);
+  double step[4];
+  for (int i = 0; i < 4; ++i) step[i] = 1e-4 * std::max(std::abs(theta[i]), 1e-2);
+  for (int i = 0; i < q; ++i)
+    for (int j = i; j < q; ++j) {
+      const int pi = free_params[i], pj = free_params[j];
+      double t[4];
+      double s = 0;
+      for (int si : {1, -1})
+        for (int sj : {1, -1}) {
+          std::copy(theta, theta + 4, t);
+          t[pi] += si * step[pi];
+          t[pj] += sj * step[pj];
+          s += si * sj * nll(t);
+        }
+      h(i, j) = h(j, i) = s / (4 * step[pi] * step[pj]);
+    }
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
+  double* se[4] = {&r.se.alpha, &r.se.beta, &r.se.lambda, &r.se.gamma};
+  r.se = {0, 0, 0, 0};
+  if (ldlt.info() == Eigen::Success && ldlt.isPositive() && (ldlt.vectorD().array() > 0).all()) {
+    const Eigen::MatrixXd cov = ldlt.solve(Eigen::MatrixXd::Identity(q, q));
+    for (int i = 0; i < q; ++i) *se[free_params[i]] = std::sqrt(std::max(0.0, cov(i, i)));
+    if (m.sdt_yes_no() && q == 4) r.se.gamma *= std::exp(-0.5 * f * f) / std::sqrt(2 * M_PI);  // delta method for Phi(-c)
+  } else if (r.message.empty()) {
+    r.message = "standard errors unavailable: the information matrix is not positive definite";
+  }
+  return r;
+}
+
+double threshold(const FitResult& r, const Target& t) {
+  const Parameters& p = r.params;
+  const auto core_inverse = [&](double f) {
+    if (!(f > 0 && f < 1)) throw std::domain_error("threshold: the fitted function never reaches the target");
+    switch (r.family) {
+      case Family::CumulativeNormal: return p.alpha + p.beta * normal_quantile(f);
+      case Family::Logistic: return p.alpha + p.beta * std::log(f / (1 - f));
+      case Family::Weibull: return p.alpha * std::pow(-std::log(1 - f), 1 / p.beta);
+      case Family::SignalDetection: break;
+    }
+    throw std::logic_error("core_inverse on sdt");
+  };
+  if (r.family == Family::SignalDetection) {
+    double d = t.value;
+    if (t.kind == Target::Kind::Probability) {
+      const double core = (t.value - 0.5 * p.lambda) / (1 - p.lambda);
+      if (!(core > 0 && core < 1)) throw std::domain_error("threshold: the fitted function never reaches the target");
+      d = r.task == Task::TwoInterval ? std::sqrt(2.0) * normal_quantile(core) : normal_quantile(core) + r.criterion;
+    }
+    if (!(d > 0)) throw std::domain_error("threshold: the target is at or below chance (d' <= 0)");
+    return p.alpha * std::pow(d, 1 / p.beta);
+  }
+  if (t.kind == Target::Kind::Probability) return core_inverse((t.value - p.gamma) / (1 - p.gamma - p.lambda));
+  if (r.task == Task::TwoInterval) return core_inverse(2 * normal_cdf(t.value / std::sqrt(2.0)) - 1);
+  if (!(p.gamma > 0 && p.gamma < 1)) throw std::domain_error("threshold: d' needs a guess rate strictly between 0 and 1");
+  const double hit = normal_cdf(t.value + normal_quantile(p.gamma));
+  return core_inverse((hit - p.gamma) / (1 - p.gamma));
+}
+
+}  // namespace ballistic::analysis

@@ -1,0 +1,196 @@
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "ballistic/analysis/bootstrap.h"
+#include "ballistic/analysis/fit.h"
+#include "ballistic/staircase/interleave.h"
+#include "ballistic/staircase/observer.h"
+
+using namespace ballistic::analysis;
+using ballistic::staircase::normal_cdf;
+using ballistic::staircase::normal_quantile;
+
+namespace {
+
+const std::vector<double> kLevels = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.6};
+
+// Expected counts exactly psi(x) * n: noiseless data.
+Data noiseless(Family f, Task t, Parameters p, double fourth, double n = 40) {
+  std::vector<double> k, nn;
+  for (double x : kLevels) {
+    k.push_back(n * probability(f, t, p.alpha, p.beta, p.lambda, fourth, x));
+    nn.push_back(n);
+  }
+  return Data::grouped(kLevels, k, nn);
+}
+
+Data simulated(Family f, Task t, Parameters p, double fourth, int per_level, std::mt19937_64& rng) {
+  std::vector<double> k, n;
+  for (double x : kLevels) {
+    const double prob = probability(f, t, p.alpha, p.beta, p.lambda, fourth, x);
+    int hits = 0;
+    for (int i = 0; i < per_level; ++i) hits += ballistic::staircase::uniform_unit(rng) < prob;
+    k.push_back(hits);
+    n.push_back(per_level);
+  }
+  return Data::grouped(kLevels, k, n);
+}
+
+}  // namespace
+
+TEST(Fit, NoiselessDataGivesBackTheParameters) {
+  struct Case { Family f; Task t; Parameters p; double fourth; };
+  const Case cases[] = {
+      {Family::CumulativeNormal, Task::TwoInterval, {0.2, 0.08, 0.0, 0.5}, 0.5},
+      {Family::Logistic, Task::TwoInterval, {0.25, 0.05, 0.03, 0.5}, 0.5},
+      {Family::Weibull, Task::TwoInterval, {0.2, 2.5, 0.02, 0.5}, 0.5},
+      {Family::SignalDetection, Task::TwoInterval, {0.1, 1.2, 0.0, 0.5}, 0.0},
+      {Family::CumulativeNormal, Task::YesNo, {0.25, 0.1, 0.02, 0.12}, 0.12},
+      {Family::SignalDetection, Task::YesNo, {0.15, 1.0, 0.0, 0.0}, 1.1},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(family_name(c.f)) + " " + std::string(task_name(c.t)));
+    FitOptions o;
+    o.family = c.f;
+    o.task = c.t;
+    const FitResult r = fit(noiseless(c.f, c.t, c.p, c.fourth), o);
+    EXPECT_TRUE(r.converged) << r.message;
+    EXPECT_NEAR(r.params.alpha / c.p.alpha, 1.0, 1e-4);
+    EXPECT_NEAR(r.params.beta / c.p.beta, 1.0, 1e-4);
+    EXPECT_NEAR(r.params.lambda, c.p.lambda, 1e-4);
+    if (c.t == Task::YesNo && c.f != Family::SignalDetection) EXPECT_NEAR(r.params.gamma, c.p.gamma, 1e-4);
+    if (c.f == Family::SignalDetection && c.t == Task::YesNo) EXPECT_NEAR(r.criterion, c.fourth, 1e-4);
+    EXPECT_NEAR(r.deviance, 0.0, 1e-6);
+    EXPECT_GT(r.se.alpha, 0.0);
+  }
+}
+
+TEST(Fit, ThresholdsInvertTheFunction) {
+  FitResult r;
+  r.family = Family::CumulativeNormal;
+  r.task = Task::TwoInterval;
+  r.params = {0.3, 0.1, 0.02, 0.5};
+  const double t = threshold(r, Target::probability(0.75));
+  EXPECT_NEAR(r.probability(t), 0.75, 1e-12);
+  // d' target in 2AFC: Pc = Phi(d'/sqrt 2) of the lapse-free function.
+  const double td = threshold(r, Target::dprime(1.0));
+  EXPECT_NEAR(0.5 + 0.5 * normal_cdf((td - 0.3) / 0.1), normal_cdf(1 / std::sqrt(2.0)), 1e-12);
+  r.family = Family::SignalDetection;
+  r.params = {0.1, 1.0, 0.0, 0.5};
+  EXPECT_NEAR(threshold(r, Target::dprime(0.25)), 0.025, 1e-12);
+  EXPECT_THROW(threshold(r, Target::probability(0.3)), std::domain_error);
+}
+
+// Done-when 2: honest intervals on simulated data sets.
+namespace {
+void coverage(Task task, Family family, Parameters truth, double fourth, Target target, double true_threshold) {
+  std::mt19937_64 rng(2024);
+  const int sets = 200;
+  int covered = 0;
+  std::vector<double> fitted;
+  FitOptions o;
+  o.family = family;
+  o.task = task;
+  BootstrapOptions b;
+  b.samples = 1000;
+  b.target = target;
+  for (int s = 0; s < sets; ++s) {
+    const Data d = simulated(family, task, truth, fourth, 200 / 7 + 1, rng);  // 203 trials, 7 levels
+    const FitResult r = fit(d, o);
+    b.seed = 1000 + s;
+    const BootstrapResult br = bootstrap(d, o, r, b);
+    covered += br.threshold_ci[0] <= true_threshold && true_threshold <= br.threshold_ci[1];
+    fitted.push_back(br.threshold);
+  }
+  std::sort(fitted.begin(), fitted.end());
+  const double median = fitted[sets / 2];
+  std::printf("coverage %d / %d, median threshold %.4f vs true %.4f\n", covered, sets, median, true_threshold);
+  EXPECT_GE(covered, 176);  // 88 %
+  EXPECT_LE(covered, 198);  // 99 %
+  EXPECT_NEAR(median / true_threshold, 1.0, 0.03);
+}
+}  // namespace
+
+TEST(Bootstrap, TwoIntervalCoverage) {
+  const Parameters truth{0.25, 0.1, 0.0, 0.5};
+  // 75 % correct: (0.75 - 0.5) / 0.5 = Phi((x - alpha) / beta) = 0.5, so x = alpha.
+  coverage(Task::TwoInterval, Family::CumulativeNormal, truth, 0.5, Target::probability(0.75), 0.25);
+}
+
+TEST(Bootstrap, YesNoCoverageWithFreeGuessRate) {
+  const Parameters truth{0.25, 0.1, 0.0, 0.1};
+  // 55 % yes: F = (0.55 - 0.1) / 0.9 = 0.5 at x = alpha.
+  coverage(Task::YesNo, Family::CumulativeNormal, truth, 0.1, Target::probability(0.55), 0.25);
+}
+
+TEST(Bootstrap, IsReproducibleAndThreadIndependent) {
+  std::mt19937_64 rng(5);
+  const Data d = simulated(Family::CumulativeNormal, Task::TwoInterval, {0.25, 0.1, 0.0, 0.5}, 0.5, 30, rng);
+  FitOptions o;
+  const FitResult r = fit(d, o);
+  BootstrapOptions b;
+  b.samples = 100;
+  b.threads = 1;
+  const BootstrapResult one = bootstrap(d, o, r, b);
+  b.threads = 2;
+  const BootstrapResult two = bootstrap(d, o, r, b);
+  EXPECT_EQ(one.threshold_ci, two.threshold_ci);
+  EXPECT_EQ(one.deviance_p, two.deviance_p);
+  EXPECT_GT(one.deviance_p, 0.0);
+  EXPECT_LE(one.deviance_p, 1.0);
+}
+
+TEST(Fit, DegenerateDataIsRefusedOrBounded) {
+  FitOptions o;
+  // One level, no rows, bad counts: clear errors.
+  EXPECT_THROW(fit(Data::grouped({0.2}, {10}, {20}), o), std::invalid_argument);
+  EXPECT_THROW(fit(Data{}, o), std::invalid_argument);
+  EXPECT_THROW(Data::grouped({0.1, 0.2}, {-1, 3}, {5, 5}), std::invalid_argument);
+  EXPECT_THROW(Data::grouped({0.1, 0.2}, {6, 3}, {5, 5}), std::invalid_argument);
+  EXPECT_THROW(Data::grouped({0.1, 0.2}, {1, 3}, {0, 5}), std::invalid_argument);
+  EXPECT_THROW(Data::grouped({0.1, NAN}, {1, 3}, {5, 5}), std::invalid_argument);
+  // All correct, all wrong: finite parameters, never NaN.
+  for (double frac : {0.0, 1.0}) {
+    std::vector<double> k, n;
+    for (std::size_t i = 0; i < kLevels.size(); ++i) { k.push_back(frac * 20); n.push_back(20); }
+    const FitResult r = fit(Data::grouped(kLevels, k, n), o);
+    EXPECT_TRUE(std::isfinite(r.params.alpha) && std::isfinite(r.params.beta) && std::isfinite(r.params.lambda));
+    EXPECT_TRUE(std::isfinite(r.loglik) && std::isfinite(r.deviance));
+  }
+  o.family = Family::Weibull;
+  EXPECT_THROW(fit(Data::grouped({-0.1, 0.2}, {1, 3}, {5, 5}), o), std::invalid_argument);
+}
+
+TEST(Comparison, LikelihoodRatioKeepsItsSizeAndHasPower) {
+  FitOptions o;
+  o.lambda_max = 0.0;  // two free parameters: threshold and slope
+  ComparisonOptions c;
+  c.samples = 100;
+  std::mt19937_64 rng(77);
+  const Parameters base{0.25, 0.08, 0.0, 0.5}, harder{0.25 * 1.3, 0.08, 0.0, 0.5};
+  int rejected_same = 0, rejected_different = 0;
+  const int pairs = 200;
+  for (int i = 0; i < pairs; ++i) {
+    c.seed = i + 1;
+    const Data a = simulated(Family::CumulativeNormal, Task::TwoInterval, base, 0.5, 29, rng);
+    const Data b = simulated(Family::CumulativeNormal, Task::TwoInterval, base, 0.5, 29, rng);
+    rejected_same += compare_conditions(a, b, o, c).p_monte_carlo < 0.05;
+    if (i < 60) {
+      const Data h = simulated(Family::CumulativeNormal, Task::TwoInterval, harder, 0.5, 29, rng);
+      rejected_different += compare_conditions(a, h, o, c).p_monte_carlo < 0.05;
+    }
+  }
+  std::printf("size %d / %d, power %d / 60\n", rejected_same, pairs, rejected_different);
+  EXPECT_GE(rejected_same, 3);    // about 5 % of 200 = 10
+  EXPECT_LE(rejected_same, 20);
+  EXPECT_GT(rejected_different, 30);  // most pairs with a 30 % threshold difference
+}
+
+TEST(Comparison, ChiSquaredSurvival) {
+  EXPECT_NEAR(chi_squared_sf(5.991464547, 2), 0.05, 1e-9);
+  EXPECT_NEAR(chi_squared_sf(3.841458821, 1), 0.05, 1e-9);
+  EXPECT_NEAR(chi_squared_sf(7.814727903, 3), 0.05, 1e-9);
+  EXPECT_NEAR(chi_squared_sf(30.0, 3), 1.3800570312932e-06, 1e-12);
+}
