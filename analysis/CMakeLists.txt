@@ -8,6 +8,8 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 add_library(ballistic_analysis
   src/fit.cpp
   src/bootstrap.cpp
+  src/detection.cpp
+  src/metric.cpp
 )
 add_library(ballistic::analysis ALIAS ballistic_analysis)
 target_include_directories(ballistic_analysis PUBLIC include)

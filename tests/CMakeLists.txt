@@ -32,6 +32,7 @@ gtest_discover_tests(staircase_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(analysis_tests
   analysis/fit_test.cpp
+  analysis/detection_metric_test.cpp
 )
 target_link_libraries(analysis_tests PRIVATE ballistic::analysis GTest::gtest_main)
 target_include_directories(analysis_tests PRIVATE .)

@@ -116,15 +116,29 @@ void timewarp(const Motion& src, const FlightPhase& flight, const BallisticFit& 
   }
 }
 
+namespace {
+// The paper's Deseam cubic at u in [0, 1] over a window of w seconds.
+double seam_cubic(double dy, double dv, double w, double u) {
+  return ((-2.0 * dy + w * dv) * u + (3.0 * dy - w * dv)) * u * u;
+}
+}  // namespace
+
 void deseam(double dy, double dv, double t_a, double t_b, double dt, std::span<glm::dvec3> root) {
   const double w = t_b - t_a;
   if (!(w > 0.0)) throw std::invalid_argument("deseam: the window must have positive length");
-  const double p = -2.0 * dy + w * dv, q = 3.0 * dy - w * dv;
   for (std::size_t i = 0; i < root.size(); ++i) {
     const double t = i * dt;
     if (t < t_a - 1e-9 * w || t > t_b + 1e-9 * w) continue;
-    const double u = (t - t_a) / w;
-    root[i].y += (p * u + q) * u * u;
+    root[i].y += seam_cubic(dy, dv, w, (t - t_a) / w);
+  }
+}
+
+void deseam_after_landing(double dv, double offset, double w, double dt, std::span<glm::dvec3> root) {
+  if (!(w > 0.0)) throw std::invalid_argument("deseam: the window must have positive length");
+  for (std::size_t i = 0; i < root.size(); ++i) {
+    const double tau = offset + i * dt;  // seconds after landing
+    if (tau < 0.0 || tau > w) continue;
+    root[i].y += seam_cubic(0.0, -dv, w, 1.0 - tau / w);
   }
 }
 

@@ -126,21 +126,28 @@ StimulusSummary apply_error(const SourceJump& source, const ErrorSpec& spec, Mot
   // error still rising at e_v covers the part of a frame between the last flight row and t_n.
   glm::dvec3 landing_shift = ws.root[flight_rows] - ws.base[flight_rows];
   landing_shift.y += e_v * (t_n - flight_rows * dt);
-  if (warp) {
-    // The new flight lands at the source's landing height (Duration); close the remaining
-    // velocity seam, V_i + G' t_n + E against the source's V_i + G t_m, over the post-ramp part.
-    // The paper starts the window 0.2 s after takeoff; a short gravity-error flight starts it
-    // half-way instead.
-    const double dv = fit.gravity * t_m - (new_gravity * t_n + e_v);
-    deseam(0.0, dv, vertical ? ramp_b * dt : std::min(ramp_b * dt, 0.5 * t_n), t_n, dt, ws.root);
-  }
   for (std::size_t i = 0; i < n; ++i) {
     auto r = out.frame(T + static_cast<int>(i));
     r[cols[0]] = ws.root[i].x; r[cols[1]] = ws.root[i].y; r[cols[2]] = ws.root[i].z;
   }
-  for (int f = T + flight_rows + 1; f < out.frames; ++f) {
+  const int first_after = T + flight_rows + 1;
+  for (int f = first_after; f < out.frames; ++f) {
     auto r = out.frame(f);
     for (int a = 0; a < 3; ++a) r[cols[a]] += landing_shift[a];
+  }
+  if (warp && first_after < out.frames) {
+    // The new flight lands at the source's landing height (Duration) but with its own vertical
+    // velocity, V_i + G' t_n + E against the source's V_i + G t_m: the first 0.1 s after landing
+    // take up the difference (Deseam, mirrored), so the flight itself stays ballistic.
+    const double dv = (new_gravity * t_n + e_v) - fit.gravity * t_m;
+    const auto after = static_cast<std::size_t>(out.frames - first_after);
+    ws.root.resize(after);
+    for (std::size_t i = 0; i < after; ++i) {
+      auto r = out.frame(first_after + static_cast<int>(i));
+      ws.root[i] = {r[cols[0]], r[cols[1]], r[cols[2]]};
+    }
+    deseam_after_landing(dv, (flight_rows + 1) * dt - t_n, kLandingSeam, dt, ws.root);
+    for (std::size_t i = 0; i < after; ++i) out.frame(first_after + static_cast<int>(i))[cols[1]] = ws.root[i].y;
   }
   return summary;
 }

@@ -52,4 +52,13 @@ void timewarp(const Motion& source, const FlightPhase& flight, const BallisticFi
 // paper's (-2dY + w dV) x^3 + (3dY - w dV) x^2 over a window of w seconds.
 void deseam(double dy, double dv, double t_a, double t_b, double frame_time, std::span<glm::dvec3> root);
 
+// Deseam mirrored into the first `window` seconds after landing, which is where apply_error
+// closes a warped flight's velocity seam: the flight stays exactly ballistic (so eq. 2's
+// effective gravity is the one asked for), and the root after landing starts with the flight's
+// vertical velocity (`dv` m/s above the source's) and rejoins the source's path by the window's
+// end: C(tau) = D(1 - tau / window) with dY = 0 and dV = -dv. `root[i]` is at time
+// t_landing + i * frame_time (i >= 1 lies after the landing).
+void deseam_after_landing(double dv, double t_landing_offset, double window, double frame_time,
+                          std::span<glm::dvec3> root);
+
 }  // namespace ballistic

@@ -40,6 +40,8 @@ void validate(const ErrorSpec& spec);
 // Where the error sits, from the paper: ramped in from 0.1 s to 0.2 s after the flight starts.
 inline constexpr double kRampStart = 0.1;  // s
 inline constexpr double kRampEnd = 0.2;    // s
+// How long after landing a warped flight's velocity seam is closed (the paper's 0.1 s factor).
+inline constexpr double kLandingSeam = 0.1;  // s
 
 // Reusable scratch memory: after the first few calls apply_error allocates nothing.
 struct StimulusWorkspace {
@@ -55,7 +57,8 @@ struct StimulusSummary {
 // Writes into `out` (its buffers are reused) the source motion with the error added at the
 // source's capture rate: frames before the flight are identical, the flight carries the error,
 // and the frames after it are the source's, moved by the landing offset (appendix: "the position
-// change of the last frame of the flight phase was added to all subsequent frames").
+// change of the last frame of the flight phase was added to all subsequent frames"); a warped
+// flight's velocity seam is closed in the first 0.1 s after landing (deseam_after_landing).
 // Throws std::invalid_argument for a bad spec, std::domain_error for a jump that cannot land.
 StimulusSummary apply_error(const SourceJump& source, const ErrorSpec& spec, Motion& out,
                             StimulusWorkspace& workspace);

@@ -1,0 +1,173 @@
+#include <cmath>
+#include <fstream>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "ballistic/analysis/detection.h"
+#include "ballistic/analysis/metric.h"
+#include "ballistic/stimulus/bvh.h"
+#include "ballistic/stimulus/perturb.h"
+#include "ballistic/stimulus/synthetic.h"
+#include "ballistic/staircase/observer.h"
+#include "support.h"
+
+using namespace ballistic;
+using namespace ballistic::analysis;
+using namespace ballistic::testing;
+
+TEST(Dprime, PapersExamples) {
+  BALLISTIC_REQUIRE_SHARED();
+  const auto rows = read_tsv(shared_dir() / "reference" / "dprime_examples.tsv");
+  ASSERT_FALSE(rows.empty());
+  for (const auto& row : rows)
+    EXPECT_NEAR(dprime_yes_no(std::stod(row.at("hit_rate")), std::stod(row.at("false_alarm_rate"))),
+                std::stod(row.at("dprime")), 0.01) << row.at("hit_rate") << " " << row.at("false_alarm_rate");
+}
+
+TEST(Dprime, CorrectionsAndTwoInterval) {
+  // 20 of 20 hits: log-linear uses 20.5 / 21, half-count 1 - 1/40.
+  const double f = 0.25;
+  EXPECT_NEAR(dprime_yes_no(20, 20, 5, 20, RateCorrection::LogLinear),
+              staircase::normal_quantile(20.5 / 21) - staircase::normal_quantile(5.5 / 21), 1e-12);
+  EXPECT_NEAR(dprime_yes_no(20, 20, 5, 20, RateCorrection::HalfCount),
+              staircase::normal_quantile(1 - 1.0 / 40) - staircase::normal_quantile(f), 1e-12);
+  EXPECT_THROW(dprime_yes_no(20, 20, 5, 20, RateCorrection::None), std::domain_error);
+  EXPECT_THROW(dprime_yes_no(21, 20, 5, 20), std::invalid_argument);
+  EXPECT_NEAR(dprime_2afc(staircase::normal_cdf(1.0 / std::sqrt(2.0))), 1.0, 1e-12);
+  EXPECT_NEAR(dprime_2afc(0.5), 0.0, 1e-12);
+}
+
+TEST(Ratings, BinormalFitRecoversThePlantedModel) {
+  // Expected rating counts from signal N(1.5, 1.2) and noise N(0, 1) with fixed criteria.
+  const double mu = 1.5, sigma = 1.2;
+  const double t[9] = {2.5, 2.0, 1.5, 1.0, 0.5, 0.0, -0.5, -1.0, -1.5};
+  RatingData d;
+  for (int k = 0; k < 10; ++k) {
+    const double hi = k == 0 ? 1.0 : staircase::normal_cdf(t[k - 1]), lo = k == 9 ? 0.0 : staircase::normal_cdf(t[k]);
+    const double his = k == 0 ? 1.0 : staircase::normal_cdf((t[k - 1] - mu) / sigma),
+                 los = k == 9 ? 0.0 : staircase::normal_cdf((t[k] - mu) / sigma);
+    d.noise[k] = 1000 * (hi - lo);
+    d.signal[k] = 1000 * (his - los);
+  }
+  d.signal_yes = 700; d.signal_n = 1000; d.noise_yes = 300; d.noise_n = 1000;
+  const RocFit r = sensitivity_from_ratings(d);
+  EXPECT_TRUE(r.from_ratings);
+  EXPECT_NEAR(r.mu, mu, 1e-3);
+  EXPECT_NEAR(r.sigma, sigma, 1e-3);
+  EXPECT_NEAR(r.d_a, mu * std::sqrt(2 / (1 + sigma * sigma)), 1e-3);
+}
+
+TEST(Ratings, OnlyZerosAndNinesFallBackToTheClassification) {
+  RatingData d;
+  d.signal[0] = 30; d.signal[9] = 10;
+  d.noise[0] = 8; d.noise[9] = 32;
+  d.signal_yes = 30; d.signal_n = 40; d.noise_yes = 8; d.noise_n = 40;
+  const RocFit r = sensitivity_from_ratings(d);
+  EXPECT_FALSE(r.from_ratings);
+  EXPECT_NEAR(r.d_a, dprime_yes_no(30, 40, 8, 40), 1e-12);
+}
+
+TEST(Regression, LineThroughThePointsPlusTheOrigin) {
+  // Normal equations: residuals sum to zero and are orthogonal to E, the origin included.
+  const std::vector<double> e = {0.05, 0.1, 0.2}, d = {0.3, 0.5, 1.1};
+  const Line l = regression_with_origin(e, d);
+  double r0 = 0 - l.intercept, s = r0, se = 0;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const double r = d[i] - (l.intercept + l.slope * e[i]);
+    s += r;
+    se += r * e[i];
+  }
+  EXPECT_NEAR(s, 0.0, 1e-12);
+  EXPECT_NEAR(se, 0.0, 1e-12);
+  EXPECT_NEAR(magnitude_at({0.05, 2.0}, 0.25), 0.1, 1e-12);
+  EXPECT_THROW(magnitude_at({0.0, 0.0}, 0.25), std::domain_error);
+}
+
+TEST(Regression, Table2FollowsFromTable1) {
+  BALLISTIC_REQUIRE_SHARED();
+  std::map<std::string, Line> lines;
+  for (const auto& row : read_tsv(shared_dir() / "reference" / "table1_sensitivity.tsv"))
+    lines[row.at("condition")] = {std::stod(row.at("intercept")), std::stod(row.at("slope"))};
+  for (const auto& row : read_tsv(shared_dir() / "reference" / "table2_thresholds.tsv")) {
+    const std::string v = row.at("variety");
+    const double d = std::stod(row.at("target_dprime"));
+    const double lower = std::stod(row.at("lower")), upper = std::stod(row.at("upper"));
+    if (v == "gravity") {
+      EXPECT_NEAR(-9.8 + magnitude_at(lines["G_decr"], d), upper, 0.15);
+      EXPECT_NEAR(-9.8 - magnitude_at(lines["G_incr"], d), lower, 0.15);
+    } else {
+      const std::string p = v == "horizontal" ? "H_" : "V_";
+      EXPECT_NEAR(magnitude_at(lines[p + "accel"], d), upper, 0.015) << v;
+      EXPECT_NEAR(-magnitude_at(lines[p + "decel"], d), lower, 0.015) << v;
+    }
+  }
+}
+
+TEST(Metric, ConstantsFileMatchesTheBuiltInDefaults) {
+  BALLISTIC_REQUIRE_SHARED();
+  std::ifstream in(shared_dir() / "reference" / "metric_constants.tsv");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const MetricThresholds t = MetricThresholds::parse_tsv(text, "metric_constants.tsv");
+  const MetricThresholds p = MetricThresholds::paper();
+  EXPECT_EQ(t.window, p.window);
+  EXPECT_EQ(t.gravity, p.gravity);
+  EXPECT_EQ(t.h_err_lower, p.h_err_lower);
+  EXPECT_EQ(t.h_err_upper, p.h_err_upper);
+  EXPECT_EQ(t.v_err_lower, p.v_err_lower);
+  EXPECT_EQ(t.v_err_upper, p.v_err_upper);
+  EXPECT_EQ(t.g_eff_lower, p.g_eff_lower);
+  EXPECT_EQ(t.g_eff_upper, p.g_eff_upper);
+  EXPECT_EQ(t.flight_clearance, p.flight_clearance);
+}
+
+TEST(Metric, BadConstantsNameTheLine) {
+  const auto message = [](const char* text) {
+    try { MetricThresholds::parse_tsv(text, "t.tsv"); } catch (const std::invalid_argument& e) { return std::string(e.what()); }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("name\tvalue\nwindow\tabc\n").find("t.tsv:2:"), std::string::npos);
+  EXPECT_NE(message("name\tvalue\nwarp\t1\n").find("unknown constant 'warp'"), std::string::npos);
+  EXPECT_NE(message("name\tvalue\nh_err_upper\t-1\n").find("straddle"), std::string::npos);
+  EXPECT_NE(message("window\t0.1\n").find("t.tsv:1:"), std::string::npos);
+  EXPECT_EQ(message("name\tvalue\nh_err_upper\t0.2\n"), "no error");
+}
+
+TEST(Metric, PassesTheBuiltInJumps) {
+  for (int i = 1; i <= 7; ++i) {
+    const MetricResult r = evaluate_metric(builtin_jump(i));
+    EXPECT_TRUE(r.pass) << "jump " << i << ": g_eff " << r.g_eff << ", h " << r.h_err_min << ".." << r.h_err_max
+                        << ", v " << r.v_err_min << ".." << r.v_err_max;
+    EXPECT_NEAR(r.g_eff, -9.8, 1e-6);
+    EXPECT_NEAR(r.h_err_max, 0.0, 1e-6);
+  }
+}
+
+TEST(Metric, RecoversInjectedErrors) {
+  std::vector<Motion> sources;
+  for (int i = 1; i <= 7; ++i) sources.push_back(builtin_jump(i));
+  for (const auto& clip : cmu_clips()) sources.push_back(read_bvh(clip));
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    SCOPED_TRACE("source " + std::to_string(s));
+    const SourceJump src = prepare_source(sources[s]);
+    // Eq. 2 reads two single-frame velocities; on a capture clip their noise moves g_eff by up
+    // to about 8 % (the clip's own g_eff is off its fitted gravity by as much), so the 3 % check
+    // is made on the built-in jumps and the CMU clips get the looser one.
+    const double tolerance = s < 7 ? 0.03 : 0.10;
+    for (double g : {-7.0, -9.0, -11.0, -13.0}) {
+      const MetricResult r = evaluate_metric(apply_error(src, ErrorSpec::gravity_error(g)));
+      EXPECT_NEAR(r.g_eff, g, tolerance * std::abs(g)) << "G' " << g;
+    }
+    if (s >= 7) continue;  // capture noise hides small velocity errors in the CMU clips' own windows
+    for (double e : {-0.5, -0.2, -0.1, 0.1, 0.2, 0.5}) {
+      const MetricResult r = evaluate_metric(apply_error(src, ErrorSpec::horizontal_error(e)));
+      const double extreme = e > 0 ? r.h_err_max : r.h_err_min;
+      EXPECT_NEAR(extreme, e, 0.1 * std::abs(e)) << "E " << e;
+    }
+    // Within Table 2's horizontal limits, [-0.13, 0.10] m/s, a motion passes; beyond, it fails.
+    for (double e : {-0.3, -0.2, -0.1, 0.05, 0.15, 0.3}) {
+      const MetricResult r = evaluate_metric(apply_error(src, ErrorSpec::horizontal_error(e)));
+      EXPECT_EQ(r.pass, e > -0.13 && e < 0.10) << "E " << e;
+    }
+  }
+}
