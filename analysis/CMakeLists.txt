@@ -10,6 +10,7 @@ add_library(ballistic_analysis
   src/bootstrap.cpp
   src/detection.cpp
   src/metric.cpp
+  src/plot.cpp
 )
 add_library(ballistic::analysis ALIAS ballistic_analysis)
 target_include_directories(ballistic_analysis PUBLIC include)

@@ -5,3 +5,6 @@ target_compile_definitions(bench_stimulus PRIVATE BALLISTIC_SHARED_DIR="${BALLIS
 
 add_executable(bench_staircase bench_staircase.cpp)
 target_link_libraries(bench_staircase PRIVATE ballistic::staircase benchmark::benchmark)
+
+add_executable(bench_analysis bench_analysis.cpp)
+target_link_libraries(bench_analysis PRIVATE ballistic::analysis benchmark::benchmark)

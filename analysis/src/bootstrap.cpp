@@ -71,7 +71,7 @@ BootstrapResult bootstrap(const Data& data, const FitOptions& options, const Fit
     const Data d = simulate(data, fitted, rng);
     Sample& s = samples[i];
     try {
-      const FitResult r = fit(d, options);
+      const FitResult r = refit(d, options, fitted);
       if (!r.converged) return;
       s = {true, threshold(r, b.target), r.params.alpha, r.params.beta, r.params.lambda, r.deviance};
     } catch (const std::exception&) {

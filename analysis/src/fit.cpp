@@ -144,7 +144,19 @@ double FitResult::probability(double x) const {
   return analysis::probability(family, task, params.alpha, params.beta, params.lambda, fourth, x);
 }
 
-FitResult fit(const Data& data, const FitOptions& o) {
+namespace {
+FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start, bool standard_errors);
+}  // namespace
+
+FitResult fit(const Data& data, const FitOptions& o) { return fit_impl(data, o, nullptr, true); }
+
+FitResult refit(const Data& data, const FitOptions& o, const FitResult& start, bool standard_errors) {
+  return fit_impl(data, o, &start, standard_errors);
+}
+
+namespace {
+
+FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start, bool standard_errors) {
   if (data.level.size() < 2) throw std::invalid_argument("fit: need at least two distinct levels");
   if (!(o.lambda_min >= 0 && o.lambda_max >= o.lambda_min && o.lambda_max < 0.5))
     throw std::invalid_argument("fit: lapse bounds must satisfy 0 <= min <= max < 0.5");
@@ -201,14 +213,23 @@ FitResult fit(const Data& data, const FitOptions& o) {
   if (m.fourth_free) u[3] = m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max);
   double best = std::numeric_limits<double>::infinity();
   double best_u[2] = {alphas[3], betas[1]};
-  for (double a : alphas)
-    for (double b : betas) {
-      u[0] = a;
-      u[1] = b;
-      double c = 0;
-      m(u, &c);
-      if (c < best) { best = c; best_u[0] = a; best_u[1] = b; }
-    }
+  if (start) {
+    // Back to unconstrained coordinates, kept inside the box.
+    const Parameters& p = start->params;
+    best_u[0] = m.log_alpha() ? std::log(std::max(p.alpha, 1e-300)) : p.alpha;
+    best_u[1] = std::log(std::max(p.beta, 1e-300));
+    if (m.lambda_free) u[2] = logit(std::clamp((p.lambda - o.lambda_min) / (o.lambda_max - o.lambda_min), 1e-6, 1 - 1e-6));
+    if (m.fourth_free) u[3] = m.sdt_yes_no() ? start->criterion : logit(std::clamp(p.gamma / o.gamma_max, 1e-6, 1 - 1e-6));
+  } else {
+    for (double a : alphas)
+      for (double b : betas) {
+        u[0] = a;
+        u[1] = b;
+        double c = 0;
+        m(u, &c);
+        if (c < best) { best = c; best_u[0] = a; best_u[1] = b; }
+      }
+  }
   u[0] = best_u[0];
   u[1] = best_u[1];
 
@@ -253,6 +274,8 @@ FitResult fit(const Data& data, const FitOptions& o) {
     if (n - k > 0) r.deviance += 2 * (n - k) * std::log((n - k) / (n * (1 - p)));
   }
 
+  r.se = {0, 0, 0, 0};
+  if (!standard_errors) return r;
   // Standard errors from the observed information in natural parameters; parameters that are
   // fixed or sit on a bound have none (0).
   const double theta[4] = {a, b, l, f};
@@ -280,7 +303,6 @@ FitResult fit(const Data& data, const FitOptions& o) {
     }
   Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
   double* se[4] = {&r.se.alpha, &r.se.beta, &r.se.lambda, &r.se.gamma};
-  r.se = {0, 0, 0, 0};
   if (ldlt.info() == Eigen::Success && ldlt.isPositive() && (ldlt.vectorD().array() > 0).all()) {
     const Eigen::MatrixXd cov = ldlt.solve(Eigen::MatrixXd::Identity(q, q));
     for (int i = 0; i < q; ++i) *se[free_params[i]] = std::sqrt(std::max(0.0, cov(i, i)));
@@ -290,6 +312,8 @@ FitResult fit(const Data& data, const FitOptions& o) {
   }
   return r;
 }
+
+}  // namespace
 
 double threshold(const FitResult& r, const Target& t) {
   const Parameters& p = r.params;

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", BALLISTIC_VERSION_STRING);
   ballistic::cli::add_motion_commands(app);
   ballistic::cli::add_staircase_commands(app);
+  ballistic::cli::add_analysis_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -41,7 +41,11 @@ fs::path scratch(const std::string& name) {
   return d;
 }
 
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string quoted(const fs::path& p) {
+  std::string q = "'";
+  q.append(p.string()).append("'");
+  return q;
+}
 
 }  // namespace
 
@@ -143,7 +147,9 @@ TEST(Cli, MalformedFilesGiveOneLineErrors) {
       const Outcome r = run(cmd);
       EXPECT_EQ(r.status, 1) << cmd << ": " << r.err;
       EXPECT_NE(r.err.find(bad.string()), std::string::npos) << r.err;
-      if (row.at("line") != "0") EXPECT_NE(r.err.find(bad.string() + ":" + row.at("line") + ":"), std::string::npos) << r.err;
+      if (row.at("line") != "0") {
+        EXPECT_NE(r.err.find(bad.string() + ":" + row.at("line") + ":"), std::string::npos) << r.err;
+      }
       EXPECT_NE(r.err.find(row.at("fragment")), std::string::npos) << r.err;
       EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
       EXPECT_FALSE(fs::exists(out));
@@ -184,4 +190,93 @@ TEST(Cli, StaircaseSimRefusesBadSpecs) {
     EXPECT_NE(r.status, 0) << args;
     EXPECT_NE(r.err.find(fragment), std::string::npos) << args << ": " << r.err;
   }
+}
+
+namespace {
+fs::path write_text(const std::string& name, const std::string& text) {
+  const fs::path p = scratch("text") / name;
+  std::ofstream(p) << text;
+  return p;
+}
+}  // namespace
+
+TEST(Cli, FitPrintsTheJsonFieldsAndAPlot) {
+  const fs::path grouped = write_text("grouped.tsv", "level\tk\tn\n0.05\t15\t30\n0.1\t17\t30\n0.15\t21\t30\n0.2\t25\t30\n0.3\t28\t30\n0.4\t29\t30\n0.6\t30\t30\n");
+  const fs::path plot = scratch("fit") / "fit.png";
+  fs::remove(plot);
+  const Outcome r = run("fit " + quoted(grouped) + " --task 2afc --target 0.75 --bootstrap 200 --json --plot " + quoted(plot));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"alpha", "beta", "lambda", "gamma", "threshold", "threshold_ci", "loglik", "deviance", "converged"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_EQ(j["gamma"].get<double>(), 0.5);
+  const double t = j["threshold"].get<double>();
+  EXPECT_LT(j["threshold_ci"][0].get<double>(), t);
+  EXPECT_GT(j["threshold_ci"][1].get<double>(), t);
+  EXPECT_TRUE(fs::exists(plot));
+  EXPECT_GT(fs::file_size(plot), 5000u);
+  // Trial-level data: the same counts one row per trial give the same fit.
+  std::string trials = "level response\n";
+  const int k[] = {15, 17, 21, 25, 28, 29, 30};
+  const double lv[] = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.6};
+  for (int i = 0; i < 7; ++i)
+    for (int t2 = 0; t2 < 30; ++t2) trials += std::to_string(lv[i]) + " " + (t2 < k[i] ? "1\n" : "0\n");
+  const Outcome r2 = run("fit " + quoted(write_text("trials.tsv", trials)) + " --task 2afc --target 0.75 --bootstrap 200 --json");
+  ASSERT_EQ(r2.status, 0) << r2.err;
+  EXPECT_NEAR(nlohmann::json::parse(r2.out)["alpha"].get<double>(), j["alpha"].get<double>(), 1e-9);
+}
+
+TEST(Cli, FitRefusesBadData) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"level\tk\tn\n0.1\t3\t5\n0.2\tx\t5\n", ":3: k 'x' is not a number"},
+      {"level\tk\tn\n0.1\t-1\t5\n0.2\t3\t5\n", ":2: k must lie between 0 and n"},
+      {"level\tk\tn\n0.1\t1\t0\n0.2\t3\t5\n", ":2: n must be positive"},
+      {"level\tk\tn\n0.1\t1\t5\n", "two distinct levels"},
+      {"level\tk\n0.1\t1\n", ":1: the header"},
+      {"level response\n0.1 2\n", "response must be 0 or 1"},
+      {"", "empty file"},
+      {"level\tk\tn\n0.1\t1\t5\t7\n", "expected 3 columns"},
+      {"level\tk\tn\n", "no data rows"},
+  };
+  int i = 0;
+  for (const auto& [text, fragment] : cases) {
+    const fs::path p = write_text("bad" + std::to_string(i++) + ".tsv", text);
+    const Outcome r = run("fit " + quoted(p) + " --task 2afc --bootstrap 20");
+    EXPECT_EQ(r.status, 1) << text;
+    EXPECT_NE(r.err.find(fragment), std::string::npos) << text << " -> " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  // All correct at every level: a bounded answer, not NaN.
+  const Outcome r = run("fit " + quoted(write_text("all.tsv", "level k n\n0.1 20 20\n0.2 20 20\n0.3 20 20\n")) +
+                        " --task 2afc --bootstrap 50 --json");
+  if (r.status == 0) {
+    EXPECT_EQ(r.out.find("NaN"), std::string::npos);
+  } else {
+    EXPECT_NE(r.err.find("threshold"), std::string::npos) << r.err;
+  }
+}
+
+TEST(Cli, MetricPassesBuiltinsAndFlagsPerturbations) {
+  const fs::path dir = scratch("metric");
+  ASSERT_EQ(run("synth --out " + quoted(dir)).status, 0);
+  const Outcome ok = run("metric --json " + quoted(dir / "jump02.bvh"));
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  const auto j = nlohmann::json::parse(ok.out);
+  for (const char* key : {"g_eff", "h_err_min", "h_err_max", "v_err_min", "v_err_max", "composite_max", "pass"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j["pass"].get<bool>());
+  const fs::path g = dir / "g.bvh";
+  ASSERT_EQ(run("perturb " + quoted(dir / "jump02.bvh") + " --error gravity --magnitude -13 --out " + quoted(g)).status, 0);
+  const Outcome bad = run("metric --json " + quoted(g) + " --plot " + quoted(dir / "g.png") + " --source " + quoted(dir / "jump02.bvh"));
+  ASSERT_EQ(bad.status, 0) << bad.err;  // failing the metric is not an error
+  const auto k = nlohmann::json::parse(bad.out);
+  EXPECT_FALSE(k["pass"].get<bool>());
+  EXPECT_NEAR(k["g_eff"].get<double>(), -13.0, 0.39);
+  EXPECT_TRUE(fs::exists(dir / "g.png"));
+  // Bad input: a missing file, a bad thresholds file.
+  EXPECT_EQ(run("metric " + quoted(dir / "none.bvh")).status, 1);
+  const Outcome t = run("metric " + quoted(g) + " --thresholds " + quoted(write_text("t.tsv", "name\tvalue\nwindow\tfast\n")));
+  EXPECT_EQ(t.status, 1);
+  EXPECT_NE(t.err.find("t.tsv:2:"), std::string::npos) << t.err;
 }

@@ -54,6 +54,10 @@ struct FitResult {
 // solver does not converge. Never returns NaN parameters.
 FitResult fit(const Data& data, const FitOptions& options = {});
 
+// A refit starting from an earlier fit (a bootstrap sample, say): no grid, and no standard
+// errors unless asked for.
+FitResult refit(const Data& data, const FitOptions& options, const FitResult& start, bool standard_errors = false);
+
 // What a threshold is the level of: a probability of a positive response (lapses and guesses
 // included), or a sensitivity d' (2AFC: Pc = Phi(d'/sqrt 2); yes/no: H = Phi(d' + z(gamma))),
 // which is read off the function without lapses.

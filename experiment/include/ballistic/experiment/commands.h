@@ -18,5 +18,7 @@ class CommandError : public std::runtime_error {
 void add_motion_commands(CLI::App& app);
 // staircase-sim: Monte Carlo staircases against a simulated observer.
 void add_staircase_commands(CLI::App& app);
+// fit and metric: psychometric fits and the ballistic error metric.
+void add_analysis_commands(CLI::App& app);
 
 }  // namespace ballistic::cli

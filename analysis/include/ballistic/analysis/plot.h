@@ -1,0 +1,63 @@
+// Plots as PNG images through OpenImageIO: panels of lines, points, reference lines and
+// intervals, with ticked axes, labels and units. Text uses the DejaVu Sans font.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ballistic/analysis/fit.h"
+#include "ballistic/analysis/metric.h"
+
+namespace ballistic::analysis {
+
+struct Colour { float r, g, b; };
+inline constexpr Colour kBlue{0.12f, 0.35f, 0.75f}, kGreen{0.15f, 0.6f, 0.25f}, kRed{0.8f, 0.2f, 0.15f},
+    kGrey{0.45f, 0.45f, 0.45f}, kBlack{0.0f, 0.0f, 0.0f};
+
+struct Series {
+  enum class Style { Line, Points } style = Style::Line;
+  std::string label;
+  std::vector<double> x, y;
+  Colour colour = kBlue;
+  std::vector<double> area;   // points: relative areas (largest drawn 14 px across); empty: equal
+  std::vector<bool> hollow;   // points: drawn as rings where true
+};
+
+struct Marker {
+  enum class Kind { Vertical, Horizontal, Interval } kind = Kind::Vertical;
+  double value = 0;           // Vertical: x; Horizontal: y; Interval: the point estimate (x)
+  double low = 0, high = 0;   // Interval: [low, high] along x, drawn at height `at`
+  double at = 0;
+  Colour colour = kRed;
+  std::string label;
+};
+
+struct Panel {
+  std::string title, x_label, y_label;
+  std::vector<Series> series;
+  std::vector<Marker> markers;
+  bool y_from_zero = false;
+};
+
+// Draws the panels stacked top to bottom and writes them, atomically, as a PNG. Throws
+// std::runtime_error naming the path if it cannot be written.
+void write_png(const std::vector<Panel>& panels, const std::filesystem::path& path, int width = 900,
+               int panel_height = 520);
+
+// A fitted psychometric function over its data (point area proportional to n) with the
+// threshold and its interval.
+Panel psychometric_panel(const Data& data, const FitResult& fit, double threshold, const std::array<double, 2>& ci,
+                         const std::string& level_label);
+
+// A staircase track: the level of each trial, positive responses filled, negative hollow,
+// reversals marked.
+Panel staircase_panel(const std::vector<double>& levels, const std::vector<bool>& positive,
+                      const std::vector<int>& reversal_trials, const std::string& level_label);
+
+// Centre-of-mass velocities over the flight, along the jump and up, of a source and (optionally)
+// a modified motion, like the paper's Figure 6.
+std::vector<Panel> velocity_panels(const MetricResult& source, const MetricResult* modified);
+
+}  // namespace ballistic::analysis

@@ -1,0 +1,221 @@
+// fit and metric: psychometric fits of response data, and the ballistic error metric of a motion.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ballistic/analysis/bootstrap.h"
+#include "ballistic/analysis/metric.h"
+#include "ballistic/analysis/plot.h"
+#include "ballistic/experiment/commands.h"
+#include "ballistic/stimulus/bvh.h"
+
+namespace ballistic::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read_text(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw CommandError(path.string() + ": no such file");
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (!in && !in.eof()) throw CommandError(path.string() + ": cannot be read");
+  return ss.str();
+}
+
+// DATA.tsv: a header naming `level k n` (grouped) or `level response` (trial-level); values
+// separated by tabs or spaces; '#' lines are comments.
+analysis::Data read_data(const fs::path& path) {
+  std::istringstream in(read_text(path));
+  std::string line;
+  int line_no = 0;
+  std::vector<std::string> header;
+  std::vector<double> level, k, n;
+  std::vector<int> response;
+  const auto fail = [&](const std::string& why) { throw CommandError(path.string() + ":" + std::to_string(line_no) + ": " + why); };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+    std::istringstream cells(line);
+    std::vector<std::string> v;
+    for (std::string c; cells >> c;) v.push_back(c);
+    if (header.empty()) {
+      header = v;
+      if (header != std::vector<std::string>{"level", "k", "n"} && header != std::vector<std::string>{"level", "response"})
+        fail("the header must be 'level k n' or 'level response'");
+      continue;
+    }
+    if (v.size() != header.size()) fail("expected " + std::to_string(header.size()) + " columns, found " + std::to_string(v.size()));
+    std::vector<double> x;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      std::size_t used = 0;
+      double d = 0;
+      try { d = std::stod(v[i], &used); } catch (const std::exception&) { used = 0; }
+      if (used != v[i].size() || !std::isfinite(d)) fail(header[i] + " '" + v[i] + "' is not a number");
+      x.push_back(d);
+    }
+    level.push_back(x[0]);
+    if (header.size() == 3) {
+      if (x[2] <= 0) fail("n must be positive");
+      if (x[1] < 0 || x[1] > x[2]) fail("k must lie between 0 and n");
+      k.push_back(x[1]);
+      n.push_back(x[2]);
+    } else {
+      if (x[1] != 0 && x[1] != 1) fail("response must be 0 or 1");
+      response.push_back(static_cast<int>(x[1]));
+    }
+  }
+  if (header.empty()) throw CommandError(path.string() + ": empty file, expected a header line");
+  if (level.empty()) throw CommandError(path.string() + ": no data rows");
+  return header.size() == 3 ? analysis::Data::grouped(level, k, n) : analysis::Data::trials(level, response);
+}
+
+json interval(const std::array<double, 2>& i) { return json::array({i[0], i[1]}); }
+
+}  // namespace
+
+void add_analysis_commands(CLI::App& app) {
+  // fit
+  {
+    auto* cmd = app.add_subcommand("fit", "Fit a psychometric function to response data, with a bootstrap interval");
+    struct Args {
+      std::string file, task, family = "cumnorm", plot;
+      double target = NAN, target_dprime = NAN;
+      int bootstrap = 1000;
+      std::uint64_t seed = 1;
+      bool json = false;
+    };
+    auto a = std::make_shared<Args>();
+    cmd->add_option("DATA", a->file, "TSV with a header 'level k n' or 'level response'")->required();
+    cmd->add_option("--task", a->task, "2afc or yesno")->required()->check(CLI::IsMember({"2afc", "yesno"}));
+    cmd->add_option("--family", a->family, "cumnorm, logistic, weibull or sdt")->capture_default_str()
+        ->check(CLI::IsMember({"cumnorm", "logistic", "weibull", "sdt"}));
+    auto* t = cmd->add_option("--target", a->target, "Threshold at this probability of a positive response");
+    cmd->add_option("--target-dprime", a->target_dprime, "Threshold at this d' (default 0.25, as the paper)")->excludes(t);
+    cmd->add_option("--bootstrap", a->bootstrap, "Parametric bootstrap samples")->capture_default_str()->check(CLI::Range(10, 1000000));
+    cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
+    cmd->add_flag("--json", a->json, "Print one JSON object");
+    cmd->add_option("--plot", a->plot, "Write the fit as a PNG");
+    cmd->callback([a] {
+      const analysis::Data data = read_data(a->file);
+      analysis::FitOptions o;
+      o.task = analysis::parse_task(a->task);
+      o.family = analysis::parse_family(a->family);
+      analysis::Target target = analysis::Target::dprime(std::isnan(a->target_dprime) ? 0.25 : a->target_dprime);
+      if (!std::isnan(a->target)) {
+        if (!(a->target > 0 && a->target < 1)) throw CommandError("--target must be a probability in (0, 1)");
+        target = analysis::Target::probability(a->target);
+      }
+      if (target.kind == analysis::Target::Kind::Dprime && !(target.value > 0))
+        throw CommandError("--target-dprime must be positive");
+      const analysis::FitResult r = [&] {
+        try { return analysis::fit(data, o); } catch (const std::invalid_argument& e) { throw CommandError(a->file + ": " + e.what()); }
+      }();
+      analysis::BootstrapOptions b;
+      b.samples = a->bootstrap;
+      b.seed = a->seed;
+      b.target = target;
+      analysis::BootstrapResult br;
+      try {
+        br = analysis::bootstrap(data, o, r, b);
+      } catch (const std::exception& e) {
+        throw CommandError(a->file + ": no threshold: " + e.what());
+      }
+      if (!a->plot.empty())
+        analysis::write_png({analysis::psychometric_panel(data, r, br.threshold, br.threshold_ci, "level")}, a->plot);
+      const json j{{"family", analysis::family_name(r.family)},
+                   {"task", analysis::task_name(r.task)},
+                   {"alpha", r.params.alpha},
+                   {"beta", r.params.beta},
+                   {"lambda", r.params.lambda},
+                   {"gamma", r.params.gamma},
+                   {"se", {{"alpha", r.se.alpha}, {"beta", r.se.beta}, {"lambda", r.se.lambda}, {"gamma", r.se.gamma}}},
+                   {"target", {{"kind", target.kind == analysis::Target::Kind::Dprime ? "dprime" : "probability"}, {"value", target.value}}},
+                   {"threshold", br.threshold},
+                   {"threshold_ci", interval(br.threshold_ci)},
+                   {"alpha_ci", interval(br.alpha_ci)},
+                   {"beta_ci", interval(br.beta_ci)},
+                   {"loglik", r.loglik},
+                   {"deviance", r.deviance},
+                   {"deviance_p", br.deviance_p},
+                   {"bootstrap_samples", br.samples},
+                   {"bootstrap_used", br.used},
+                   {"converged", r.converged},
+                   {"message", r.message}};
+      if (a->json) {
+        std::printf("%s\n", j.dump(2).c_str());
+        return;
+      }
+      std::printf("%s fit (%s): alpha %.5g, beta %.5g, lambda %.3g, gamma %.3g; deviance %.3g (p %.3g)%s\n",
+                  std::string(analysis::family_name(r.family)).c_str(), a->task.c_str(), r.params.alpha, r.params.beta,
+                  r.params.lambda, r.params.gamma, r.deviance, br.deviance_p, r.converged ? "" : " NOT CONVERGED");
+      std::printf("threshold %.5g, 95%% interval [%.5g, %.5g] (%d of %d bootstrap refits)\n", br.threshold, br.threshold_ci[0],
+                  br.threshold_ci[1], br.used, br.samples);
+    });
+  }
+  // metric
+  {
+    auto* cmd = app.add_subcommand("metric", "Check a motion's flight against the ballistic error metric (paper section 5)");
+    struct Args { std::string file, thresholds, plot, source; bool json = false; };
+    auto a = std::make_shared<Args>();
+    cmd->add_option("FILE", a->file, "BVH file")->required();
+    cmd->add_flag("--json", a->json, "Print one JSON object");
+    cmd->add_option("--thresholds", a->thresholds, "TSV of metric constants (layout of metric_constants.tsv)");
+    cmd->add_option("--plot", a->plot, "Write its centre-of-mass velocities as a PNG");
+    cmd->add_option("--source", a->source, "With --plot: draw this unmodified motion's velocities too (Figure 6)");
+    cmd->callback([a] {
+      analysis::MetricThresholds th = analysis::MetricThresholds::paper();
+      if (!a->thresholds.empty()) {
+        try { th = analysis::MetricThresholds::parse_tsv(read_text(a->thresholds), a->thresholds); }
+        catch (const std::invalid_argument& e) { throw CommandError(e.what()); }
+      }
+      const auto evaluate = [&](const std::string& file) {
+        const Motion m = read_bvh(file);
+        try { return analysis::evaluate_metric(m, th); } catch (const std::exception& e) { throw CommandError(file + ": " + e.what()); }
+      };
+      const analysis::MetricResult r = evaluate(a->file);
+      if (!a->plot.empty()) {
+        if (!a->source.empty()) {
+          const analysis::MetricResult s = evaluate(a->source);
+          analysis::write_png(analysis::velocity_panels(s, &r), a->plot, 900, 420);
+        } else {
+          analysis::write_png(analysis::velocity_panels(r, nullptr), a->plot, 900, 420);
+        }
+      }
+      json failing = json::array();
+      for (const auto& w : r.windows)
+        if (w.fails) failing.push_back({{"start_s", w.start}, {"h_err", w.h_err}, {"v_err", w.v_err}, {"composite", w.composite}});
+      const json j{{"file", a->file},
+                   {"g_eff", r.g_eff},
+                   {"gravity_pass", r.gravity_pass},
+                   {"h_err_min", r.h_err_min},
+                   {"h_err_max", r.h_err_max},
+                   {"v_err_min", r.v_err_min},
+                   {"v_err_max", r.v_err_max},
+                   {"composite_max", r.composite_max},
+                   {"pass", r.pass},
+                   {"flight_start_frame", r.flight.start_frame},
+                   {"flight_end_frame", r.flight.end_frame},
+                   {"windows", r.windows.size()},
+                   {"failing_windows", failing}};
+      if (a->json) {
+        std::printf("%s\n", j.dump(2).c_str());
+        return;
+      }
+      std::printf("%s: %s. g_eff %.2f m/s^2 (%s); horizontal %.3f..%.3f m/s, vertical %.3f..%.3f m/s, composite max %.2f; "
+                  "%zu of %zu windows fail\n",
+                  a->file.c_str(), r.pass ? "PASS" : "FAIL", r.g_eff, r.gravity_pass ? "ok" : "outside bounds", r.h_err_min,
+                  r.h_err_max, r.v_err_min, r.v_err_max, r.composite_max, failing.size(), r.windows.size());
+    });
+  }
+}
+
+}  // namespace ballistic::cli
