@@ -29,6 +29,7 @@ set(BALLISTIC_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Shared refe
 add_subdirectory(stimulus)
 add_subdirectory(staircase)
 add_subdirectory(analysis)
+add_subdirectory(display)
 add_subdirectory(experiment)
 
 include(CTest)

@@ -50,3 +50,9 @@ target_compile_definitions(cli_tests PRIVATE
   BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(cli_tests ballistic)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+
+# Display tests need a display: scripts/test.sh runs CTest under xvfb-run.
+add_executable(display_tests display/display_test.cpp)
+target_link_libraries(display_tests PRIVATE ballistic::display GTest::gtest_main)
+target_include_directories(display_tests PRIVATE .)
+gtest_discover_tests(display_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

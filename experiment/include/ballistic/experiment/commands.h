@@ -20,5 +20,7 @@ void add_motion_commands(CLI::App& app);
 void add_staircase_commands(CLI::App& app);
 // fit and metric: psychometric fits and the ballistic error metric.
 void add_analysis_commands(CLI::App& app);
+// render and play: motions on screen or in PNGs.
+void add_display_commands(CLI::App& app);
 
 }  // namespace ballistic::cli

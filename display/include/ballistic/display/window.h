@@ -1,0 +1,46 @@
+// A GLFW window with an OpenGL 3.3 core context (libepoxy loads the functions), vsync on.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+struct GLFWwindow;
+
+namespace ballistic::display {
+
+class DisplayError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct WindowOptions {
+  int width = 1280, height = 720;
+  bool fullscreen = false;
+  int monitor = 0;          // fullscreen on this monitor (0: primary)
+  bool visible = true;      // false: offscreen rendering
+  std::string title = "ballistic";
+};
+
+class Window {
+ public:
+  // Throws DisplayError when there is no display ("run under xvfb-run -a" on headless machines)
+  // or no OpenGL 3.3 context.
+  explicit Window(const WindowOptions& options = {});
+  ~Window();
+  Window(const Window&) = delete;
+  Window& operator=(const Window&) = delete;
+
+  GLFWwindow* handle() const { return window_; }
+  int width() const;   // framebuffer pixels
+  int height() const;
+  // The monitor's refresh rate in Hz; 60 when the display does not say (Xvfb).
+  double refresh_rate() const;
+  void swap();
+  void poll();
+  bool should_close() const;
+
+ private:
+  GLFWwindow* window_ = nullptr;
+};
+
+}  // namespace ballistic::display

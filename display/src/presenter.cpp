@@ -1,0 +1,53 @@
+#include "ballistic/display/presenter.h"
+
+#include <GLFW/glfw3.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+namespace ballistic::display {
+
+PresentationReport present(Window& window, Renderer& renderer, const Track& track, const PresentOptions& o) {
+  PresentationReport rep;
+  const double refresh = o.refresh_rate > 0 ? o.refresh_rate : window.refresh_rate();
+  const double ri = 1.0 / refresh;
+  rep.refresh_interval = ri;
+  const int hold = std::max(1, static_cast<int>(std::lround(refresh / o.content_rate)));
+  const int frames = static_cast<int>(std::floor(track.duration() * o.content_rate + 1e-9)) + 1;
+  rep.flip_times.reserve(frames);
+  const int w = window.width(), h = window.height();
+  const auto sleep_until = [](double t) {
+    const double wait = t - glfwGetTime();
+    if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+  };
+  double origin = 0, first = 0;  // the refresh grid's origin; the first flip
+  int slot = 0;                  // refreshes since the origin
+  for (int f = 0; f < frames; ++f) {
+    renderer.draw(track, f / o.content_rate);
+    renderer.blit_to_screen(w, h);
+    if (o.before_flip) o.before_flip(f);
+    // Flip at this frame's deadline on the refresh grid (vsync waits for the refresh too where
+    // the display has one; under Xvfb the sleep keeps the grid).
+    const double deadline = origin + slot * ri;
+    if (f > 0) sleep_until(deadline);
+    window.swap();
+    const double flip = glfwGetTime();
+    if (f == 0) {
+      origin = first = flip;
+    } else if (flip - deadline > 0.5 * ri) {
+      ++rep.late_frames;
+      origin += std::round((flip - deadline) / ri) * ri;  // later frames keep their holds
+    }
+    rep.flip_times.push_back(flip - first);
+    slot += hold;
+    window.poll();
+  }
+  sleep_until(origin + slot * ri);  // the last frame is held too
+  rep.content_frames = frames;
+  rep.refreshes = frames * hold;
+  rep.duration = glfwGetTime() - first;
+  return rep;
+}
+
+}  // namespace ballistic::display

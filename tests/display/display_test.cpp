@@ -1,0 +1,234 @@
+// Renderer geometry and presentation timing, under Xvfb with Mesa's software renderer. No
+// golden images: every check compares pixels with the camera's own projection.
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include "ballistic/display/offscreen.h"
+#include "ballistic/display/presenter.h"
+#include "ballistic/display/renderer.h"
+#include "ballistic/display/window.h"
+#include "ballistic/stimulus/synthetic.h"
+
+using namespace ballistic;
+using namespace ballistic::display;
+
+namespace {
+
+constexpr int kW = 640, kH = 360;
+
+// A ball moving at constant velocity v (m/s) along +X at height 0.6 m, for `seconds`.
+Motion moving_ball(double v, double seconds) {
+  Motion m;
+  m.skeleton.joints.push_back(Joint{"Sphere", -1, {}, {Channel::Xposition, Channel::Yposition, Channel::Zposition}, 0, false});
+  m.skeleton.channel_count = 3;
+  m.frames = static_cast<int>(seconds * 120) + 1;
+  m.values.resize(m.frames * 3);
+  for (int f = 0; f < m.frames; ++f) {
+    m.values[f * 3] = v * f / 120.0;
+    m.values[f * 3 + 1] = 0.6;
+    m.values[f * 3 + 2] = 0.0;
+  }
+  return m;
+}
+
+SceneOptions plain(Mode mode = Mode::Human) {
+  SceneOptions o;
+  o.mode = mode;
+  o.blur_samples = 1;
+  o.shadows = false;
+  o.msaa = 1;
+  return o;
+}
+
+struct Mask {
+  int count = 0, x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  double cx = 0, cy = 0;
+};
+
+// Pixels where two renders differ.
+Mask difference(const Image& a, const Image& b, int threshold = 24) {
+  Mask m;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const std::size_t i = (static_cast<std::size_t>(y) * a.width + x) * 3;
+      const int d = std::abs(a.rgb[i] - b.rgb[i]) + std::abs(a.rgb[i + 1] - b.rgb[i + 1]) + std::abs(a.rgb[i + 2] - b.rgb[i + 2]);
+      if (d <= threshold) continue;
+      ++m.count;
+      m.x0 = std::min(m.x0, x); m.x1 = std::max(m.x1, x);
+      m.y0 = std::min(m.y0, y); m.y1 = std::max(m.y1, y);
+      m.cx += x + 0.5; m.cy += y + 0.5;
+    }
+  if (m.count) { m.cx /= m.count; m.cy /= m.count; }
+  return m;
+}
+
+double luminance(const Image& img, glm::dvec2 p) {
+  const int x = std::clamp(static_cast<int>(p.x), 0, img.width - 1), y = std::clamp(static_cast<int>(p.y), 0, img.height - 1);
+  const std::size_t i = (static_cast<std::size_t>(y) * img.width + x) * 3;
+  return 0.2126 * img.rgb[i] + 0.7152 * img.rgb[i + 1] + 0.0722 * img.rgb[i + 2];
+}
+
+Offscreen& offscreen() {
+  static Offscreen o;
+  return o;
+}
+Image render_image(const Track& track, double t, int w, int h, const SceneOptions& o) { return offscreen().render(track, t, w, h, o); }
+Image render_contact_sheet(const Track& track, int n, int w, int h, const SceneOptions& o = {}) {
+  return offscreen().contact_sheet(track, n, w, h, o);
+}
+
+}  // namespace
+
+TEST(Render, CharacterLiesInsideItsProjectedJoints) {
+  const Track track = make_track(builtin_jump(3));
+  const Camera camera;
+  for (double t : {0.5, 1.3, 1.45, 1.6, 2.2}) {
+    SCOPED_TRACE("t = " + std::to_string(t));
+    SceneOptions without = plain();
+    without.draw_figure = false;
+    const Mask m = difference(render_image(track, t, kW, kH, plain()), render_image(track, t, kW, kH, without));
+    ASSERT_GT(m.count, 500);
+    std::vector<glm::dvec3> pose(track.joints);
+    glm::dvec3 com;
+    track.pose_at(t, pose, com);
+    // Joints projected; the limbs' thickness (at most 0.15 m from a joint) widens the box.
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9, gx0 = 1e9, gy0 = 1e9, gx1 = -1e9, gy1 = -1e9;
+    for (const glm::dvec3& p : pose) {
+      const glm::dvec2 q = camera.project(p, kW, kH);
+      x0 = std::min(x0, q.x); x1 = std::max(x1, q.x); y0 = std::min(y0, q.y); y1 = std::max(y1, q.y);
+      for (const glm::dvec3& d : {glm::dvec3(0.15, 0, 0), glm::dvec3(0, 0.15, 0), glm::dvec3(0, 0, 0.15)})
+        for (double s : {-1.0, 1.0}) {
+          const glm::dvec2 g = camera.project(p + s * d, kW, kH);
+          gx0 = std::min(gx0, g.x); gx1 = std::max(gx1, g.x); gy0 = std::min(gy0, g.y); gy1 = std::max(gy1, g.y);
+        }
+    }
+    EXPECT_GE(m.x0, gx0 - 3); EXPECT_LE(m.x1, gx1 + 3);
+    EXPECT_GE(m.y0, gy0 - 3); EXPECT_LE(m.y1, gy1 + 3);
+    // Every outermost joint is drawn.
+    EXPECT_LE(m.x0, x0 + 3); EXPECT_GE(m.x1, x1 - 3);
+    EXPECT_LE(m.y0, y0 + 3); EXPECT_GE(m.y1, y1 - 3);
+    // A body, not a speck or a slab: 8-80 % of its box.
+    const double box = (gx1 - gx0) * (gy1 - gy0);
+    EXPECT_GT(m.count, 0.08 * box);
+    EXPECT_LT(m.count, 0.8 * box);
+  }
+}
+
+TEST(Render, SphereIsADiscAtTheProjectedCentreOfMass) {
+  const Track track = make_track(builtin_jump(2));
+  const Camera camera;
+  SceneOptions ball = plain(Mode::Sphere), none = ball;
+  none.draw_figure = false;
+  for (double t : {0.4, 1.35, 1.5, 1.62}) {
+    const Mask m = difference(render_image(track, t, kW, kH, ball), render_image(track, t, kW, kH, none));
+    std::vector<glm::dvec3> pose(track.joints);
+    glm::dvec3 com;
+    track.pose_at(t, pose, com);
+    const glm::dvec2 c = camera.project(com, kW, kH);
+    EXPECT_NEAR(m.cx, c.x, 2.0) << t;
+    EXPECT_NEAR(m.cy, c.y, 2.0) << t;
+    // Round: its box is as wide as it is high, and filled like a disc (pi / 4).
+    const double w = m.x1 - m.x0 + 1, h = m.y1 - m.y0 + 1;
+    EXPECT_NEAR(w / h, 1.0, 0.15) << t;
+    EXPECT_NEAR(m.count / (w * h), M_PI / 4, 0.08) << t;
+  }
+}
+
+TEST(Render, ShadowDarkensTheGroundUnderTheBody) {
+  const Track track = make_track(builtin_jump(4));
+  const Camera camera;
+  SceneOptions lit = plain(), unlit = plain();
+  lit.shadows = true;
+  const double t = 1.45;
+  const Image with = render_image(track, t, kW, kH, lit), without = render_image(track, t, kW, kH, unlit);
+  std::vector<glm::dvec3> pose(track.joints);
+  glm::dvec3 com;
+  track.pose_at(t, pose, com);
+  // Where the light through the centre of mass meets the ground.
+  const glm::dvec3 l = glm::normalize(lit.light_direction);
+  const glm::dvec3 hit = com + (-com.y / l.y) * l;
+  const glm::dvec2 p = camera.project(hit, kW, kH);
+  EXPECT_LT(luminance(with, p), 0.8 * luminance(without, p));
+  // Far from the body the ground is untouched.
+  const glm::dvec2 far = camera.project({hit.x + 2.5, 0.0, hit.z + 1.0}, kW, kH);
+  EXPECT_NEAR(luminance(with, far), luminance(without, far), 2.0);
+}
+
+TEST(Render, MotionBlurWidensTheSilhouetteAlongTheMotionMoreWhenFaster) {
+  const auto widening = [](double v) {
+    const Track track = make_track(moving_ball(v, 1.0));
+    SceneOptions sharp = plain(Mode::Sphere), blurred = sharp, none = sharp;
+    blurred.blur_samples = 8;
+    none.draw_figure = false;
+    const Image empty = render_image(track, 0.5, kW, kH, none);
+    const Mask a = difference(render_image(track, 0.5, kW, kH, sharp), empty, 12);
+    const Mask b = difference(render_image(track, 0.5, kW, kH, blurred), empty, 12);
+    EXPECT_NEAR(b.y1 - b.y0, a.y1 - a.y0, 2);  // not across it
+    return (b.x1 - b.x0) - (a.x1 - a.x0);
+  };
+  const int slow = widening(1.0), fast = widening(4.0);
+  EXPECT_GT(slow, 0);
+  EXPECT_GT(fast, slow + 4);
+}
+
+TEST(Render, SkyAboveAndGroundBelowTheHorizon) {
+  const Track track = make_track(builtin_jump(1));
+  SceneOptions o = plain();
+  o.draw_figure = false;
+  const Image img = render_image(track, 0.0, kW, kH, o);
+  const Camera camera;
+  // The ground's far edge (150 m away) makes the horizon; 50 m away it is ground for sure.
+  const double horizon = camera.project({0.75, 0.0, -150.0}, kW, kH).y;
+  const double ground = camera.project({0.75, 0.0, -50.0}, kW, kH).y;
+  ASSERT_GT(horizon, 10);
+  ASSERT_LT(ground, kH - 10);
+  const auto rgb = [&](int x, int y) {
+    const std::size_t i = (static_cast<std::size_t>(y) * kW + x) * 3;
+    return glm::ivec3(img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]);
+  };
+  for (int x : {5, kW / 2, kW - 5}) {
+    for (int y = 0; y < horizon - 3; y += 7) {
+      const glm::ivec3 c = rgb(x, y);
+      EXPECT_GT(c.b, c.g) << x << "," << y;  // blue sky
+    }
+    for (int y = static_cast<int>(ground) + 3; y < kH; y += 7) {
+      const glm::ivec3 c = rgb(x, y);
+      EXPECT_GT(c.g, c.b) << x << "," << y;  // green ground
+    }
+  }
+}
+
+TEST(Present, FramesAndDurationFollowTheContent) {
+  WindowOptions wo;
+  wo.width = 320;
+  wo.height = 180;
+  wo.visible = false;
+  Window window(wo);  // a second window, current from here on
+  SceneOptions o = plain(Mode::Sphere);
+  Renderer renderer(320, 180, o);
+  const Track track = make_track(moving_ball(1.0, 0.5));  // 0.5 s: 16 frames at 30 Hz
+  PresentOptions p;
+  p.refresh_rate = 60.0;
+  const PresentationReport r = present(window, renderer, track, p);
+  EXPECT_EQ(r.content_frames, 16);
+  EXPECT_EQ(r.refreshes, 32);
+  EXPECT_EQ(r.late_frames, 0);
+  EXPECT_NEAR(r.duration, 16 / 30.0, 1 / 60.0);
+  ASSERT_EQ(r.flip_times.size(), 16u);
+  for (std::size_t i = 1; i < r.flip_times.size(); ++i) EXPECT_NEAR(r.flip_times[i] - r.flip_times[i - 1], 1 / 30.0, 1 / 120.0);
+  // Delayed frames are counted late.
+  p.before_flip = [](int f) { if (f == 5 || f == 11) std::this_thread::sleep_for(std::chrono::milliseconds(70)); };
+  const PresentationReport late = present(window, renderer, track, p);
+  EXPECT_EQ(late.late_frames, 2);
+  EXPECT_EQ(late.content_frames, 16);
+}
+
+TEST(Render, BadSizesAreRefused) {
+  const Track track = make_track(builtin_jump(1));
+  EXPECT_THROW(render_image(track, 0.0, 0, 100, {}), std::invalid_argument);
+  EXPECT_THROW(render_contact_sheet(track, 0, 640, 360), std::invalid_argument);
+}
