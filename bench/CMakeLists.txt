@@ -8,3 +8,6 @@ target_link_libraries(bench_staircase PRIVATE ballistic::staircase benchmark::be
 
 add_executable(bench_analysis bench_analysis.cpp)
 target_link_libraries(bench_analysis PRIVATE ballistic::analysis benchmark::benchmark)
+
+add_executable(bench_display bench_display.cpp)
+target_link_libraries(bench_display PRIVATE ballistic::display benchmark::benchmark)

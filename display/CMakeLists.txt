@@ -10,6 +10,7 @@ add_library(ballistic_display
   src/renderer.cpp
   src/presenter.cpp
   src/offscreen.cpp
+  src/screens.cpp
 )
 add_library(ballistic::display ALIAS ballistic_display)
 target_include_directories(ballistic_display PUBLIC include)

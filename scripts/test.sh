@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# Every test: set up, build, run the suite with CTest, then build and run it again with
-# AddressSanitizer and UndefinedBehaviorSanitizer.
+# Every test: set up, build, run the suite with CTest under a virtual X display (xvfb-run, Mesa's
+# software OpenGL), then build and run it again with AddressSanitizer and
+# UndefinedBehaviorSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 jobs=$(nproc)
 
 bash scripts/build.sh build
-(cd build && ctest --output-on-failure -j "$jobs")
+(cd build && xvfb-run -a -s "-screen 0 1280x720x24" ctest --output-on-failure -j "$jobs")
 
 bash scripts/build.sh build-asan -DBALLISTIC_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
-(cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --output-on-failure -j "$jobs")
+# Mesa and X keep allocations until exit: their leaks are suppressed, ours are not.
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
+export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+(cd build-asan && xvfb-run -a -s "-screen 0 1280x720x24" ctest --output-on-failure -j "$jobs")

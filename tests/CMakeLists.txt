@@ -55,4 +55,5 @@ gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 add_executable(display_tests display/display_test.cpp)
 target_link_libraries(display_tests PRIVATE ballistic::display GTest::gtest_main)
 target_include_directories(display_tests PRIVATE .)
-gtest_discover_tests(display_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# Serial: the pacing test measures real time and must not share the cores.
+gtest_discover_tests(display_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -279,4 +280,49 @@ TEST(Cli, MetricPassesBuiltinsAndFlagsPerturbations) {
   const Outcome t = run("metric " + quoted(g) + " --thresholds " + quoted(write_text("t.tsv", "name\tvalue\nwindow\tfast\n")));
   EXPECT_EQ(t.status, 1);
   EXPECT_NE(t.err.find("t.tsv:2:"), std::string::npos) << t.err;
+}
+
+TEST(Cli, RenderWritesPngsForBuiltinAndCmuJumpsInBothModes) {
+  if (!std::getenv("DISPLAY")) {
+    if (std::getenv("CI")) FAIL() << "no DISPLAY: run the tests under xvfb-run -a";
+    GTEST_SKIP() << "no DISPLAY";
+  }
+  const fs::path dir = scratch("render");
+  ASSERT_EQ(run("synth --out " + quoted(dir)).status, 0);
+  std::vector<fs::path> inputs = {dir / "jump05.bvh"};
+  if (have_shared()) inputs.push_back(mocap_dir() / "cmu_01_01_jump06.bvh");
+  else if (std::getenv("CI")) FAIL() << "CI needs the shared CMU clips";
+  int i = 0;
+  for (const fs::path& in : inputs)
+    for (const std::string mode : {"", " --sphere"})
+      for (const std::string what : {" --frame 150", " --contact-sheet 6"}) {
+        const fs::path out = dir / ("r" + std::to_string(i++) + ".png");
+        const Outcome r = run("render " + quoted(in) + " --out " + quoted(out) + mode + what + " --width 480 --height 270");
+        ASSERT_EQ(r.status, 0) << in << mode << what << ": " << r.err;
+        ASSERT_TRUE(fs::exists(out));
+        std::ifstream png(out, std::ios::binary);
+        char magic[8] = {};
+        png.read(magic, 8);
+        EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+        EXPECT_GT(fs::file_size(out), 3000u);
+      }
+}
+
+TEST(Cli, RenderRefusesBadInputAndWritesNothing) {
+  const fs::path dir = scratch("render-bad");
+  ASSERT_EQ(run("synth --out " + quoted(dir)).status, 0);
+  const fs::path out = dir / "never.png";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {quoted(dir / "missing.bvh"), "no such file"},
+      {quoted(test_data_dir() / "malformed" / "non_numeric.bvh"), ":20:"},
+      {quoted(dir / "jump01.bvh") + " --width 0", "--width"},
+      {quoted(dir / "jump01.bvh") + " --height -5", "--height"},
+      {quoted(dir / "jump01.bvh") + " --frame 100000", "past the last frame"},
+  };
+  for (const auto& [args, fragment] : cases) {
+    const Outcome r = run("render " + args + " --out " + quoted(out));
+    EXPECT_EQ(r.status, 1) << args;
+    EXPECT_NE(r.err.find(fragment), std::string::npos) << args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
 }

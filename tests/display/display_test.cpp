@@ -2,6 +2,7 @@
 // golden images: every check compares pixels with the camera's own projection.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <thread>
 
 #include <glm/geometric.hpp>
@@ -71,6 +72,18 @@ double luminance(const Image& img, glm::dvec2 p) {
   const std::size_t i = (static_cast<std::size_t>(y) * img.width + x) * 3;
   return 0.2126 * img.rgb[i] + 0.7152 * img.rgb[i + 1] + 0.0722 * img.rgb[i + 2];
 }
+
+// Every test here needs a display: scripts/test.sh gives CTest one with xvfb-run.
+class DisplayEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    if (!std::getenv("DISPLAY")) {
+      if (std::getenv("CI")) FAIL() << "no DISPLAY: run the tests under xvfb-run -a";
+      GTEST_SKIP() << "no DISPLAY: run under xvfb-run -a";
+    }
+  }
+};
+const auto* const kDisplayEnvironment = ::testing::AddGlobalTestEnvironment(new DisplayEnvironment);
 
 Offscreen& offscreen() {
   static Offscreen o;

@@ -1,0 +1,57 @@
+// Text screens (instructions, fixation, prompts, breaks, the end) and keyboard responses.
+// Text is drawn with a real font: OpenImageIO renders it into an image that becomes a texture,
+// once per screen, never per frame.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ballistic/display/window.h"
+
+namespace ballistic::display {
+
+struct KeyPress {
+  int key = 0;        // GLFW key code
+  double time = 0;    // s, on the display clock (glfwGetTime)
+};
+
+// Keyboard events of a window, timestamped when GLFW delivers them.
+class Keyboard {
+ public:
+  explicit Keyboard(Window& window);
+  ~Keyboard();
+  // The first press of one of `keys` (any key if empty) after now, or nothing after `timeout` s
+  // (< 0: wait for ever). Escape is always returned, so the caller can pause and ask.
+  std::optional<KeyPress> wait(const std::vector<int>& keys, double timeout = -1.0);
+  void clear();  // forget presses so far
+
+ private:
+  Window& window_;
+};
+
+// Draws centred lines of text on a plain background and shows them (one flip).
+class TextScreen {
+ public:
+  TextScreen(Window& window, const std::vector<std::string>& lines, int font_size = 32);
+  ~TextScreen();
+  TextScreen(const TextScreen&) = delete;
+  TextScreen& operator=(const TextScreen&) = delete;
+  void show();  // draws and flips
+
+ private:
+  Window& window_;
+  unsigned texture_ = 0, program_ = 0, vao_ = 0;
+  int width_ = 0, height_ = 0;
+};
+
+// Ready-made screens of a study.
+std::vector<std::string> fixation_screen();
+std::vector<std::string> yes_no_prompt(bool with_rating);   // E / N, then 0-9
+std::vector<std::string> two_interval_prompt();             // 1 / 2
+std::vector<std::string> pause_prompt();                    // Escape: Q quits, any other key goes on
+
+// The current time on the display clock, s.
+double display_time();
+
+}  // namespace ballistic::display

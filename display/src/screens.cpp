@@ -1,0 +1,159 @@
+#include "ballistic/display/screens.h"
+
+#include <epoxy/gl.h>
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+namespace ballistic::display {
+namespace {
+
+// Key presses per window, filled by GLFW's callback while events are polled.
+std::map<GLFWwindow*, std::deque<KeyPress>>& queues() {
+  static std::map<GLFWwindow*, std::deque<KeyPress>> q;
+  return q;
+}
+
+void on_key(GLFWwindow* w, int key, int, int action, int) {
+  if (action == GLFW_PRESS) queues()[w].push_back({key, glfwGetTime()});
+}
+
+const char* kVert = R"(#version 330 core
+out vec2 v_uv;
+void main() {
+  vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
+  v_uv = vec2(p.x, 1.0 - p.y);
+  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+)";
+const char* kFrag = R"(#version 330 core
+in vec2 v_uv;
+out vec4 o;
+uniform sampler2D u_tex;
+void main() { o = texture(u_tex, v_uv); }
+)";
+
+GLuint build_program() {
+  const auto stage = [](GLenum type, const char* src) {
+    const GLuint s = glCreateShader(type);
+    glShaderSource(s, 1, &src, nullptr);
+    glCompileShader(s);
+    return s;
+  };
+  const GLuint p = glCreateProgram(), v = stage(GL_VERTEX_SHADER, kVert), f = stage(GL_FRAGMENT_SHADER, kFrag);
+  glAttachShader(p, v);
+  glAttachShader(p, f);
+  glLinkProgram(p);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("text screen shader does not link");
+  return p;
+}
+
+}  // namespace
+
+double display_time() { return glfwGetTime(); }
+
+Keyboard::Keyboard(Window& window) : window_(window) {
+  queues()[window.handle()].clear();
+  glfwSetKeyCallback(window.handle(), on_key);
+}
+
+Keyboard::~Keyboard() {
+  glfwSetKeyCallback(window_.handle(), nullptr);
+  queues().erase(window_.handle());
+}
+
+void Keyboard::clear() {
+  window_.poll();
+  queues()[window_.handle()].clear();
+}
+
+std::optional<KeyPress> Keyboard::wait(const std::vector<int>& keys, double timeout) {
+  const double until = timeout < 0 ? -1.0 : glfwGetTime() + timeout;
+  auto& q = queues()[window_.handle()];
+  for (;;) {
+    while (!q.empty()) {
+      const KeyPress k = q.front();
+      q.pop_front();
+      if (keys.empty() || k.key == GLFW_KEY_ESCAPE || std::find(keys.begin(), keys.end(), k.key) != keys.end()) return k;
+    }
+    if (window_.should_close()) return KeyPress{GLFW_KEY_ESCAPE, glfwGetTime()};
+    const double left = until < 0 ? 0.05 : std::min(0.05, until - glfwGetTime());
+    if (until >= 0 && left <= 0) return std::nullopt;
+    glfwWaitEventsTimeout(left);
+  }
+}
+
+TextScreen::TextScreen(Window& window, const std::vector<std::string>& lines, int font_size) : window_(window) {
+  width_ = window.width();
+  height_ = window.height();
+  OIIO::ImageBuf img(OIIO::ImageSpec(width_, height_, 4, OIIO::TypeDesc::FLOAT));
+  const float background[4] = {0.5f, 0.5f, 0.5f, 1.0f};
+  OIIO::ImageBufAlgo::fill(img, background);
+  const float white[4] = {1, 1, 1, 1};
+  const int line_height = font_size * 3 / 2;
+  const int top = height_ / 2 - static_cast<int>(lines.size()) * line_height / 2;
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    OIIO::ImageBufAlgo::render_text(img, width_ / 2, top + static_cast<int>(i) * line_height + line_height / 2, lines[i],
+                                    font_size, "DejaVuSans", white, OIIO::ImageBufAlgo::TextAlignX::Center,
+                                    OIIO::ImageBufAlgo::TextAlignY::Center);
+  std::vector<float> pixels(static_cast<std::size_t>(width_) * height_ * 4);
+  img.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, pixels.data());
+  glGenTextures(1, &texture_);
+  glBindTexture(GL_TEXTURE_2D, texture_);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width_, height_, 0, GL_RGBA, GL_FLOAT, pixels.data());
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  program_ = build_program();
+  glGenVertexArrays(1, &vao_);
+}
+
+TextScreen::~TextScreen() {
+  glDeleteTextures(1, &texture_);
+  glDeleteProgram(program_);
+  glDeleteVertexArrays(1, &vao_);
+}
+
+void TextScreen::show() {
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glViewport(0, 0, window_.width(), window_.height());
+  glDisable(GL_DEPTH_TEST);
+  glUseProgram(program_);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, texture_);
+  glUniform1i(glGetUniformLocation(program_, "u_tex"), 0);
+  glBindVertexArray(vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  window_.swap();
+  window_.poll();
+}
+
+std::vector<std::string> fixation_screen() { return {"+"}; }
+
+std::vector<std::string> yes_no_prompt(bool with_rating) {
+  if (with_rating)
+    return {"Was there an error in that jump?",
+            "0 = sure there was an error  ...  9 = sure there was none",
+            "press a key from 0 to 9"};
+  return {"Was there an error in that jump?", "E = error      N = no error"};
+}
+
+std::vector<std::string> two_interval_prompt() {
+  return {"Which jump had the error?", "1 = the first      2 = the second"};
+}
+
+std::vector<std::string> pause_prompt() {
+  return {"Paused", "Q = quit (your answers so far are saved)", "any other key = go on"};
+}
+
+}  // namespace ballistic::display
