@@ -30,6 +30,7 @@ add_subdirectory(stimulus)
 add_subdirectory(staircase)
 add_subdirectory(analysis)
 add_subdirectory(display)
+add_subdirectory(logging)
 add_subdirectory(experiment)
 
 include(CTest)

@@ -1,5 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+if(BALLISTIC_SANITIZE)
+  add_compile_definitions(BALLISTIC_SANITIZED=1)
+endif()
 
 add_executable(stimulus_tests
   stimulus/bvh_test.cpp

@@ -30,6 +30,15 @@ inline bool have_shared() {
     }                                                                                        \
   } while (0)
 
+// Statistical tests with hundreds of thousands of fits run in the normal build only: the
+// sanitizer build exists to find memory and undefined-behaviour errors, and the same code paths
+// run there in the smaller tests.
+#ifdef BALLISTIC_SANITIZED
+#define BALLISTIC_HEAVY_TEST() GTEST_SKIP() << "statistical test: runs in the normal build"
+#else
+#define BALLISTIC_HEAVY_TEST() (void)0
+#endif
+
 // The rows of a TSV file with a header (lines starting with '#' skipped), as name -> value maps.
 inline std::vector<std::map<std::string, std::string>> read_tsv(const std::filesystem::path& path) {
   std::ifstream in(path);

@@ -7,6 +7,7 @@
 #include "ballistic/analysis/fit.h"
 #include "ballistic/staircase/interleave.h"
 #include "ballistic/staircase/observer.h"
+#include "support.h"
 
 using namespace ballistic::analysis;
 using ballistic::staircase::normal_cdf;
@@ -114,12 +115,14 @@ void coverage(Task task, Family family, Parameters truth, double fourth, Target 
 }  // namespace
 
 TEST(Bootstrap, TwoIntervalCoverage) {
+  BALLISTIC_HEAVY_TEST();
   const Parameters truth{0.25, 0.1, 0.0, 0.5};
   // 75 % correct: (0.75 - 0.5) / 0.5 = Phi((x - alpha) / beta) = 0.5, so x = alpha.
   coverage(Task::TwoInterval, Family::CumulativeNormal, truth, 0.5, Target::probability(0.75), 0.25);
 }
 
 TEST(Bootstrap, YesNoCoverageWithFreeGuessRate) {
+  BALLISTIC_HEAVY_TEST();
   const Parameters truth{0.25, 0.1, 0.0, 0.1};
   // 55 % yes: F = (0.55 - 0.1) / 0.9 = 0.5 at x = alpha.
   coverage(Task::YesNo, Family::CumulativeNormal, truth, 0.1, Target::probability(0.55), 0.25);
@@ -164,6 +167,7 @@ TEST(Fit, DegenerateDataIsRefusedOrBounded) {
 }
 
 TEST(Comparison, LikelihoodRatioKeepsItsSizeAndHasPower) {
+  BALLISTIC_HEAVY_TEST();
   FitOptions o;
   o.lambda_max = 0.0;  // two free parameters: threshold and slope
   ComparisonOptions c;
