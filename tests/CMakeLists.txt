@@ -60,3 +60,14 @@ target_link_libraries(display_tests PRIVATE ballistic::display GTest::gtest_main
 target_include_directories(display_tests PRIVATE .)
 # Serial: the pacing test measures real time and must not share the cores.
 gtest_discover_tests(display_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+add_executable(study_tests experiment/study_test.cpp)
+target_link_libraries(study_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(study_tests PRIVATE . cli)
+target_compile_definitions(study_tests PRIVATE
+  BALLISTIC_EXE="$<TARGET_FILE:ballistic>"
+  BALLISTIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
+  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(study_tests ballistic)
+gtest_discover_tests(study_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)

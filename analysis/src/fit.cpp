@@ -24,14 +24,15 @@ std::string_view family_name(Family f) {
     case Family::Logistic: return "logistic";
     case Family::Weibull: return "weibull";
     case Family::SignalDetection: return "sdt";
+    case Family::SignalDetectionLinear: return "sdt-linear";
   }
   return "?";
 }
 
 Family parse_family(std::string_view s) {
-  for (Family f : {Family::CumulativeNormal, Family::Logistic, Family::Weibull, Family::SignalDetection})
+  for (Family f : {Family::CumulativeNormal, Family::Logistic, Family::Weibull, Family::SignalDetection, Family::SignalDetectionLinear})
     if (family_name(f) == s) return f;
-  throw std::invalid_argument("family '" + std::string(s) + "' is not cumnorm, logistic, weibull or sdt");
+  throw std::invalid_argument("family '" + std::string(s) + "' is not cumnorm, logistic, weibull, sdt or sdt-linear");
 }
 
 std::string_view task_name(Task t) { return t == Task::TwoInterval ? "2afc" : "yesno"; }
@@ -94,8 +95,9 @@ struct Model {
   double gmax;
   double u_lo[4], u_hi[4];  // box that keeps every evaluation finite
 
-  bool log_alpha() const { return family == Family::Weibull || family == Family::SignalDetection; }
-  bool sdt_yes_no() const { return family == Family::SignalDetection && task == Task::YesNo; }
+  bool log_alpha() const { return family == Family::Weibull || is_sdt(family); }
+  bool log_beta() const { return family != Family::SignalDetectionLinear; }  // else beta is an intercept
+  bool sdt_yes_no() const { return is_sdt(family) && task == Task::YesNo; }
 
   template <class T>
   void natural(const T* raw, T& alpha, T& beta, T& lambda, T& fourth) const {
@@ -103,7 +105,7 @@ struct Model {
     T u[4];
     for (int i = 0; i < 4; ++i) u[i] = raw[i] < T(u_lo[i]) ? T(u_lo[i]) : raw[i] > T(u_hi[i]) ? T(u_hi[i]) : raw[i];
     alpha = log_alpha() ? exp(u[0]) : u[0];
-    beta = exp(u[1]);
+    beta = log_beta() ? exp(u[1]) : u[1];
     lambda = lambda_free ? T(lmin) + T(lmax - lmin) / (T(1.0) + exp(-u[2])) : T(lmin);
     if (!fourth_free) fourth = T(fourth_fixed);
     else if (sdt_yes_no()) fourth = u[3];
@@ -127,6 +129,10 @@ struct Model {
 
   template <class T>
   bool operator()(const T* u, T* cost) const {
+    // Outside the box the model is not evaluated: the line search steps back instead of
+    // sliding along a flat, clamped region.
+    for (int i = 0; i < 4; ++i)
+      if (u[i] < T(u_lo[i]) || u[i] > T(u_hi[i])) return false;
     T a, b, l, f;
     natural(u, a, b, l, f);
     *cost = nll_natural(a, b, l, f);
@@ -140,7 +146,7 @@ double logit(double p) { return std::log(p / (1 - p)); }
 }  // namespace
 
 double FitResult::probability(double x) const {
-  const double fourth = family == Family::SignalDetection && task == Task::YesNo ? criterion : params.gamma;
+  const double fourth = is_sdt(family) && task == Task::YesNo ? criterion : params.gamma;
   return analysis::probability(family, task, params.alpha, params.beta, params.lambda, fourth, x);
 }
 
@@ -160,7 +166,7 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
   if (data.level.size() < 2) throw std::invalid_argument("fit: need at least two distinct levels");
   if (!(o.lambda_min >= 0 && o.lambda_max >= o.lambda_min && o.lambda_max < 0.5))
     throw std::invalid_argument("fit: lapse bounds must satisfy 0 <= min <= max < 0.5");
-  const bool positive_levels = o.family == Family::Weibull || o.family == Family::SignalDetection;
+  const bool positive_levels = o.family == Family::Weibull || is_sdt(o.family);
   double lo = data.level.front(), hi = data.level.back();
   if (positive_levels) {
     for (double x : data.level)
@@ -176,6 +182,7 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
     if (positive_levels) {
       m.u_lo[0] = std::log(lo) - 5; m.u_hi[0] = std::log(hi) + 5;
       m.u_lo[1] = std::log(0.05); m.u_hi[1] = std::log(50.0);
+      if (!m.log_beta()) { m.u_lo[1] = -3.0; m.u_hi[1] = 3.0; }
     } else {
       m.u_lo[0] = lo - 5 * span; m.u_hi[0] = hi + 5 * span;
       m.u_lo[1] = std::log(1e-4 * span); m.u_hi[1] = std::log(100 * span);
@@ -207,6 +214,7 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
       break;
     case Family::Weibull: for (double b : {1.0, 2.0, 4.0}) betas.push_back(std::log(b)); break;
     case Family::SignalDetection: for (double b : {0.6, 1.0, 1.6, 2.5}) betas.push_back(std::log(b)); break;
+    case Family::SignalDetectionLinear: for (double b : {-0.4, -0.1, 0.0, 0.2}) betas.push_back(b); break;
   }
   double u[4] = {0, 0, 0, 0};
   u[2] = 0.0;  // lambda in the middle of its range
@@ -217,7 +225,7 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
     // Back to unconstrained coordinates, kept inside the box.
     const Parameters& p = start->params;
     best_u[0] = m.log_alpha() ? std::log(std::max(p.alpha, 1e-300)) : p.alpha;
-    best_u[1] = std::log(std::max(p.beta, 1e-300));
+    best_u[1] = m.log_beta() ? std::log(std::max(p.beta, 1e-300)) : p.beta;
     if (m.lambda_free) u[2] = logit(std::clamp((p.lambda - o.lambda_min) / (o.lambda_max - o.lambda_min), 1e-6, 1 - 1e-6));
     if (m.fourth_free) u[3] = m.sdt_yes_no() ? start->criterion : logit(std::clamp(p.gamma / o.gamma_max, 1e-6, 1 - 1e-6));
   } else {
@@ -236,12 +244,29 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
   ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<Model, 4>(new Model(m)));
   ceres::GradientProblemSolver::Options options;
   options.max_num_iterations = 500;
-  options.function_tolerance = 1e-13;
-  options.gradient_tolerance = 1e-11;
-  options.parameter_tolerance = 1e-12;
+  options.function_tolerance = 1e-11;
+  options.gradient_tolerance = 1e-9;
+  options.parameter_tolerance = 1e-10;
   options.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(options, problem, u, &summary);
+  if (!start) {
+    // A second start at a canonical shape (mid-range threshold, unit slope exponent for the
+    // power families) guards against a grid cell that leads the solver to a poor optimum.
+    for (int which : {3, 6}) {
+      double v[4];
+      v[0] = alphas[which];
+      v[1] = (o.family == Family::CumulativeNormal || o.family == Family::Logistic) ? betas[2] : 0.0;  // log 1, or no intercept
+      v[2] = 0.0;
+      v[3] = m.fourth_free ? (m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max)) : 0.0;
+      ceres::GradientProblemSolver::Summary other;
+      ceres::Solve(options, problem, v, &other);
+      if (other.IsSolutionUsable() && (!summary.IsSolutionUsable() || other.final_cost < summary.final_cost)) {
+        std::copy(v, v + 4, u);
+        summary = other;
+      }
+    }
+  }
 
   FitResult r;
   r.family = o.family;
@@ -323,11 +348,12 @@ double threshold(const FitResult& r, const Target& t) {
       case Family::CumulativeNormal: return p.alpha + p.beta * normal_quantile(f);
       case Family::Logistic: return p.alpha + p.beta * std::log(f / (1 - f));
       case Family::Weibull: return p.alpha * std::pow(-std::log(1 - f), 1 / p.beta);
-      case Family::SignalDetection: break;
+      case Family::SignalDetection:
+      case Family::SignalDetectionLinear: break;
     }
     throw std::logic_error("core_inverse on sdt");
   };
-  if (r.family == Family::SignalDetection) {
+  if (is_sdt(r.family)) {
     double d = t.value;
     if (t.kind == Target::Kind::Probability) {
       const double core = (t.value - 0.5 * p.lambda) / (1 - p.lambda);
@@ -335,6 +361,11 @@ double threshold(const FitResult& r, const Target& t) {
       d = r.task == Task::TwoInterval ? std::sqrt(2.0) * normal_quantile(core) : normal_quantile(core) + r.criterion;
     }
     if (!(d > 0)) throw std::domain_error("threshold: the target is at or below chance (d' <= 0)");
+    if (r.family == Family::SignalDetectionLinear) {
+      const double e = p.alpha * (d - p.beta);
+      if (!(e > 0)) throw std::domain_error("threshold: the fitted line is above the target at zero error");
+      return e;
+    }
     return p.alpha * std::pow(d, 1 / p.beta);
   }
   if (t.kind == Target::Kind::Probability) return core_inverse((t.value - p.gamma) / (1 - p.gamma - p.lambda));

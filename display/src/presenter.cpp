@@ -21,6 +21,10 @@ PresentationReport present(Window& window, Renderer& renderer, const Track& trac
     const double wait = t - glfwGetTime();
     if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
   };
+  // Warm up: the driver compiles its shader variants on the first draws; do that before the
+  // clock starts, not during the first frames.
+  renderer.draw(track, 0.0);
+  renderer.draw(track, track.duration());
   double origin = 0, first = 0;  // the refresh grid's origin; the first flip
   int slot = 0;                  // refreshes since the origin
   for (int f = 0; f < frames; ++f) {

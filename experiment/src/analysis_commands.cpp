@@ -96,8 +96,8 @@ void add_analysis_commands(CLI::App& app) {
     auto a = std::make_shared<Args>();
     cmd->add_option("DATA", a->file, "TSV with a header 'level k n' or 'level response'")->required();
     cmd->add_option("--task", a->task, "2afc or yesno")->required()->check(CLI::IsMember({"2afc", "yesno"}));
-    cmd->add_option("--family", a->family, "cumnorm, logistic, weibull or sdt")->capture_default_str()
-        ->check(CLI::IsMember({"cumnorm", "logistic", "weibull", "sdt"}));
+    cmd->add_option("--family", a->family, "cumnorm, logistic, weibull, sdt or sdt-linear")->capture_default_str()
+        ->check(CLI::IsMember({"cumnorm", "logistic", "weibull", "sdt", "sdt-linear"}));
     auto* t = cmd->add_option("--target", a->target, "Threshold at this probability of a positive response");
     cmd->add_option("--target-dprime", a->target_dprime, "Threshold at this d' (default 0.25, as the paper)")->excludes(t);
     cmd->add_option("--bootstrap", a->bootstrap, "Parametric bootstrap samples")->capture_default_str()->check(CLI::Range(10, 1000000));

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   ballistic::cli::add_staircase_commands(app);
   ballistic::cli::add_analysis_commands(app);
   ballistic::cli::add_display_commands(app);
+  ballistic::cli::add_study_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -249,20 +249,22 @@ std::optional<std::filesystem::path> latest_session(const std::filesystem::path&
   return best;
 }
 
-void write_trials_csv(const std::filesystem::path& path, const std::vector<TrialRecord>& trials) {
+void write_trials_csv(const std::filesystem::path& path, const std::vector<CsvRow>& rows) {
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << "index,block,condition,staircase,level,level_unit,error,error_horizontal,error_vertical,error_gravity,source,"
+    out << "study,participant,session,index,block,condition,staircase,level,level_unit,error,error_horizontal,error_vertical,error_gravity,source,"
            "kind,interval_with_error,put_back,response,positive,rating,reaction_time,dropped_frames,started,ended\n";
     out.precision(17);
-    for (const TrialRecord& r : trials)
-      out << r.index << ',' << r.block << ',' << r.condition << ',' << r.staircase << ',' << r.level << ',' << r.level_unit
+    for (const CsvRow& row : rows) {
+      const TrialRecord& r = row.trial;
+      out << row.study << ',' << row.participant << ',' << row.session << ',' << r.index << ',' << r.block << ',' << r.condition << ',' << r.staircase << ',' << r.level << ',' << r.level_unit
           << ',' << r.error << ',' << r.error_horizontal << ',' << r.error_vertical << ',' << r.error_gravity << ','
           << r.source << ',' << r.kind << ',' << r.interval_with_error << ',' << (r.put_back ? 1 : 0) << ',' << r.response
           << ',' << (r.positive ? 1 : 0) << ',' << r.rating << ',' << r.reaction_time << ',' << r.dropped_frames << ','
           << r.started << ',' << r.ended << '\n';
+    }
     if (!out) throw std::runtime_error(path.string() + ": cannot be written");
   }
   std::filesystem::rename(tmp, path);

@@ -32,11 +32,17 @@ double uniform_unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 
 Interleaver::Interleaver(std::vector<Staircase> staircases, Order order, std::uint64_t seed)
     : staircases_(std::move(staircases)), order_(order), rng_(seed) {
   if (staircases_.empty()) throw std::invalid_argument("interleaver: no staircases");
+  retired_.assign(staircases_.size(), false);
+}
+
+void Interleaver::retire(int i) {
+  if (i < 0 || i >= static_cast<int>(staircases_.size())) throw std::invalid_argument("interleaver: no such staircase");
+  retired_[i] = true;
 }
 
 bool Interleaver::finished() const {
-  for (const Staircase& s : staircases_)
-    if (!s.finished()) return false;
+  for (std::size_t i = 0; i < staircases_.size(); ++i)
+    if (open(static_cast<int>(i))) return false;
   return true;
 }
 
@@ -44,13 +50,13 @@ void Interleaver::refill() {
   const int n = static_cast<int>(staircases_.size());
   round_.clear();
   if (order_ == Order::FullyRandom) {
-    std::vector<int> open;
-    for (int i = 0; i < n; ++i) if (!staircases_[i].finished()) open.push_back(i);
-    if (!open.empty()) round_.push_back(open[uniform_below(rng_, open.size())]);
+    std::vector<int> candidates;
+    for (int i = 0; i < n; ++i) if (open(i)) candidates.push_back(i);
+    if (!candidates.empty()) round_.push_back(candidates[uniform_below(rng_, candidates.size())]);
     return;
   }
   for (int i = 0; i < n; ++i)
-    if (!staircases_[i].finished()) round_.push_back(i);
+    if (open(i)) round_.push_back(i);
   if (order_ == Order::Random)  // Fisher-Yates with the portable draw
     for (std::size_t i = round_.size(); i > 1; --i) std::swap(round_[i - 1], round_[uniform_below(rng_, i)]);
 }
@@ -58,7 +64,7 @@ void Interleaver::refill() {
 std::optional<Interleaver::Pick> Interleaver::next() {
   if (!pending_) {
     // Drop staircases that finished since the round was drawn.
-    while (!round_.empty() && staircases_[round_.front()].finished()) round_.erase(round_.begin());
+    while (!round_.empty() && !open(round_.front())) round_.erase(round_.begin());
     if (round_.empty()) refill();
     if (round_.empty()) return std::nullopt;
     pending_ = round_.front();

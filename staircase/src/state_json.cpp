@@ -104,6 +104,7 @@ std::string Interleaver::to_json() const {
               {"rng", rng.str()},
               {"round", round_},
               {"pending", pending_ ? json(*pending_) : json(nullptr)},
+              {"retired", retired_},
               {"staircases", stairs}}
       .dump();
 }
@@ -119,6 +120,8 @@ Interleaver Interleaver::from_json(std::string_view text) {
     it.round_ = j.at("round").get<std::vector<int>>();
     if (!j.at("pending").is_null()) it.pending_ = j.at("pending").get<int>();
     for (const json& s : j.at("staircases")) it.staircases_.push_back(Staircase::from_json(s.dump()));
+    it.retired_ = j.at("retired").get<std::vector<bool>>();
+    if (it.retired_.size() != it.staircases_.size()) throw std::invalid_argument("interleaver state: bad retired list");
     const int n = static_cast<int>(it.staircases_.size());
     for (int i : it.round_) if (i < 0 || i >= n) throw std::invalid_argument("interleaver state: bad staircase index");
     if (it.pending_ && (*it.pending_ < 0 || *it.pending_ >= n)) throw std::invalid_argument("interleaver state: bad pending index");

@@ -9,8 +9,10 @@ namespace ballistic::analysis {
 
 // cumnorm F = Phi((x - alpha) / beta); logistic F = 1 / (1 + exp(-(x - alpha) / beta));
 // weibull F = 1 - exp(-(x / alpha)^beta) (x > 0); sdt: d'(x) = (|x| / alpha)^beta mapped to
-// P(correct) = Phi(d' / sqrt 2) (2AFC) or P(yes) = Phi(d' - c) (yes/no).
-enum class Family { CumulativeNormal, Logistic, Weibull, SignalDetection };
+// P(correct) = Phi(d' / sqrt 2) (2AFC) or P(yes) = Phi(d' - c) (yes/no); sdt-linear: the paper's
+// regression lines, d'(x) = max(0, beta + |x| / alpha) (beta is the intercept), mapped alike.
+enum class Family { CumulativeNormal, Logistic, Weibull, SignalDetection, SignalDetectionLinear };
+constexpr bool is_sdt(Family f) { return f == Family::SignalDetection || f == Family::SignalDetectionLinear; }
 enum class Task { TwoInterval, YesNo };
 
 std::string_view family_name(Family f);   // "cumnorm", "logistic", "weibull", "sdt"
@@ -36,8 +38,9 @@ template <class T>
 T probability(Family family, Task task, const T& alpha, const T& beta, const T& lambda, const T& fourth, double x) {
   using std::exp;
   using std::pow;
-  if (family == Family::SignalDetection) {
-    const T d = x == 0.0 ? T(0.0) : pow(T(std::abs(x)) / alpha, beta);
+  if (is_sdt(family)) {
+    T d = x == 0.0 ? T(0.0) : family == Family::SignalDetection ? pow(T(std::abs(x)) / alpha, beta) : beta + T(std::abs(x)) / alpha;
+    if (d < T(0.0)) d = T(0.0);
     const T core = task == Task::TwoInterval ? standard_normal_cdf(d * T(0.70710678118654752440))
                                              : standard_normal_cdf(d - fourth);
     return lambda * T(0.5) + (T(1.0) - lambda) * core;

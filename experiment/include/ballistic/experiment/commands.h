@@ -22,5 +22,7 @@ void add_staircase_commands(CLI::App& app);
 void add_analysis_commands(CLI::App& app);
 // render and play: motions on screen or in PNGs.
 void add_display_commands(CLI::App& app);
+// simulate, run and report: whole studies.
+void add_study_commands(CLI::App& app);
 
 }  // namespace ballistic::cli

@@ -98,6 +98,10 @@ std::optional<std::filesystem::path> latest_session(const std::filesystem::path&
                                                     const std::string& participant);
 
 // One tidy CSV row per trial, with a header, for R and pandas.
-void write_trials_csv(const std::filesystem::path& path, const std::vector<TrialRecord>& trials);
+struct CsvRow {
+  std::string study, participant, session;
+  TrialRecord trial;
+};
+void write_trials_csv(const std::filesystem::path& path, const std::vector<CsvRow>& rows);
 
 }  // namespace ballistic::logging

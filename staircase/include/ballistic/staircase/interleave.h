@@ -40,6 +40,8 @@ class Interleaver {
   // staircase comes back at the end of the current round.
   void put_back();
 
+  // Takes a staircase out of the schedule for good (its condition has converged, say).
+  void retire(int staircase);
   bool finished() const;
   const std::vector<Staircase>& staircases() const { return staircases_; }
 
@@ -54,6 +56,8 @@ class Interleaver {
   std::mt19937_64 rng_;
   std::vector<int> round_;       // staircases still to come in this round, front first
   std::optional<int> pending_;
+  std::vector<bool> retired_;
+  bool open(int i) const { return !staircases_[i].finished() && !retired_[i]; }
 };
 
 }  // namespace ballistic::staircase

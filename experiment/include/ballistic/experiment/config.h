@@ -1,0 +1,91 @@
+// A study described in TOML: task, source motions, conditions with their staircases, training,
+// breaks, display, and the simulated observer. Every key is checked: unknown keys and bad values
+// are refused with "FILE:LINE: key: problem".
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ballistic/staircase/interleave.h"
+#include "ballistic/staircase/staircase.h"
+#include "ballistic/stimulus/perturb.h"
+
+namespace ballistic::experiment {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Task { YesNo, TwoInterval };
+enum class Render { Human, Sphere };
+
+struct Condition {
+  std::string id;
+  ErrorVariety variety = ErrorVariety::Horizontal;
+  int sign = +1;             // +1: acceleration / gravity decreased; -1: deceleration / increased
+  Render render = Render::Human;
+  staircase::StaircaseConfig staircase;
+  bool two_staircases = false;  // one starting high (start) and one low (low_start)
+  double low_start = 0;
+  double stop_ci_width = 0;     // > 0: stop once the running fit's interval is this narrow
+  std::string observer;         // simulation: this condition's observer spec ("" = the study's)
+  std::vector<double> fixed_levels;  // method of constant stimuli instead of a staircase
+  int repeats = 0;                   // with fixed_levels: trials per level
+
+  // The error spec for a staircase level (a magnitude, >= 0): signed velocity, or the new
+  // gravitational constant -9.8 + sign * level.
+  ErrorSpec error_at(double level) const;
+  // The level in Table 2's terms: signed m/s, or the effective constant in m/s^2.
+  double signed_value(double level) const;
+  const char* unit() const { return variety == ErrorVariety::Gravity ? "m/s^2" : "m/s"; }
+  // The paper's Table 1 condition it matches ("H_accel" ...), or "" (composite).
+  std::string paper_condition() const;
+};
+
+struct StudyConfig {
+  std::filesystem::path path;
+  std::string text;             // the file as read
+  std::string name = "study";
+  std::uint64_t seed = 1;
+  Task task = Task::YesNo;
+  bool rating = false;
+  double catch_proportion = 0.3;  // yes/no: unchanged motions mixed in
+  std::vector<int> builtin_motions;           // 1-7
+  std::vector<std::filesystem::path> motion_files;
+  std::vector<Condition> conditions;
+  staircase::Order order = staircase::Order::Random;
+  int training_trials = 0;
+  double training_error_fraction = 0.5;
+  int block_trials = 40;        // trials between running fits (and breaks)
+  bool breaks = true;
+  bool repeat_dropped = true;   // put back trials with late frames
+  int max_trials = 2000;        // safety net for a session
+  // display
+  int width = 1280, height = 720;
+  bool fullscreen = false;
+  int monitor = 0;
+  double content_rate = 30.0;
+  double sphere_radius = 0.12;
+  int blur_samples = 4;         // 120 Hz sub-frames blended per frame (1: none)
+  int msaa = 4;                 // anti-aliasing samples (0: none)
+  int shadow_size = 2048;       // shadow map texels
+  // simulation
+  std::string observer = "paper";  // paper | metric | an observer spec (see staircase-sim)
+  double observer_spread = 0.15;   // between participants (paper observer)
+  double criterion = 0.5;          // yes/no criterion of simulated observers
+  double metric_noise = 0.3;       // metric observer's internal noise
+  // analysis
+  double target_dprime = 0.25;
+  int running_fit_bootstrap = 200;
+};
+
+// Reads and validates; throws ConfigError.
+StudyConfig load_config(const std::filesystem::path& path);
+StudyConfig parse_config(const std::string& text, const std::filesystem::path& path);
+
+}  // namespace ballistic::experiment

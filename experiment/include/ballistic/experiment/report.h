@@ -1,0 +1,39 @@
+// The report of a study folder: per-condition thresholds (pooled and per participant) with
+// bootstrap intervals, a sensitivity table like the paper's Table 1, a threshold table like its
+// Table 2 beside the paper's values, plots, and the trials as CSV.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace ballistic::experiment {
+
+struct ReportOptions {
+  double target_dprime = 0.25;
+  int bootstrap = 500;
+  std::uint64_t seed = 1;
+};
+
+struct ConditionSummary {
+  std::string id, error, direction, render, unit;
+  double threshold = 0;                 // Table 2's terms: signed m/s, or the gravitational constant
+  std::array<double, 2> threshold_ci{};
+  int n_trials = 0;
+  double paper = 0;                     // Table 2's value, when the condition has one
+  bool has_paper = false;
+  double planted = 0;                   // the paper observer's d' = target point (simulations)
+  bool has_planted = false;
+  double line_intercept = 0, line_slope = 0;  // Table 1-like: d' on |E| through the origin
+  std::vector<std::pair<std::string, double>> participants;  // per-participant thresholds
+};
+
+// Reads every session under `dir` (DIR/<study>/<participant>/<session>/), writes report.md,
+// report.json, trials.csv and PNGs into `out`, and returns the summaries. Throws
+// std::runtime_error when there are no sessions.
+std::vector<ConditionSummary> write_report(const std::filesystem::path& dir, const std::filesystem::path& out,
+                                           const ReportOptions& options = {});
+
+}  // namespace ballistic::experiment

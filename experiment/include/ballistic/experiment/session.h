@@ -1,0 +1,88 @@
+// One participant's session: the trial loop that interleaves the staircases, generates each
+// stimulus on the fly, asks a responder (a person at the display, or a simulated observer),
+// updates the staircase and logs the trial before the next one starts. A session killed at any
+// moment resumes from its log to exactly the run it would have been.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "ballistic/experiment/config.h"
+#include "ballistic/logging/log.h"
+#include "ballistic/stimulus/source_jump.h"
+
+namespace ballistic::experiment {
+
+// The source motions of a study, prepared once.
+struct Sources {
+  std::vector<SourceJump> jumps;
+  std::vector<std::string> names;
+};
+// Built-in jumps and files of the config; throws std::runtime_error naming a bad file.
+Sources load_sources(const StudyConfig& config);
+
+struct Stimulus {
+  const Condition* condition = nullptr;  // null for catch trials
+  double level = 0;                      // magnitude in the condition's unit
+  ErrorSpec spec;
+  int source = 0;
+  std::string kind;                      // test, catch, training
+  int interval_with_error = 0;           // 2AFC: 1 or 2
+  const Motion* modified = nullptr;      // the motion with the error (the unchanged one for catch trials)
+  const Motion* unchanged = nullptr;     // the source motion
+};
+
+struct Answer {
+  bool positive = false;     // correct (2AFC) or "error" (yes/no)
+  std::string response;
+  int rating = -1;
+  double reaction_time = 0;  // s from stimulus offset
+  int dropped_frames = 0;
+  bool quit = false;         // the participant stopped the session (the trial is not logged)
+};
+
+class Responder {
+ public:
+  virtual ~Responder() = default;
+  // rng: this trial's own generator (simulated observers draw from it).
+  virtual Answer respond(const Stimulus& s, std::mt19937_64& rng) = 0;
+  virtual void on_break(int /*block*/) {}
+  virtual void on_end() {}
+  virtual bool simulated() const { return true; }
+  virtual std::string display() const { return "none"; }
+};
+
+struct SessionOptions {
+  std::filesystem::path out;
+  std::string participant;
+  int participant_index = 0;   // seeds the participant's draws
+  bool resume = false;
+  bool force = false;          // resume even if the config changed
+  std::string mode = "simulate";
+  std::function<void(int)> on_trial;  // called after every logged trial with its index
+};
+
+struct SessionResult {
+  std::filesystem::path dir;
+  int trials = 0;              // logged, replayed ones included
+  int resumed_from = 0;        // trials found in the log
+  bool complete = false, aborted = false;
+  std::string warning;         // e.g. a torn last line that was dropped
+};
+
+// Runs (or resumes) a session. Throws std::runtime_error for a log that does not belong to
+// this config (hash) or does not replay, std::invalid_argument for a bad participant id.
+SessionResult run_session(const StudyConfig& config, const Sources& sources, Responder& responder, const SessionOptions& options);
+
+// Simulated participants: the config's observer (paper, metric or a spec) for each condition.
+std::unique_ptr<Responder> make_simulated_responder(const StudyConfig& config, int participant_index);
+
+// A generator for trial `index` of participant `participant` of a study seeded `seed`.
+std::mt19937_64 trial_rng(std::uint64_t seed, int participant, int index);
+
+}  // namespace ballistic::experiment

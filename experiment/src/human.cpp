@@ -1,0 +1,136 @@
+// A person at the display: fixation, the jump (or two), the prompt, the keys.
+#include <GLFW/glfw3.h>
+
+#include <chrono>
+#include <memory>
+#include <thread>
+
+#include "ballistic/display/presenter.h"
+#include "ballistic/display/screens.h"
+#include "ballistic/experiment/human.h"
+
+namespace ballistic::experiment {
+namespace {
+
+using namespace ballistic::display;
+
+void pause_for(double seconds) { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
+
+class HumanResponder : public Responder {
+ public:
+  HumanResponder(const StudyConfig& c, Window& w)
+      : c_(c), window_(w), keyboard_(w), fixation_(w, fixation_screen(), 64),
+        prompt_(w, c.task == Task::TwoInterval ? two_interval_prompt() : yes_no_prompt(false)),
+        rating_(w, {"How sure are you?", "0 = sure there was an error  ...  9 = sure there was none"}),
+        pause_(w, pause_prompt()) {
+    SceneOptions human;
+    human.mode = Mode::Human;
+    human.blur_samples = c.blur_samples;
+    human.msaa = c.msaa;
+    human.shadow_size = c.shadow_size;
+    SceneOptions sphere = human;
+    sphere.mode = Mode::Sphere;
+    sphere.sphere_radius = c.sphere_radius;
+    human_ = std::make_unique<Renderer>(w.width(), w.height(), human);
+    sphere_ = std::make_unique<Renderer>(w.width(), w.height(), sphere);
+    TextScreen intro(w, {"You will see animated jumps made from motion capture.",
+                         c.task == Task::TwoInterval ? "Each trial shows two jumps; one of them has an error." :
+                                                       "Some of them have errors in their flight.",
+                         "Press any key to begin."});
+    intro.show();
+    keyboard_.clear();
+    keyboard_.wait({});
+  }
+
+  bool simulated() const override { return false; }
+  std::string display() const override {
+    return std::to_string(window_.width()) + "x" + std::to_string(window_.height()) + " @ " +
+           std::to_string(static_cast<int>(window_.refresh_rate())) + " Hz";
+  }
+
+  Answer respond(const Stimulus& s, std::mt19937_64& rng) override {
+    Renderer& r = s.condition && s.condition->render == Render::Sphere ? *sphere_ : *human_;
+    PresentOptions po;
+    po.content_rate = c_.content_rate;
+    Answer a;
+    fixation_.show();
+    pause_for(0.5);
+    if (c_.task == Task::TwoInterval) {
+      const Track first = make_track(s.interval_with_error == 1 ? *s.modified : *s.unchanged);
+      const Track second = make_track(s.interval_with_error == 2 ? *s.modified : *s.unchanged);
+      a.dropped_frames += present(window_, r, first, po).late_frames;
+      fixation_.show();
+      pause_for(0.5);
+      a.dropped_frames += present(window_, r, second, po).late_frames;
+    } else {
+      a.dropped_frames += present(window_, r, make_track(*s.modified), po).late_frames;
+    }
+    const double offset = display_time();
+    prompt_.show();
+    keyboard_.clear();
+    const std::vector<int> keys = c_.task == Task::TwoInterval ? std::vector<int>{GLFW_KEY_1, GLFW_KEY_2}
+                                                               : std::vector<int>{GLFW_KEY_E, GLFW_KEY_N};
+    const auto key = keyboard_.wait(keys);
+    if (!key || key->key == GLFW_KEY_ESCAPE) return paused(s, rng);
+    a.reaction_time = key->time - offset;
+    if (c_.task == Task::TwoInterval) {
+      const int chosen = key->key == GLFW_KEY_1 ? 1 : 2;
+      a.response = std::to_string(chosen);
+      a.positive = chosen == s.interval_with_error;
+    } else {
+      a.positive = key->key == GLFW_KEY_E;
+      a.response = a.positive ? "error" : "no error";
+      if (c_.rating) {
+        rating_.show();
+        std::vector<int> digits;
+        for (int d = 0; d <= 9; ++d) digits.push_back(GLFW_KEY_0 + d);
+        const auto r2 = keyboard_.wait(digits);
+        if (!r2 || r2->key == GLFW_KEY_ESCAPE) return paused(s, rng);
+        a.rating = r2->key - GLFW_KEY_0;
+      }
+    }
+    return a;
+  }
+
+  void on_break(int block) override {
+    TextScreen b(window_, {"Break " + std::to_string(block), "Press any key to go on."});
+    b.show();
+    keyboard_.clear();
+    const auto k = keyboard_.wait({});
+    (void)k;
+  }
+
+  void on_end() override {
+    TextScreen e(window_, {"That is the end. Thank you!"});
+    e.show();
+    pause_for(1.0);
+  }
+
+ private:
+  // Escape: ask before quitting; anything else runs the same trial again.
+  Answer paused(const Stimulus& s, std::mt19937_64& rng) {
+    pause_.show();
+    keyboard_.clear();
+    const auto k = keyboard_.wait({});
+    if (!k || k->key == GLFW_KEY_Q || k->key == GLFW_KEY_ESCAPE) {  // Escape twice quits too
+      Answer q;
+      q.quit = true;
+      return q;
+    }
+    return respond(s, rng);
+  }
+
+  const StudyConfig& c_;
+  Window& window_;
+  Keyboard keyboard_;
+  TextScreen fixation_, prompt_, rating_, pause_;
+  std::unique_ptr<Renderer> human_, sphere_;
+};
+
+}  // namespace
+
+std::unique_ptr<Responder> make_human_responder(const StudyConfig& c, display::Window& window) {
+  return std::make_unique<HumanResponder>(c, window);
+}
+
+}  // namespace ballistic::experiment
