@@ -32,5 +32,6 @@ target_compile_definitions(ballistic_experiment PRIVATE
   BALLISTIC_VERSION="${PROJECT_VERSION}" BALLISTIC_GIT_COMMIT="${BALLISTIC_GIT_COMMIT}")
 
 add_executable(ballistic src/main.cpp)
-target_link_libraries(ballistic PRIVATE ballistic::experiment)
+find_package(glog REQUIRED)
+target_link_libraries(ballistic PRIVATE ballistic::experiment glog::glog)
 target_compile_definitions(ballistic PRIVATE BALLISTIC_VERSION_STRING="${PROJECT_VERSION}")

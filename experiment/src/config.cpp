@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include "ballistic/logging/log.h"
+#include "ballistic/staircase/observer.h"
 
 namespace ballistic::experiment {
 namespace {
@@ -200,6 +201,13 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
     k.sign = (dir == "acceleration" || dir == "decreased") ? +1 : -1;
     k.render = r.string(t, "render", w, "human", {"human", "sphere"}) == "sphere" ? Render::Sphere : Render::Human;
     k.observer = r.string(t, "observer", w, "");
+    if (!k.observer.empty() && k.observer != "paper" && k.observer != "metric") {
+      try {
+        staircase::parse_observer(k.observer);
+      } catch (const std::invalid_argument& e) {
+        r.fail(*t.get("observer"), "condition.observer", e.what());
+      }
+    }
     k.stop_ci_width = r.number(t, "stop_ci_width", w, 0.0, 0.0, 100.0);
     k.fixed_levels = r.numbers(t, "levels", w);
     for (double v : k.fixed_levels)
@@ -274,6 +282,13 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   if (const toml::table* t = r.table(root, "simulation", "")) {
     r.only(*t, "simulation", {"observer", "spread", "criterion", "metric_noise"});
     c.observer = r.string(*t, "observer", "simulation.", "paper");
+    if (c.observer != "paper" && c.observer != "metric") {
+      try {
+        staircase::parse_observer(c.observer);
+      } catch (const std::invalid_argument& e) {
+        r.fail(*t->get("observer"), "simulation.observer", std::string(e.what()) + " (or paper, metric)");
+      }
+    }
     c.observer_spread = r.number(*t, "spread", "simulation.", c.observer_spread, 0.0, 2.0);
     c.criterion = r.number(*t, "criterion", "simulation.", c.criterion, -5.0, 5.0);
     c.metric_noise = r.number(*t, "metric_noise", "simulation.", c.metric_noise, 0.0, 10.0);

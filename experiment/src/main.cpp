@@ -3,10 +3,14 @@
 #include <exception>
 
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
 
 #include "ballistic/experiment/commands.h"
 
 int main(int argc, char** argv) {
+  // Ceres logs through glog: keep its notes off the user's terminal, errors only.
+  FLAGS_minloglevel = 2;
+  google::InitGoogleLogging(argv[0]);
   CLI::App app{"ballistic: adaptive perception experiments on errors in ballistic human motion"};
   app.require_subcommand(1);
   app.set_version_flag("--version", BALLISTIC_VERSION_STRING);
