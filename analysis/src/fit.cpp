@@ -250,9 +250,18 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
   options.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(options, problem, u, &summary);
-  if (!start) {
-    // A second start at a canonical shape (mid-range threshold, unit slope exponent for the
-    // power families) guards against a grid cell that leads the solver to a poor optimum.
+  // A solution with an extreme exponent or a threshold parameter far outside the tested levels
+  // may be a poor optimum reached from the grid's cell: then two canonical starts (mid and high
+  // threshold, unit exponent) are tried too, and the best of the three is kept.
+  const auto suspicious = [&] {
+    double a, b, l, f;
+    m.natural(u, a, b, l, f);
+    const bool power = o.family == Family::Weibull || o.family == Family::SignalDetection;
+    if (power && (b > 5.0 || b < 0.2)) return true;
+    if (positive_levels) return a < lo / 10 || a > hi * 10;
+    return a < lo - (hi - lo) || a > hi + (hi - lo);
+  };
+  if (!start && (!summary.IsSolutionUsable() || suspicious())) {
     for (int which : {3, 6}) {
       double v[4];
       v[0] = alphas[which];

@@ -198,3 +198,27 @@ TEST(Comparison, ChiSquaredSurvival) {
   EXPECT_NEAR(chi_squared_sf(7.814727903, 3), 0.05, 1e-9);
   EXPECT_NEAR(chi_squared_sf(30.0, 3), 1.3800570312932e-06, 1e-12);
 }
+
+TEST(Fit, AgreesWithPsignifit) {
+  // psignifit 2.5.6 (Debian's package, Hill & Wichmann's engine) on these data with a cumulative
+  // Gaussian, 2AFC, lapse rate in [0, 0.05] printed alpha 0.176575, beta 0.0939039,
+  // lambda 0.0125787 and deviance D = 1.9013.
+  const Data d = Data::grouped({0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.6}, {15, 17, 21, 25, 28, 29, 30}, {30, 30, 30, 30, 30, 30, 30});
+  FitOptions o;
+  o.lambda_max = 0.05;
+  const FitResult r = fit(d, o);
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_NEAR(r.params.alpha / 0.176575, 1.0, 0.005);
+  EXPECT_NEAR(r.params.beta / 0.0939039, 1.0, 0.005);
+  EXPECT_NEAR(r.params.lambda, 0.0125787, 3e-4);
+  // At least as likely: our deviance is no larger than that of psignifit's parameters.
+  double psignifit = 0;
+  for (std::size_t i = 0; i < d.level.size(); ++i) {
+    const double p = probability(Family::CumulativeNormal, Task::TwoInterval, 0.176575, 0.0939039, 0.0125787, 0.5, d.level[i]);
+    const double k = d.k[i], n = d.n[i];
+    if (k > 0) psignifit += 2 * k * std::log(k / (n * p));
+    if (n - k > 0) psignifit += 2 * (n - k) * std::log((n - k) / (n * (1 - p)));
+  }
+  EXPECT_NEAR(psignifit, 1.9013, 1e-3);  // what psignifit printed
+  EXPECT_LE(r.deviance, psignifit + 1e-9);
+}
