@@ -61,8 +61,12 @@ TEST(Fit, NoiselessDataGivesBackTheParameters) {
     EXPECT_NEAR(r.params.alpha / c.p.alpha, 1.0, 1e-4);
     EXPECT_NEAR(r.params.beta / c.p.beta, 1.0, 1e-4);
     EXPECT_NEAR(r.params.lambda, c.p.lambda, 1e-4);
-    if (c.t == Task::YesNo && c.f != Family::SignalDetection) EXPECT_NEAR(r.params.gamma, c.p.gamma, 1e-4);
-    if (c.f == Family::SignalDetection && c.t == Task::YesNo) EXPECT_NEAR(r.criterion, c.fourth, 1e-4);
+    if (c.t == Task::YesNo && c.f != Family::SignalDetection) {
+      EXPECT_NEAR(r.params.gamma, c.p.gamma, 1e-4);
+    }
+    if (c.f == Family::SignalDetection && c.t == Task::YesNo) {
+      EXPECT_NEAR(r.criterion, c.fourth, 1e-4);
+    }
     EXPECT_NEAR(r.deviance, 0.0, 1e-6);
     EXPECT_GT(r.se.alpha, 0.0);
   }

@@ -151,7 +151,9 @@ TEST(Study, ALogCutAtAnyByteResumesToTheSameLog) {
     ASSERT_EQ(r.status, 0) << "cut at " << cut << ": " << r.err;
     EXPECT_EQ(read_file(session / "trials.jsonl"), reference) << "cut at byte " << cut;
     const bool mid_line = cut > 0 && reference[cut - 1] != '\n';
-    if (mid_line) EXPECT_NE(r.err.find("cut short"), std::string::npos) << r.err;
+    if (mid_line) {
+      EXPECT_NE(r.err.find("cut short"), std::string::npos) << r.err;
+    }
   }
 }
 

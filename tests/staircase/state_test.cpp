@@ -96,7 +96,9 @@ TEST(Interleave, SameSeedSameScheduleForEveryOrder) {
     Interleaver a(two_per_condition(), o, 99), b(two_per_condition(), o, 99), c(two_per_condition(), o, 100);
     const auto sa = schedule(a, 1), sb = schedule(b, 1), sc = schedule(c, 1);
     EXPECT_EQ(sa, sb) << order_name(o);
-    if (o != Order::Sequential) EXPECT_NE(sa, sc) << order_name(o);
+    if (o != Order::Sequential) {
+      EXPECT_NE(sa, sc) << order_name(o);
+    }
     EXPECT_TRUE(a.finished());
     for (const Staircase& s : a.staircases()) EXPECT_TRUE(s.finished());
   }

@@ -38,21 +38,10 @@ std::vector<glm::dvec3> root_path(const Motion& m) {
 }
 glm::dvec3 velocity(const std::vector<glm::dvec3>& p, int f, double dt) { return (p[f + 1] - p[f - 1]) / (2 * dt); }
 
-// Paper eq. 2: effective gravity from vertical velocities at two frames of the flight.
-double effective_gravity(const std::vector<glm::dvec3>& p, int from, int to, double dt) {
-  return (velocity(p, to, dt).y - velocity(p, from, dt).y) / ((to - from) * dt);
-}
-
 // Effective gravity as the least-squares fit over frames [from, to] (the robust form of eq. 2
 // on noisy capture data).
 double fitted_gravity(const std::vector<glm::dvec3>& p, int from, int to, double dt) {
   return fit_ballistic(p, from, to, dt).gravity;
-}
-
-// Vertical velocity at frame f from the parabola fitted over [from, to].
-double fitted_vertical_velocity(const std::vector<glm::dvec3>& p, int from, int to, int f, double dt) {
-  const BallisticFit fit = fit_ballistic(p, from, to, dt);
-  return fit.vertical_velocity + fit.gravity * (f - from) * dt;
 }
 
 // Largest second difference (m per frame^2) of (out - src) root paths over frames [a, b].

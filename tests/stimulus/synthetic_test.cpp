@@ -53,8 +53,12 @@ TEST_P(SyntheticJump, FeetStayPlantedInStanceAndClearTheGroundInFlight) {
   for (int f = 0; f < m.frames; ++f) {
     const double t = f * dt;
     const glm::dvec3 q = pos[f * n + toe];
-    if (t < timing.takeoff) EXPECT_NEAR(glm::length(q - start), 0.0, 1e-9) << "frame " << f;
-    if (t > timing.landing) EXPECT_NEAR(glm::length(q - end), 0.0, 1e-9) << "frame " << f;
+    if (t < timing.takeoff) {
+      EXPECT_NEAR(glm::length(q - start), 0.0, 1e-9) << "frame " << f;
+    }
+    if (t > timing.landing) {
+      EXPECT_NEAR(glm::length(q - end), 0.0, 1e-9) << "frame " << f;
+    }
     double lowest = 1e9;
     for (std::size_t j = 0; j < n; ++j) lowest = std::min(lowest, pos[f * n + j].y);
     EXPECT_GE(lowest, start.y - 1e-6) << "a joint went through the floor at frame " << f;
