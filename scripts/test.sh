@@ -13,5 +13,5 @@ bash scripts/build.sh build
 bash scripts/build.sh build-asan -DBALLISTIC_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
 # Mesa and X keep allocations until exit: their leaks are suppressed, ours are not.
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
-export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+export UBSAN_OPTIONS=print_stacktrace=1
 (cd build-asan && xvfb-run -a -s "-screen 0 1280x720x24" ctest --output-on-failure -j "$jobs")

@@ -3,6 +3,9 @@ include(GoogleTest)
 if(BALLISTIC_SANITIZE)
   add_compile_definitions(BALLISTIC_SANITIZED=1)
 endif()
+# Suites that open an OpenGL context: Mesa's driver is unloaded at exit, so LeakSanitizer cannot
+# name (or suppress) what it keeps; leak checks stay on for every other suite.
+set(GL_SUITE_ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 
 add_executable(stimulus_tests
   stimulus/bvh_test.cpp
@@ -52,14 +55,14 @@ target_compile_definitions(cli_tests PRIVATE
   BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
   BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(cli_tests ballistic)
-gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${GL_SUITE_ENVIRONMENT}")
 
 # Display tests need a display: scripts/test.sh runs CTest under xvfb-run.
 add_executable(display_tests display/display_test.cpp)
 target_link_libraries(display_tests PRIVATE ballistic::display GTest::gtest_main)
 target_include_directories(display_tests PRIVATE .)
 # Serial: the pacing test measures real time and must not share the cores.
-gtest_discover_tests(display_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+gtest_discover_tests(display_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "${GL_SUITE_ENVIRONMENT}")
 
 add_executable(study_tests experiment/study_test.cpp)
 target_link_libraries(study_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -70,4 +73,4 @@ target_compile_definitions(study_tests PRIVATE
   BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
   BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(study_tests ballistic)
-gtest_discover_tests(study_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+gtest_discover_tests(study_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE ENVIRONMENT "${GL_SUITE_ENVIRONMENT}")
