@@ -7,6 +7,7 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 add_library(ballistic_display
   src/scene.cpp
   src/window.cpp
+  src/gl_program.cpp
   src/renderer.cpp
   src/presenter.cpp
   src/offscreen.cpp

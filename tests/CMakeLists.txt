@@ -3,74 +3,43 @@ include(GoogleTest)
 if(BALLISTIC_SANITIZE)
   add_compile_definitions(BALLISTIC_SANITIZED=1)
 endif()
-# Suites that open an OpenGL context: Mesa's driver is unloaded at exit, so LeakSanitizer cannot
-# name (or suppress) what it keeps; leak checks stay on for every other suite.
-set(GL_SUITE_ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 
-add_executable(stimulus_tests
-  stimulus/bvh_test.cpp
-  stimulus/kinematics_test.cpp
-  stimulus/flight_test.cpp
-  stimulus/appendix_test.cpp
-  stimulus/perturb_test.cpp
-  stimulus/synthetic_test.cpp
-  stimulus/align_resample_test.cpp
-)
-target_link_libraries(stimulus_tests PRIVATE ballistic::stimulus GTest::gtest_main)
-target_include_directories(stimulus_tests PRIVATE .)
-target_compile_definitions(stimulus_tests PRIVATE
-  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
-  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-gtest_discover_tests(stimulus_tests DISCOVERY_TIMEOUT 60)
+# ballistic_test_suite(NAME SOURCES ... LIBS ... [PROGRAM] [GL] [SERIAL])
+#   One GoogleTest executable run by CTest. PROGRAM: the tests run the ballistic program.
+#   GL: the suite opens an OpenGL context; Mesa's driver is unloaded at exit, so LeakSanitizer
+#   cannot name (or suppress) what it keeps, and leak checks are off for it alone.
+#   SERIAL: it measures real time and must not share the cores.
+function(ballistic_test_suite name)
+  cmake_parse_arguments(ARG "PROGRAM;GL;SERIAL" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE . cli)
+  target_compile_definitions(${name} PRIVATE
+    BALLISTIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
+    BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  if(ARG_PROGRAM)
+    target_compile_definitions(${name} PRIVATE BALLISTIC_EXE="$<TARGET_FILE:ballistic>")
+    add_dependencies(${name} ballistic)
+  endif()
+  set(properties TIMEOUT 900)
+  if(ARG_GL)
+    list(APPEND properties ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  if(ARG_SERIAL)
+    list(APPEND properties RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
+endfunction()
 
-add_executable(staircase_tests
-  staircase/staircase_test.cpp
-  staircase/convergence_test.cpp
-  staircase/state_test.cpp
-  staircase/observer_test.cpp
-)
-target_link_libraries(staircase_tests PRIVATE ballistic::staircase GTest::gtest_main)
-target_include_directories(staircase_tests PRIVATE .)
-target_compile_definitions(staircase_tests PRIVATE
-  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
-  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-gtest_discover_tests(staircase_tests DISCOVERY_TIMEOUT 60)
-
-add_executable(analysis_tests
-  analysis/fit_test.cpp
-  analysis/detection_metric_test.cpp
-)
-target_link_libraries(analysis_tests PRIVATE ballistic::analysis GTest::gtest_main)
-target_include_directories(analysis_tests PRIVATE .)
-target_compile_definitions(analysis_tests PRIVATE
-  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
-  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-gtest_discover_tests(analysis_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
-
-add_executable(cli_tests cli/cli_test.cpp)
-target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-target_include_directories(cli_tests PRIVATE .)
-target_compile_definitions(cli_tests PRIVATE
-  BALLISTIC_EXE="$<TARGET_FILE:ballistic>"
-  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
-  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_dependencies(cli_tests ballistic)
-gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${GL_SUITE_ENVIRONMENT}")
-
+ballistic_test_suite(stimulus_tests LIBS ballistic::stimulus SOURCES
+  stimulus/bvh_test.cpp stimulus/kinematics_test.cpp stimulus/flight_test.cpp stimulus/appendix_test.cpp
+  stimulus/perturb_test.cpp stimulus/synthetic_test.cpp stimulus/align_resample_test.cpp)
+ballistic_test_suite(staircase_tests LIBS ballistic::staircase SOURCES
+  staircase/staircase_test.cpp staircase/convergence_test.cpp staircase/state_test.cpp staircase/observer_test.cpp)
+ballistic_test_suite(analysis_tests LIBS ballistic::analysis SOURCES
+  analysis/fit_test.cpp analysis/detection_metric_test.cpp)
 # Display tests need a display: scripts/test.sh runs CTest under xvfb-run.
-add_executable(display_tests display/display_test.cpp)
-target_link_libraries(display_tests PRIVATE ballistic::display GTest::gtest_main)
-target_include_directories(display_tests PRIVATE .)
-# Serial: the pacing test measures real time and must not share the cores.
-gtest_discover_tests(display_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE ENVIRONMENT "${GL_SUITE_ENVIRONMENT}")
-
-add_executable(study_tests experiment/study_test.cpp)
-target_link_libraries(study_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-target_include_directories(study_tests PRIVATE . cli)
-target_compile_definitions(study_tests PRIVATE
-  BALLISTIC_EXE="$<TARGET_FILE:ballistic>"
-  BALLISTIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
-  BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_dependencies(study_tests ballistic)
-gtest_discover_tests(study_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE ENVIRONMENT "${GL_SUITE_ENVIRONMENT}")
+ballistic_test_suite(display_tests LIBS ballistic::display SOURCES display/display_test.cpp GL SERIAL)
+ballistic_test_suite(cli_tests LIBS nlohmann_json::nlohmann_json SOURCES cli/cli_test.cpp PROGRAM GL)
+ballistic_test_suite(study_tests LIBS nlohmann_json::nlohmann_json SOURCES experiment/study_test.cpp PROGRAM GL SERIAL)

@@ -1,5 +1,7 @@
 #include "ballistic/display/renderer.h"
 
+#include "gl_program.h"
+
 #include <epoxy/gl.h>
 
 #include <cmath>
@@ -94,34 +96,6 @@ void main() { o_colour = texture(u_tex, v_uv) * u_weight; }
 const glm::vec3 kSky{0.62f, 0.76f, 0.92f};
 const glm::vec3 kFigure{0.78f, 0.62f, 0.50f};
 const glm::vec3 kBall{0.85f, 0.35f, 0.2f};
-
-GLuint compile(GLenum type, const char* src) {
-  const GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("shader: ") + log);
-  }
-  return s;
-}
-
-GLuint program(const char* vs, const char* fs) {
-  const GLuint p = glCreateProgram();
-  const GLuint v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
-  glAttachShader(p, v);
-  glAttachShader(p, f);
-  glLinkProgram(p);
-  glDeleteShader(v);
-  glDeleteShader(f);
-  GLint ok = 0;
-  glGetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("shader program does not link");
-  return p;
-}
 
 struct Mesh {
   GLuint vao = 0, vbo = 0, ibo = 0;
@@ -245,9 +219,9 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
     throw std::invalid_argument("renderer: size must be between 16 and 8192 pixels");
   if (options_.blur_samples < 1 || options_.blur_samples > 64) throw std::invalid_argument("renderer: blur samples must be 1 to 64");
   Gl& g = *gl_;
-  g.scene = program(kSceneVert, kSceneFrag);
-  g.depth = program(kSceneVert, kDepthFrag);
-  g.accum = program(kQuadVert, kAccumFrag);
+  g.scene = detail::link_program(kSceneVert, kSceneFrag);
+  g.depth = detail::link_program(kSceneVert, kDepthFrag);
+  g.accum = detail::link_program(kQuadVert, kAccumFrag);
   g.su = Gl::locate(g.scene);
   g.du = Gl::locate(g.depth);
   g.accum_tex_u = glGetUniformLocation(g.accum, "u_tex");

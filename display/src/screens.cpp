@@ -1,5 +1,7 @@
 #include "ballistic/display/screens.h"
 
+#include "gl_program.h"
+
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
 
@@ -39,25 +41,6 @@ out vec4 o;
 uniform sampler2D u_tex;
 void main() { o = texture(u_tex, v_uv); }
 )";
-
-GLuint build_program() {
-  const auto stage = [](GLenum type, const char* src) {
-    const GLuint s = glCreateShader(type);
-    glShaderSource(s, 1, &src, nullptr);
-    glCompileShader(s);
-    return s;
-  };
-  const GLuint p = glCreateProgram(), v = stage(GL_VERTEX_SHADER, kVert), f = stage(GL_FRAGMENT_SHADER, kFrag);
-  glAttachShader(p, v);
-  glAttachShader(p, f);
-  glLinkProgram(p);
-  glDeleteShader(v);
-  glDeleteShader(f);
-  GLint ok = 0;
-  glGetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("text screen shader does not link");
-  return p;
-}
 
 }  // namespace
 
@@ -114,7 +97,7 @@ TextScreen::TextScreen(Window& window, const std::vector<std::string>& lines, in
   glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width_, height_, 0, GL_RGBA, GL_FLOAT, pixels.data());
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  program_ = build_program();
+  program_ = detail::link_program(kVert, kFrag);
   glGenVertexArrays(1, &vao_);
 }
 
