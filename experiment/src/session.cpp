@@ -26,8 +26,6 @@ std::uint64_t mix(std::uint64_t x) {
 
 double uniform(std::mt19937_64& rng) { return staircase::uniform_unit(rng); }
 
-struct ScheduledStaircase { int condition; };
-
 }  // namespace
 
 std::mt19937_64 trial_rng(std::uint64_t seed, int participant, int index) {

@@ -12,9 +12,6 @@ namespace {
 
 using staircase::Observer;
 
-// The magnitude the observer models see: |E| in m/s, or |G' + 9.8| in m/s^2 for gravity.
-double magnitude(const Stimulus& s) { return s.level; }
-
 class ModelResponder : public Responder {
  public:
   ModelResponder(const StudyConfig& c, int participant) : task_(c.task), rating_(c.rating) {
@@ -42,7 +39,8 @@ class ModelResponder : public Responder {
     // Catch trials go to the first condition's observer at level 0 (its false-alarm rate).
     const std::size_t k = s.condition ? static_cast<std::size_t>(s.condition - conditions_->data()) : 0;
     const Observer& o = observers_[k];
-    const double level = s.kind == "catch" ? 0.0 : magnitude(s);
+    // The models see the level, a magnitude: |E| in m/s, or |G' + 9.8| in m/s^2 for gravity.
+    const double level = s.kind == "catch" ? 0.0 : s.level;
     const staircase::Response r = o.respond(level, rng);
     Answer a;
     a.positive = r.positive;
