@@ -1,5 +1,6 @@
 #include "ballistic/experiment/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -60,6 +61,15 @@ struct Reader {
     if (!i) fail(*n, where + key, "must be a whole number");
     if (*i < lo || *i > hi) fail(*n, where + key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return static_cast<int>(*i);
+  }
+
+  // A whole number from a short list.
+  int one_of(const toml::table& t, const char* key, const std::string& where, int fallback, std::initializer_list<int> allowed) const {
+    const int v = integer(t, key, where, fallback, std::min(allowed), std::max(allowed));
+    if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
+    std::string list;
+    for (int a : allowed) list += (list.empty() ? "" : ", ") + std::to_string(a);
+    fail(*t.get(key), where + key, "must be one of " + list);
   }
 
   bool boolean(const toml::table& t, const char* key, const std::string& where, bool fallback) const {
@@ -268,9 +278,9 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   if (const toml::table* t = r.table(root, "display", "")) {
     r.only(*t, "display", {"width", "height", "fullscreen", "monitor", "content_rate", "sphere_radius", "repeat_dropped",
                            "blur_samples", "msaa", "shadow_size"});
-    c.blur_samples = r.integer(*t, "blur_samples", "display.", c.blur_samples, 1, 64);
-    c.msaa = r.integer(*t, "msaa", "display.", c.msaa, 0, 16);
-    c.shadow_size = r.integer(*t, "shadow_size", "display.", c.shadow_size, 256, 8192);
+    c.blur_samples = r.one_of(*t, "blur_samples", "display.", c.blur_samples, {1, 2, 4});
+    c.msaa = r.one_of(*t, "msaa", "display.", c.msaa, {0, 1, 2, 4, 8, 16});
+    c.shadow_size = r.integer(*t, "shadow_size", "display.", c.shadow_size, 64, 8192);
     c.width = r.integer(*t, "width", "display.", c.width, 160, 8192);
     c.height = r.integer(*t, "height", "display.", c.height, 120, 8192);
     c.fullscreen = r.boolean(*t, "fullscreen", "display.", false);

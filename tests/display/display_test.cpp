@@ -174,12 +174,15 @@ TEST(Render, ShadowDarkensTheGroundUnderTheBody) {
 TEST(Render, MotionBlurWidensTheSilhouetteAlongTheMotionMoreWhenFaster) {
   const auto widening = [](double v) {
     const Track track = make_track(moving_ball(v, 1.0));
-    SceneOptions sharp = plain(Mode::Sphere), blurred = sharp, none = sharp;
-    blurred.blur_samples = 8;
-    none.draw_figure = false;
-    const Image empty = render_image(track, 0.5, kW, kH, none);
-    const Mask a = difference(render_image(track, 0.5, kW, kH, sharp), empty, 12);
-    const Mask b = difference(render_image(track, 0.5, kW, kH, blurred), empty, 12);
+    SceneOptions sharp = plain(Mode::Sphere), blurred = sharp;
+    blurred.blur_samples = 4;
+    // Each against the empty scene with the same sampling (blur samples are also pixel samples).
+    const auto empty = [&](SceneOptions o) {
+      o.draw_figure = false;
+      return render_image(track, 0.5, kW, kH, o);
+    };
+    const Mask a = difference(render_image(track, 0.5, kW, kH, sharp), empty(sharp), 12);
+    const Mask b = difference(render_image(track, 0.5, kW, kH, blurred), empty(blurred), 12);
     EXPECT_NEAR(b.y1 - b.y0, a.y1 - a.y0, 2);  // not across it
     return (b.x1 - b.x0) - (a.x1 - a.x0);
   };
@@ -244,4 +247,28 @@ TEST(Render, BadSizesAreRefused) {
   const Track track = make_track(builtin_jump(1));
   EXPECT_THROW(render_image(track, 0.0, 0, 100, {}), std::invalid_argument);
   EXPECT_THROW(render_contact_sheet(track, 0, 640, 360), std::invalid_argument);
+  SceneOptions o;
+  o.blur_samples = 3;  // sub-frames share a pixel's samples: 1, 2 or 4
+  EXPECT_THROW(render_image(track, 0.0, kW, kH, o), std::invalid_argument);
+  o = {};
+  o.shadow_size = 0;
+  EXPECT_THROW(render_image(track, 0.0, kW, kH, o), std::invalid_argument);
+}
+
+// Each frame redraws only where the figure and its shadow can be: what the previous frame drew
+// must be gone, so a reused renderer gives exactly what a fresh one does.
+TEST(Render, AFrameLeavesNoTraceInTheNext) {
+  offscreen();  // a current context
+  const Track track = make_track(builtin_jump(1));
+  const SceneOptions o;  // shadows, blur and anti-aliasing on
+  Renderer reused(kW, kH, o), fresh(kW, kH, o);
+  std::vector<std::uint8_t> before, after, expected;
+  reused.draw(track, 1.30);
+  reused.read_rgb(before);
+  reused.draw(track, 1.75);
+  reused.read_rgb(after);
+  fresh.draw(track, 1.75);
+  fresh.read_rgb(expected);
+  EXPECT_NE(before, after);
+  EXPECT_EQ(after, expected);
 }

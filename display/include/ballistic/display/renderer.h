@@ -1,13 +1,20 @@
-// The OpenGL renderer: ground with a checker texture, a directional light with a shadow map, the
-// character or the sphere, multisampling, and motion blur by blending sub-frames. Needs a
-// current OpenGL 3.3 core context (see window.h); draws into its own framebuffers, so the same
-// code serves the screen and offscreen capture. Nothing is allocated per frame.
+// The OpenGL renderer: a checkered ground under a sky, a directional light whose shadow map puts
+// the figure's shadow on the ground, the character or the sphere, multisample anti-aliasing,
+// and motion blur by blending sub-frames. Needs a current OpenGL 3.3 core context (see
+// window.h); draws into its own framebuffers, so the same code serves the screen and offscreen
+// capture. Nothing is allocated per frame once a track of the same shape has been drawn.
+//
+// Samples per pixel are max(msaa, blur_samples); the blur_samples sub-frames (1, 2 or 4) share
+// them out, so each sub-frame keeps msaa / blur_samples of them for its edges. The constructor
+// throws std::invalid_argument for a size, sample count or shadow size it cannot honour.
 #pragma once
 
 #include <cstdint>
 #include <memory>
-#include <span>
 #include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec4.hpp>
 
 #include "ballistic/display/scene.h"
 
@@ -22,6 +29,8 @@ class Renderer {
 
   // Draws the track as it is at time t (s), motion blur included, into the frame buffer.
   void draw(const Track& track, double t);
+  // Blocks until the GL has finished the frames drawn so far.
+  void finish() const;
   // Copies the last drawn frame to the window's back buffer.
   void blit_to_screen(int window_width, int window_height) const;
   // The last drawn frame as 8-bit RGB, top row first; `out` is resized to width * height * 3.
@@ -34,11 +43,30 @@ class Renderer {
 
  private:
   struct Gl;
+  struct Region { int x = 0, y = 0, w = 0, h = 0; };  // GL pixels, origin bottom left
+
+  // Poses of every sub-frame into the instance buffers, their bounding box, and the screen
+  // rectangle that the figure and its shadow can reach.
+  void fill_instances(const Track& track, double t);
+  // Draws sky and ground into `r` of the multisampled scene (with the figure's shadow inside
+  // `shadowed`) and, with subframes > 0, the figure.
+  void draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp);
+  // One sub-frame's figure seen from `eye` (see the shaders) through `vp`; the shadow pass
+  // only marks coverage.
+  void draw_figure(int subframe, bool shadow_pass, const glm::mat4& vp, const glm::vec4& eye) const;
+
   std::unique_ptr<Gl> gl_;
   int width_, height_;
   SceneOptions options_;
   Camera camera_;
-  std::vector<glm::dvec3> pose_;  // scratch for one sub-frame
+  int samples_ = 1;
+  // Per-frame scratch, sized once per track shape.
+  std::vector<glm::dvec3> pose_;
+  std::vector<float> ball_data_, limb_data_;  // 8 floats an instance, sub-frame after sub-frame
+  int big_balls_ = 0, small_balls_ = 0, limbs_ = 0;  // per sub-frame
+  glm::dvec3 bounds_lo_{0.0}, bounds_hi_{0.0};      // m, over all sub-frames
+  Region reach_, shadow_reach_;  // where the figure and its shadow can be, where the shadow can
+  Region dirty_;  // where the frame differs from the background
 };
 
 }  // namespace ballistic::display

@@ -19,11 +19,11 @@ enum class Mode { Human, Sphere };
 struct SceneOptions {
   Mode mode = Mode::Human;
   double sphere_radius = 0.12;        // m
-  int blur_samples = 4;               // 120 Hz sub-frames blended into each frame; 1: no blur
+  int blur_samples = 4;               // 120 Hz sub-frames blended into each frame: 1 (no blur), 2, 4
   double blur_span = 1.0 / 40.0;      // s between the first and last sub-frame
-  int msaa = 4;                       // samples; 0 or 1: none
+  int msaa = 4;                       // samples per pixel: 0 or 1 (none), 2, 4, 8, 16
   bool shadows = true;
-  int shadow_size = 2048;             // texels
+  int shadow_size = 256;              // texels across the light's box round the figure (~2.5 m)
   glm::dvec3 light_direction{-0.35, -1.0, -0.45};  // towards the ground, from above and in front
   bool draw_figure = true;            // false: only ground and sky (for tests)
 };

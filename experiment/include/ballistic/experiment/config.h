@@ -71,9 +71,9 @@ struct StudyConfig {
   int monitor = 0;
   double content_rate = 30.0;
   double sphere_radius = 0.12;
-  int blur_samples = 4;         // 120 Hz sub-frames blended per frame (1: none)
-  int msaa = 4;                 // anti-aliasing samples (0: none)
-  int shadow_size = 2048;       // shadow map texels
+  int blur_samples = 4;         // 120 Hz sub-frames blended per frame: 1 (none), 2 or 4
+  int msaa = 4;                 // anti-aliasing samples per pixel: 0 (none), 1, 2, 4, 8 or 16
+  int shadow_size = 256;        // shadow map texels across the figure's light box
   // simulation
   std::string observer = "paper";  // paper | metric | an observer spec (see staircase-sim)
   double observer_spread = 0.15;   // between participants (paper observer)
