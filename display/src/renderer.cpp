@@ -390,13 +390,10 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
   colour_target(g.background_fbo, g.background_tex, "background");
 
   // The background: sky and ground without the figure, as every frame draws them.
-  draw_region({0, 0, width_, height_}, {}, 0, glm::mat4(1.0f));
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.scene_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.background_fbo);
-  glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.background_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.frame_fbo);
-  glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  const Region all{0, 0, width_, height_};
+  draw_region(all, {}, 0, glm::mat4(1.0f));
+  copy(all, g.scene_fbo, g.background_fbo);
+  copy(all, g.background_fbo, g.frame_fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
@@ -515,11 +512,11 @@ void Renderer::fill_instances(const Track& track, double t) {
     return Region{x0, y0, std::max(x1 - x0, 0), std::max(y1 - y0, 0)};
   };
   if (whole) {
-    reach_ = shadow_reach_ = {0, 0, width_, height_};
+    body_reach_ = shadow_reach_ = {0, 0, width_, height_};
     return;
   }
+  body_reach_ = region(body);
   shadow_reach_ = region(shadow);
-  reach_ = region({std::min(body.x0, shadow.x0), std::min(body.y0, shadow.y0), std::max(body.x1, shadow.x1), std::max(body.y1, shadow.y1)});
 }
 
 void Renderer::draw_figure(int subframe, bool shadow_pass, const glm::mat4& vp, const glm::vec4& eye) const {
@@ -549,6 +546,7 @@ void Renderer::draw_figure(int subframe, bool shadow_pass, const glm::mat4& vp, 
 }
 
 void Renderer::draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp) {
+  // glScissor takes an empty region as is and then draws nothing.
   const Gl& g = *gl_;
   const int per = samples_ / options_.blur_samples;  // samples each sub-frame owns
   const glm::dmat4 to_clip = camera_.projection(static_cast<double>(width_) / height_) * camera_.view();
@@ -590,11 +588,9 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
   glBindVertexArray(g.empty_vao);
   glUseProgram(g.ground.id);
   glDrawArrays(GL_TRIANGLES, 0, 3);
-  // Again where the shadow can fall (the shadow map lookup is most of the ground's cost).
-  const int sx0 = std::max(r.x, shadowed.x), sy0 = std::max(r.y, shadowed.y);
-  const int sx1 = std::min(r.x + r.w, shadowed.x + shadowed.w), sy1 = std::min(r.y + r.h, shadowed.y + shadowed.h);
-  if (options_.shadows && subframes > 0 && sx1 > sx0 && sy1 > sy0) {
-    glScissor(sx0, sy0, sx1 - sx0, sy1 - sy0);
+  // Where the shadow can fall, with the shadow map (its lookup is most of the ground's cost).
+  if (options_.shadows && subframes > 0 && shadowed.w > 0 && shadowed.h > 0) {
+    glScissor(shadowed.x, shadowed.y, shadowed.w, shadowed.h);
     glUseProgram(g.shadowed_ground.id);
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glScissor(r.x, r.y, r.w, r.h);
@@ -617,12 +613,9 @@ void Renderer::draw(const Track& track, double t) {
   fill_instances(track, t);
 
   // Start from the background, where the last frame drew.
-  if (dirty_.w > 0 && dirty_.h > 0) {
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, g.background_fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.frame_fbo);
-    glBlitFramebuffer(dirty_.x, dirty_.y, dirty_.x + dirty_.w, dirty_.y + dirty_.h, dirty_.x, dirty_.y, dirty_.x + dirty_.w,
-                      dirty_.y + dirty_.h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    dirty_ = {};
+  for (Region& d : dirty_) {
+    copy(d, g.background_fbo, g.frame_fbo);
+    d = {};
   }
   if (big_balls_ + small_balls_ + limbs_ == 0) {
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -649,17 +642,17 @@ void Renderer::draw(const Track& track, double t) {
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   }
 
-  const Region r = reach_;
-  if (r.w <= 0 || r.h <= 0) {
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    return;
-  }
-  draw_region(r, shadow_reach_, n, light_vp);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.scene_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.frame_fbo);
-  glBlitFramebuffer(r.x, r.y, r.x + r.w, r.y + r.h, r.x, r.y, r.x + r.w, r.y + r.h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  dirty_ = r;
+  draw_region(body_reach_, shadow_reach_, n, light_vp);
+  dirty_ = {body_reach_, options_.shadows ? shadow_reach_ : Region{}};
+  for (const Region& d : dirty_) copy(d, g.scene_fbo, g.frame_fbo);  // resolving the samples
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+void Renderer::copy(const Region& r, unsigned from_fbo, unsigned to_fbo) const {
+  if (r.w <= 0 || r.h <= 0) return;
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, from_fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, to_fbo);
+  glBlitFramebuffer(r.x, r.y, r.x + r.w, r.y + r.h, r.x, r.y, r.x + r.w, r.y + r.h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
 }
 
 void Renderer::finish() const { glFinish(); }

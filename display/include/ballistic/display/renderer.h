@@ -9,6 +9,7 @@
 // throws std::invalid_argument for a size, sample count or shadow size it cannot honour.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -48,9 +49,11 @@ class Renderer {
   // Poses of every sub-frame into the instance buffers, their bounding box, and the screen
   // rectangle that the figure and its shadow can reach.
   void fill_instances(const Track& track, double t);
-  // Draws sky and ground into `r` of the multisampled scene (with the figure's shadow inside
-  // `shadowed`) and, with subframes > 0, the figure.
+  // Draws sky and ground into regions `r` and `shadowed` of the multisampled scene (the
+  // figure's shadow in `shadowed`) and, with subframes > 0, the figure into `r`.
   void draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp);
+  // Copies (resolving samples) region r from one framebuffer to another.
+  void copy(const Region& r, unsigned from_fbo, unsigned to_fbo) const;
   // One sub-frame's figure seen from `eye` (see the shaders) through `vp`; the shadow pass
   // only marks coverage.
   void draw_figure(int subframe, bool shadow_pass, const glm::mat4& vp, const glm::vec4& eye) const;
@@ -65,8 +68,8 @@ class Renderer {
   std::vector<float> ball_data_, limb_data_;  // 8 floats an instance, sub-frame after sub-frame
   int big_balls_ = 0, small_balls_ = 0, limbs_ = 0;  // per sub-frame
   glm::dvec3 bounds_lo_{0.0}, bounds_hi_{0.0};      // m, over all sub-frames
-  Region reach_, shadow_reach_;  // where the figure and its shadow can be, where the shadow can
-  Region dirty_;  // where the frame differs from the background
+  Region body_reach_, shadow_reach_;  // where the figure can be, where its shadow can
+  std::array<Region, 2> dirty_{};     // where the frame differs from the background
 };
 
 }  // namespace ballistic::display
