@@ -19,8 +19,9 @@
 // per second, and it pays for every pixel and, above all, for every small or thin triangle.
 // - The camera and the ground never move, so sky and ground are drawn once, multisampled and
 //   resolved, into a background image; each frame starts as a copy of it.
-// - Only the rectangle that the figure and its shadow can reach (over all sub-frames) is drawn
-//   again into a multisampled target (ground, then figure, with depth) and resolved onto it.
+// - Only the rectangles that the figure and its shadow can reach (over all sub-frames) are
+//   drawn again into a multisampled target (sky and ground in one ray-cast pass, the shadow
+//   map read only in the shadow's rectangle, then the figure, with depth) and resolved onto it.
 // - Motion blur is sampled in time by the multisample buffer itself: sub-frame s writes only
 //   its own share of each pixel's samples (glSampleMaski), so resolving the samples blends the
 //   sub-frames, each keeping msaa / blur_samples samples for its edges.
