@@ -44,6 +44,10 @@ namespace {
 // normalized device coordinates, u_depth = (A, B). Both lighting and depth are linear in the
 // surface normal, so the vertex shaders hand the fragment shaders their coefficients.
 const char* kFigureCommon = R"(
+layout(location = 0) in vec2 a_corner;  // the unit shape (per vertex)
+layout(location = 2) in vec4 a_inst0;   // the part (per instance)
+layout(location = 3) in vec4 a_inst1;
+uniform mat4 u_vp;
 uniform vec4 u_eye, u_view_z;
 uniform vec3 u_towards_light;
 vec3 towards_viewer(vec3 p) { return normalize(u_eye.xyz - p * u_eye.w); }
@@ -55,10 +59,6 @@ float view_z(vec3 p) { return dot(u_view_z.xyz, p) + u_view_z.w; }
 // the basis x, y (across the view) and w (towards the viewer); the normal at disc point q is
 // (q, sqrt(1 - |q|^2)) in that basis. Instance: a_inst0.xyz = centre (m), a_inst1.x = radius (m).
 const char* kBallVert = R"(
-layout(location = 0) in vec2 a_corner;
-layout(location = 2) in vec4 a_inst0;
-layout(location = 3) in vec4 a_inst1;
-uniform mat4 u_vp;
 out vec2 v_disc;
 flat out vec3 v_light;  // the normal's light terms along x, y, w
 flat out vec4 v_depth;  // view z of the centre, and r times the view-z terms along x, y, w
@@ -83,10 +83,6 @@ void main() {
 // the axis); across it the normal is (a, sqrt(1 - a^2)). a_corner.x: 0 at `from`, 1 at `to`;
 // a_corner.y: -1 or +1 across. Instance: a_inst0 = (from, r0), a_inst1 = (to, r1), metres.
 const char* kLimbVert = R"(
-layout(location = 0) in vec2 a_corner;
-layout(location = 2) in vec4 a_inst0;
-layout(location = 3) in vec4 a_inst1;
-uniform mat4 u_vp;
 out float v_across;
 out vec2 v_light;  // the normal's light terms along side, front
 out vec3 v_depth;  // view z of the axis, and r times the view-z terms along side, front
