@@ -1,8 +1,8 @@
 // Offscreen frames per second at 1280x720 on this machine's OpenGL (Mesa's llvmpipe, software,
 // two cores, under Xvfb in CI). The goal: at least 120 frames per second with shadows, 4-sample
-// motion blur and 4x MSAA, so that presentation never waits on drawing. "draw" is a finished
-// frame (glFinish through reading one pixel back); "draw+read" adds copying the whole frame to
-// memory, as offscreen capture does.
+// motion blur and 4x MSAA, so that presentation never waits on drawing. Each iteration is a
+// finished frame (glFinish); with read:1 it also copies the whole frame to memory, as offscreen
+// capture does.
 // Run: xvfb-run -a -s "-screen 0 1280x720x24" build/bench_display
 #include <benchmark/benchmark.h>
 
