@@ -321,6 +321,8 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
   const int msaa = std::max(options_.msaa, 1);
   if (msaa != 1 && msaa != 2 && msaa != 4 && msaa != 8 && msaa != 16) throw std::invalid_argument("renderer: msaa must be 0, 1, 2, 4, 8 or 16");
   samples_ = std::max(msaa, n);
+  view_ = camera_.view();
+  projection_ = camera_.projection(static_cast<double>(width_) / height_);
   GLint max_samples = 1;
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   if (samples_ > max_samples)
@@ -436,9 +438,8 @@ void Renderer::fill_instances(const Track& track, double t) {
   bounds_hi_ = glm::dvec3(-1e30);
   const glm::dvec3 light = glm::normalize(options_.light_direction);
   const bool ground_shadow = options_.shadows && light.y < -1e-3;
-  const glm::dmat4 projection = camera_.projection(static_cast<double>(width_) / height_);
-  const glm::dmat4 to_clip = projection * camera_.view();
-  const double pixels_per_unit = projection[1][1] * 0.5 * height_;  // at a depth of 1 m
+  const glm::dmat4 to_clip = projection_ * view_;
+  const double pixels_per_unit = projection_[1][1] * 0.5 * height_;  // at a depth of 1 m
   struct Box { double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30; } body, shadow;
   bool whole = false;
   const auto reach = [&](Box& box, const glm::dvec3& p, double r) {
@@ -521,9 +522,8 @@ void Renderer::draw_figure(int subframe, bool shadow_pass, const glm::mat4& vp, 
   const Program& ball = shadow_pass ? g.ball_cover : g.ball;
   const Program& limb = shadow_pass ? g.limb_cover : g.limb;
   const glm::vec3 towards_light(-glm::normalize(options_.light_direction));
-  const glm::dmat4 view = camera_.view(), projection = camera_.projection(static_cast<double>(width_) / height_);
-  const glm::vec4 view_z(view[0][2], view[1][2], view[2][2], view[3][2]);
-  const glm::vec2 depth(projection[2][2], projection[3][2]);
+  const glm::vec4 view_z = view_z_row();
+  const glm::vec2 depth(projection_[2][2], projection_[3][2]);
   for (const Program* p : {&ball, &limb}) {
     glUseProgram(p->id);
     glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(vp));
@@ -543,10 +543,9 @@ void Renderer::draw_figure(int subframe, bool shadow_pass, const glm::mat4& vp, 
 }
 
 void Renderer::draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp) {
-  // glScissor takes an empty region as is and then draws nothing.
   const Gl& g = *gl_;
   const int per = samples_ / options_.blur_samples;  // samples each sub-frame owns
-  const glm::dmat4 to_clip = camera_.projection(static_cast<double>(width_) / height_) * camera_.view();
+  const glm::dmat4 to_clip = projection_ * view_;
   const glm::mat4 vp(to_clip), inv_vp(glm::inverse(to_clip));
   const glm::vec3 light_dir(glm::normalize(options_.light_direction));
   glm::vec4 weights(0.0f);
@@ -562,8 +561,7 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
   // the sub-frames' shadows.
   glDepthFunc(GL_ALWAYS);
   const glm::vec3 eye(camera_.eye);
-  const glm::dmat4 view = camera_.view(), projection = camera_.projection(static_cast<double>(width_) / height_);
-  const glm::vec4 view_z(view[0][2], view[1][2], view[2][2], view[3][2]);
+  const glm::vec4 view_z = view_z_row();
   const glm::vec4 eye_light = light_vp * glm::vec4(eye, 1.0f);
   const float diffuse = std::max(-light_dir.y, 0.0f);
   for (const Program* p : {&g.ground, &g.shadowed_ground}) {
@@ -573,7 +571,7 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
     glUniform4fv(p->view_z, 1, glm::value_ptr(view_z));
     glUniform3fv(p->eye, 1, glm::value_ptr(eye));
     glUniform3f(p->eye_light_z, eye_light.x, eye_light.y, glm::dot(glm::vec3(view_z), eye) + view_z.w);
-    glUniform2f(p->depth, static_cast<float>(projection[2][2]), static_cast<float>(projection[3][2]));
+    glUniform2f(p->depth, static_cast<float>(projection_[2][2]), static_cast<float>(projection_[3][2]));
     glUniform3f(p->base_light, 0.35f, 0.65f * diffuse, 0.0f);
     glUniform3fv(p->sky, 1, glm::value_ptr(kSky));
     glUniform1f(p->half_size, kGroundHalfSize);
@@ -653,6 +651,8 @@ void Renderer::copy(const Region& r, unsigned from_fbo, unsigned to_fbo) const {
 }
 
 void Renderer::finish() const { glFinish(); }
+
+glm::vec4 Renderer::view_z_row() const { return glm::vec4(view_[0][2], view_[1][2], view_[2][2], view_[3][2]); }
 
 void Renderer::blit_to_screen(int w, int h) const {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->frame_fbo);

@@ -58,10 +58,14 @@ class Renderer {
   // only marks coverage.
   void draw_figure(int subframe, bool shadow_pass, const glm::mat4& vp, const glm::vec4& eye) const;
 
+  // View-space z of a world point p: dot(row.xyz, p) + row.w.
+  glm::vec4 view_z_row() const;
+
   std::unique_ptr<Gl> gl_;
   int width_, height_;
   SceneOptions options_;
   Camera camera_;
+  glm::dmat4 view_{1.0}, projection_{1.0};  // the camera's, fixed
   int samples_ = 1;
   // Per-frame scratch, sized once per track shape.
   std::vector<glm::dvec3> pose_;
