@@ -338,6 +338,7 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
   g.limb_cover = Program(figure_vertex(kLimbVert), std::string("#version 330 core\n") + kCoverFrag);
   g.ground = Program(kGroundVert, std::string("#version 330 core\n") + kGroundFrag);
   g.shadowed_ground = Program(kGroundVert, std::string("#version 330 core\n#define SHADOWED\n") + kGroundFrag);
+  set_fixed_uniforms();
   glGenBuffers(1, &g.ball_instances);
   glGenBuffers(1, &g.limb_instances);
   g.big_ball = polygon_mesh(16, g.ball_instances);
@@ -517,37 +518,52 @@ void Renderer::fill_instances(const Track& track, double t) {
   shadow_reach_ = region(shadow);
 }
 
-void Renderer::draw_figure(int subframe, bool shadow_pass, const glm::mat4& vp, const glm::vec4& eye) const {
+void Renderer::set_fixed_uniforms() const {
   const Gl& g = *gl_;
-  const Program& ball = shadow_pass ? g.ball_cover : g.ball;
-  const Program& limb = shadow_pass ? g.limb_cover : g.limb;
-  const glm::vec3 towards_light(-glm::normalize(options_.light_direction));
-  const glm::vec4 view_z = view_z_row();
+  const glm::dmat4 to_clip = projection_ * view_;
+  const glm::mat4 vp(to_clip), inv_vp(glm::inverse(to_clip));
+  const glm::vec3 eye(camera_.eye), towards_light(-glm::normalize(options_.light_direction));
+  const glm::vec4 view_z(view_[0][2], view_[1][2], view_[2][2], view_[3][2]);
   const glm::vec2 depth(projection_[2][2], projection_[3][2]);
-  for (const Program* p : {&ball, &limb}) {
+  for (const Program* p : {&g.ball, &g.limb}) {
     glUseProgram(p->id);
     glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(vp));
-    glUniform4fv(p->eye, 1, glm::value_ptr(eye));
-    if (shadow_pass) continue;
+    glUniform4f(p->eye, eye.x, eye.y, eye.z, 1.0f);
     glUniform4fv(p->view_z, 1, glm::value_ptr(view_z));
     glUniform2fv(p->depth, 1, glm::value_ptr(depth));
     glUniform3fv(p->towards_light, 1, glm::value_ptr(towards_light));
     glUniform3fv(p->colour, 1, glm::value_ptr(options_.mode == Mode::Sphere ? kBall : kFigure));
   }
+  for (const Program* p : {&g.ball_cover, &g.limb_cover}) {  // seen from the light
+    glUseProgram(p->id);
+    glUniform4f(p->eye, towards_light.x, towards_light.y, towards_light.z, 0.0f);
+  }
+  for (const Program* p : {&g.ground, &g.shadowed_ground}) {
+    glUseProgram(p->id);
+    glUniformMatrix4fv(p->inv_vp, 1, GL_FALSE, glm::value_ptr(inv_vp));
+    glUniform4fv(p->view_z, 1, glm::value_ptr(view_z));
+    glUniform3fv(p->eye, 1, glm::value_ptr(eye));
+    glUniform2fv(p->depth, 1, glm::value_ptr(depth));
+    glUniform3f(p->base_light, 0.35f, 0.65f * std::max(towards_light.y, 0.0f), 0.0f);
+    glUniform3fv(p->sky, 1, glm::value_ptr(kSky));
+    glUniform1f(p->half_size, kGroundHalfSize);
+    glUniform1i(p->shadow, 0);
+  }
+}
+
+void Renderer::draw_figure(int subframe, bool shadow_pass) const {
+  const Gl& g = *gl_;
   const std::size_t first = static_cast<std::size_t>(subframe) * (big_balls_ + small_balls_);
-  glUseProgram(ball.id);
+  glUseProgram((shadow_pass ? g.ball_cover : g.ball).id);
   (options_.mode == Mode::Sphere ? g.fine_ball : g.big_ball).draw_instances(g.ball_instances, first, big_balls_);
   g.small_ball.draw_instances(g.ball_instances, first + big_balls_, small_balls_);
-  glUseProgram(limb.id);
+  glUseProgram((shadow_pass ? g.limb_cover : g.limb).id);
   g.limb_quad.draw_instances(g.limb_instances, static_cast<std::size_t>(subframe) * limbs_, limbs_);
 }
 
 void Renderer::draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp) {
   const Gl& g = *gl_;
   const int per = samples_ / options_.blur_samples;  // samples each sub-frame owns
-  const glm::dmat4 to_clip = projection_ * view_;
-  const glm::mat4 vp(to_clip), inv_vp(glm::inverse(to_clip));
-  const glm::vec3 light_dir(glm::normalize(options_.light_direction));
   glm::vec4 weights(0.0f);
   if (options_.shadows)
     for (int s = 0; s < subframes; ++s) weights[s] = 1.0f / subframes;
@@ -561,22 +577,13 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
   // the sub-frames' shadows.
   glDepthFunc(GL_ALWAYS);
   const glm::vec3 eye(camera_.eye);
-  const glm::vec4 view_z = view_z_row();
   const glm::vec4 eye_light = light_vp * glm::vec4(eye, 1.0f);
-  const float diffuse = std::max(-light_dir.y, 0.0f);
+  const float eye_z = static_cast<float>(glm::dot(glm::dvec3(view_[0][2], view_[1][2], view_[2][2]), camera_.eye) + view_[3][2]);
   for (const Program* p : {&g.ground, &g.shadowed_ground}) {
     glUseProgram(p->id);
-    glUniformMatrix4fv(p->inv_vp, 1, GL_FALSE, glm::value_ptr(inv_vp));
     glUniformMatrix4fv(p->light_vp, 1, GL_FALSE, glm::value_ptr(light_vp));
-    glUniform4fv(p->view_z, 1, glm::value_ptr(view_z));
-    glUniform3fv(p->eye, 1, glm::value_ptr(eye));
-    glUniform3f(p->eye_light_z, eye_light.x, eye_light.y, glm::dot(glm::vec3(view_z), eye) + view_z.w);
-    glUniform2f(p->depth, static_cast<float>(projection_[2][2]), static_cast<float>(projection_[3][2]));
-    glUniform3f(p->base_light, 0.35f, 0.65f * diffuse, 0.0f);
-    glUniform3fv(p->sky, 1, glm::value_ptr(kSky));
-    glUniform1f(p->half_size, kGroundHalfSize);
+    glUniform3f(p->eye_light_z, eye_light.x, eye_light.y, eye_z);
     glUniform4fv(p->cover_weights, 1, glm::value_ptr(weights));
-    glUniform1i(p->shadow, 0);
   }
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, g.shadow_tex);
@@ -595,7 +602,7 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
   if (samples_ > 1 && subframes > 0) glEnable(GL_SAMPLE_MASK);
   for (int s = 0; s < subframes; ++s) {
     if (samples_ > 1) glSampleMaski(0, ((1u << per) - 1u) << (s * per));
-    draw_figure(s, false, vp, glm::vec4(eye, 1.0f));
+    draw_figure(s, false);
   }
   glDisable(GL_SAMPLE_MASK);
   glDisable(GL_DEPTH_TEST);
@@ -629,10 +636,13 @@ void Renderer::draw(const Track& track, double t) {
     glViewport(0, 0, options_.shadow_size, options_.shadow_size);
     glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT);
-    const glm::vec4 towards_light(glm::vec3(-light), 0.0f);
+    for (const Program* p : {&g.ball_cover, &g.limb_cover}) {
+      glUseProgram(p->id);
+      glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(light_vp));
+    }
     for (int s = 0; s < n; ++s) {
       glColorMask(s == 0, s == 1, s == 2, s == 3);
-      draw_figure(s, true, light_vp, towards_light);
+      draw_figure(s, true);
     }
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   }
@@ -651,8 +661,6 @@ void Renderer::copy(const Region& r, unsigned from_fbo, unsigned to_fbo) const {
 }
 
 void Renderer::finish() const { glFinish(); }
-
-glm::vec4 Renderer::view_z_row() const { return glm::vec4(view_[0][2], view_[1][2], view_[2][2], view_[3][2]); }
 
 void Renderer::blit_to_screen(int w, int h) const {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->frame_fbo);

@@ -15,7 +15,6 @@
 #include <vector>
 
 #include <glm/mat4x4.hpp>
-#include <glm/vec4.hpp>
 
 #include "ballistic/display/scene.h"
 
@@ -54,12 +53,10 @@ class Renderer {
   void draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp);
   // Copies (resolving samples) region r from one framebuffer to another.
   void copy(const Region& r, unsigned from_fbo, unsigned to_fbo) const;
-  // One sub-frame's figure seen from `eye` (see the shaders) through `vp`; the shadow pass
-  // only marks coverage.
-  void draw_figure(int subframe, bool shadow_pass, const glm::mat4& vp, const glm::vec4& eye) const;
-
-  // View-space z of a world point p: dot(row.xyz, p) + row.w.
-  glm::vec4 view_z_row() const;
+  // The uniforms that stay as they are for this renderer's camera, light and mode.
+  void set_fixed_uniforms() const;
+  // One sub-frame's figure, seen by the camera or (shadow pass: coverage only) by the light.
+  void draw_figure(int subframe, bool shadow_pass) const;
 
   std::unique_ptr<Gl> gl_;
   int width_, height_;
