@@ -26,6 +26,8 @@ find_package(nlohmann_json 3 REQUIRED)
 # Where tests find the shared reference data: the folder beside the repository.
 set(BALLISTIC_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Shared reference data (paper tables, CMU clips)")
 
+include(cmake/BallisticModule.cmake)
+add_subdirectory(core)
 add_subdirectory(stimulus)
 add_subdirectory(staircase)
 add_subdirectory(analysis)

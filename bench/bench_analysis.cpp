@@ -7,6 +7,7 @@
 namespace {
 
 using namespace ballistic::analysis;
+using namespace ballistic::core;
 
 Data data() {
   return Data::grouped({0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.6}, {15, 17, 21, 25, 28, 29, 30}, {30, 30, 30, 30, 30, 30, 30});

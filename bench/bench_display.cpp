@@ -25,7 +25,7 @@ void Frame(benchmark::State& state) {
   o.shadows = state.range(3) != 0;
   const bool read_all = state.range(4) != 0;
   Renderer r(1280, 720, o);
-  const Track track = make_track(ballistic::builtin_jump(1));
+  const Track track = make_track(ballistic::stimulus::builtin_jump(1));
   std::vector<std::uint8_t> pixels;
   double t = 1.3;  // through take-off, flight and landing
   for (auto _ : state) {

@@ -10,6 +10,7 @@
 namespace {
 
 using namespace ballistic::staircase;
+using namespace ballistic::core;
 
 StaircaseConfig config() {
   StaircaseConfig c;

@@ -9,23 +9,19 @@ if(NOT BALLISTIC_GIT_COMMIT)
   set(BALLISTIC_GIT_COMMIT "unknown")
 endif()
 
-add_library(ballistic_experiment
-  src/motion_commands.cpp
-  src/output_file.cpp
-  src/staircase_commands.cpp
-  src/analysis_commands.cpp
-  src/display_commands.cpp
-  src/study_commands.cpp
-  src/config.cpp
-  src/session.cpp
-  src/simulated.cpp
-  src/human.cpp
-  src/report.cpp
-)
-add_library(ballistic::experiment ALIAS ballistic_experiment)
-target_include_directories(ballistic_experiment PUBLIC include)
-target_link_libraries(ballistic_experiment
-  PUBLIC ballistic::stimulus ballistic::staircase ballistic::analysis ballistic::display ballistic::logging
+ballistic_add_module(experiment
+  SOURCES
+    src/motion_commands.cpp
+    src/staircase_commands.cpp
+    src/analysis_commands.cpp
+    src/display_commands.cpp
+    src/study_commands.cpp
+    src/config.cpp
+    src/session.cpp
+    src/simulated.cpp
+    src/human.cpp
+    src/report.cpp
+  PUBLIC ballistic::core ballistic::stimulus ballistic::staircase ballistic::analysis ballistic::display ballistic::logging
          CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::TOMLPP glfw Threads::Threads)
 target_compile_definitions(ballistic_experiment PRIVATE

@@ -32,6 +32,7 @@ function(ballistic_test_suite name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
+ballistic_test_suite(core_tests LIBS ballistic::core SOURCES core/core_test.cpp)
 ballistic_test_suite(stimulus_tests LIBS ballistic::stimulus SOURCES
   stimulus/bvh_test.cpp stimulus/kinematics_test.cpp stimulus/flight_test.cpp stimulus/appendix_test.cpp
   stimulus/perturb_test.cpp stimulus/synthetic_test.cpp stimulus/align_resample_test.cpp)

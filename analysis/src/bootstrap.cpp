@@ -7,23 +7,16 @@
 #include <thread>
 #include <vector>
 
-#include "ballistic/staircase/interleave.h"  // uniform_unit: portable draws
+#include "ballistic/core/random.h"
 
 namespace ballistic::analysis {
 namespace {
-
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
 
 // Binomial(n, p) by counting Bernoulli draws (n is a trial count; fractional n rounds).
 double binomial(std::mt19937_64& rng, double n, double p) {
   const long count = std::lround(n);
   long k = 0;
-  for (long i = 0; i < count; ++i) k += staircase::uniform_unit(rng) < p;
+  for (long i = 0; i < count; ++i) k += core::uniform_unit(rng) < p;
   return static_cast<double>(k);
 }
 
@@ -67,7 +60,7 @@ BootstrapResult bootstrap(const Data& data, const FitOptions& options, const Fit
   struct Sample { bool ok = false; double threshold, alpha, beta, lambda, deviance; };
   std::vector<Sample> samples(b.samples);
   parallel_for(b.samples, b.threads, [&](int i) {
-    std::mt19937_64 rng(mix(b.seed ^ mix(static_cast<std::uint64_t>(i) + 1)));
+    std::mt19937_64 rng(core::derive_seed(b.seed, {static_cast<std::uint64_t>(i) + 1}));
     const Data d = simulate(data, fitted, rng);
     Sample& s = samples[i];
     try {
@@ -153,12 +146,12 @@ ComparisonResult compare_conditions(const Data& a, const Data& b, const FitOptio
   out.lr = statistic(a, b, &out.shared, &out.a, &out.b);
   int free_params = 2;
   if (options.lambda_max > options.lambda_min) ++free_params;
-  if (options.task == Task::YesNo && options.fixed_gamma < 0) ++free_params;
+  if (options.task == core::Task::YesNo && options.fixed_gamma < 0) ++free_params;
   out.df = free_params;
   out.p_asymptotic = chi_squared_sf(out.lr, out.df);
   std::vector<double> lr(c.samples, -1.0);
   parallel_for(c.samples, c.threads, [&](int i) {
-    std::mt19937_64 rng(mix(c.seed ^ mix(static_cast<std::uint64_t>(i) + 7)));
+    std::mt19937_64 rng(core::derive_seed(c.seed, {static_cast<std::uint64_t>(i) + 7}));
     const Data x = simulate(a, out.shared, rng), y = simulate(b, out.shared, rng);
     try { lr[i] = statistic(x, y, nullptr, nullptr, nullptr); } catch (const std::exception&) {}
   });

@@ -9,12 +9,13 @@
 #include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
 
-#include "ballistic/analysis/psychometric.h"
-#include "ballistic/staircase/observer.h"
+#include "ballistic/core/normal.h"
+#include "ballistic/core/psychometric.h"
 
 namespace ballistic::analysis {
 
-using staircase::normal_quantile;
+using core::normal_quantile;
+using core::standard_normal_cdf;
 
 double dprime_yes_no(double h, double f) {
   if (!(h > 0 && h < 1 && f > 0 && f < 1)) throw std::domain_error("d': rates must lie strictly between 0 and 1 (use a correction)");

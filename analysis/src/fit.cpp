@@ -11,37 +11,15 @@
 #include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
 
-#include "ballistic/staircase/observer.h"  // normal_quantile
+#include "ballistic/core/normal.h"
 
 namespace ballistic::analysis {
 
-using staircase::normal_cdf;
-using staircase::normal_quantile;
-
-std::string_view family_name(Family f) {
-  switch (f) {
-    case Family::CumulativeNormal: return "cumnorm";
-    case Family::Logistic: return "logistic";
-    case Family::Weibull: return "weibull";
-    case Family::SignalDetection: return "sdt";
-    case Family::SignalDetectionLinear: return "sdt-linear";
-  }
-  return "?";
-}
-
-Family parse_family(std::string_view s) {
-  for (Family f : {Family::CumulativeNormal, Family::Logistic, Family::Weibull, Family::SignalDetection, Family::SignalDetectionLinear})
-    if (family_name(f) == s) return f;
-  throw std::invalid_argument("family '" + std::string(s) + "' is not cumnorm, logistic, weibull, sdt or sdt-linear");
-}
-
-std::string_view task_name(Task t) { return t == Task::TwoInterval ? "2afc" : "yesno"; }
-
-Task parse_task(std::string_view s) {
-  if (s == "2afc") return Task::TwoInterval;
-  if (s == "yesno") return Task::YesNo;
-  throw std::invalid_argument("task '" + std::string(s) + "' is not 2afc or yesno");
-}
+using core::Family;
+using core::is_sdt;
+using core::normal_cdf;
+using core::normal_quantile;
+using core::Task;
 
 Data Data::grouped(std::vector<double> level, std::vector<double> k, std::vector<double> n) {
   if (level.size() != k.size() || level.size() != n.size()) throw std::invalid_argument("data: columns differ in length");
@@ -117,7 +95,7 @@ struct Model {
     using std::log;
     T sum(0.0);
     for (std::size_t i = 0; i < data->level.size(); ++i) {
-      T p = probability(family, task, alpha, beta, lambda, fourth, data->level[i]);
+      T p = core::probability(family, task, alpha, beta, lambda, fourth, data->level[i]);
       if (p < T(kEps)) p = T(kEps);
       if (p > T(1.0 - kEps)) p = T(1.0 - kEps);
       const double k = data->k[i], n = data->n[i];
@@ -147,157 +125,158 @@ double logit(double p) { return std::log(p / (1 - p)); }
 
 double FitResult::probability(double x) const {
   const double fourth = is_sdt(family) && task == Task::YesNo ? criterion : params.gamma;
-  return analysis::probability(family, task, params.alpha, params.beta, params.lambda, fourth, x);
-}
-
-namespace {
-FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start, bool standard_errors);
-}  // namespace
-
-FitResult fit(const Data& data, const FitOptions& o) { return fit_impl(data, o, nullptr, true); }
-
-FitResult refit(const Data& data, const FitOptions& o, const FitResult& start, bool standard_errors) {
-  return fit_impl(data, o, &start, standard_errors);
+  return core::probability(family, task, params.alpha, params.beta, params.lambda, fourth, x);
 }
 
 namespace {
 
-FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start, bool standard_errors) {
+// Where a fit looks: the lowest and highest informative levels (positive ones for the
+// families that need them).
+struct LevelRange {
+  double lo, hi;
+  bool positive_only;
+};
+
+LevelRange level_range(const Data& data, const FitOptions& o) {
   if (data.level.size() < 2) throw std::invalid_argument("fit: need at least two distinct levels");
   if (!(o.lambda_min >= 0 && o.lambda_max >= o.lambda_min && o.lambda_max < 0.5))
     throw std::invalid_argument("fit: lapse bounds must satisfy 0 <= min <= max < 0.5");
-  const bool positive_levels = o.family == Family::Weibull || is_sdt(o.family);
-  double lo = data.level.front(), hi = data.level.back();
-  if (positive_levels) {
-    for (double x : data.level)
-      if (x < 0) throw std::invalid_argument("fit: the " + std::string(family_name(o.family)) + " family needs levels >= 0");
-    lo = std::numeric_limits<double>::infinity();
-    for (double x : data.level) if (x > 0) lo = std::min(lo, x);
-    if (!std::isfinite(lo) || lo == hi) throw std::invalid_argument("fit: need at least two distinct positive levels");
-  }
+  LevelRange r{data.level.front(), data.level.back(), o.family == Family::Weibull || is_sdt(o.family)};
+  if (!r.positive_only) return r;
+  for (double x : data.level)
+    if (x < 0) throw std::invalid_argument("fit: the " + std::string(core::family_name(o.family)) + " family needs levels >= 0");
+  r.lo = std::numeric_limits<double>::infinity();
+  for (double x : data.level) if (x > 0) r.lo = std::min(r.lo, x);
+  if (!std::isfinite(r.lo) || r.lo == r.hi) throw std::invalid_argument("fit: need at least two distinct positive levels");
+  return r;
+}
 
+// The model for these data and options, with the box of unconstrained coordinates that keeps
+// every evaluation finite.
+Model make_model(const Data& data, const FitOptions& o, const LevelRange& range) {
   Model m{&data, o.family, o.task, o.lambda_min, o.lambda_max, o.lambda_max > o.lambda_min, false, 0.0, o.gamma_max, {}, {}};
-  {
-    const double span = hi - lo;
-    if (positive_levels) {
-      m.u_lo[0] = std::log(lo) - 5; m.u_hi[0] = std::log(hi) + 5;
-      m.u_lo[1] = std::log(0.05); m.u_hi[1] = std::log(50.0);
-      if (!m.log_beta()) { m.u_lo[1] = -3.0; m.u_hi[1] = 3.0; }
-    } else {
-      m.u_lo[0] = lo - 5 * span; m.u_hi[0] = hi + 5 * span;
-      m.u_lo[1] = std::log(1e-4 * span); m.u_hi[1] = std::log(100 * span);
-    }
-    m.u_lo[2] = -30; m.u_hi[2] = 30;
-    m.u_lo[3] = -30; m.u_hi[3] = 30;
+  const double lo = range.lo, hi = range.hi, span = hi - lo;
+  if (range.positive_only) {
+    m.u_lo[0] = std::log(lo) - 5; m.u_hi[0] = std::log(hi) + 5;
+    m.u_lo[1] = std::log(0.05); m.u_hi[1] = std::log(50.0);
+    if (!m.log_beta()) { m.u_lo[1] = -3.0; m.u_hi[1] = 3.0; }
+  } else {
+    m.u_lo[0] = lo - 5 * span; m.u_hi[0] = hi + 5 * span;
+    m.u_lo[1] = std::log(1e-4 * span); m.u_hi[1] = std::log(100 * span);
   }
-  const bool yes_no = o.task == Task::YesNo;
-  // Starting guess rate: the response rate at the lowest level.
-  const double low_rate = std::clamp((data.k.front() + 0.5) / (data.n.front() + 1.0), 0.02, o.gamma_max - 0.02);
-  if (yes_no) {
+  m.u_lo[2] = -30; m.u_hi[2] = 30;
+  m.u_lo[3] = -30; m.u_hi[3] = 30;
+  if (o.task == Task::YesNo) {
     m.fourth_free = o.fixed_gamma < 0;
     if (!m.fourth_free) {
       if (!(o.fixed_gamma > 0 && o.fixed_gamma < 1)) throw std::invalid_argument("fit: a fixed guess rate must lie in (0, 1)");
       m.fourth_fixed = m.sdt_yes_no() ? -normal_quantile(o.fixed_gamma) : o.fixed_gamma;
     }
   }
+  return m;
+}
 
-  // Coarse grid for the start.
+// The coarse grid of starting points: threshold parameters across the levels, and exponents,
+// widths or intercepts typical of the family (unconstrained coordinates).
+struct StartGrid {
   std::vector<double> alphas, betas;
+  double fourth = 0;  // the guess rate or criterion from the response rate at the lowest level
+};
+
+StartGrid start_grid(const Data& data, const FitOptions& o, const Model& m, const LevelRange& range) {
+  StartGrid g;
+  const double lo = range.lo, hi = range.hi;
   for (int i = 0; i < 7; ++i) {
     const double t = (i + 0.5) / 7.0;
-    alphas.push_back(positive_levels ? std::log(lo) + t * (std::log(hi) - std::log(lo)) : lo + t * (hi - lo));
+    g.alphas.push_back(range.positive_only ? std::log(lo) + t * (std::log(hi) - std::log(lo)) : lo + t * (hi - lo));
   }
   switch (o.family) {
     case Family::CumulativeNormal:
     case Family::Logistic:
-      for (double f : {0.03, 0.1, 0.3, 1.0}) betas.push_back(std::log(f * (hi - lo)));
+      for (double f : {0.03, 0.1, 0.3, 1.0}) g.betas.push_back(std::log(f * (hi - lo)));
       break;
-    case Family::Weibull: for (double b : {1.0, 2.0, 4.0}) betas.push_back(std::log(b)); break;
-    case Family::SignalDetection: for (double b : {0.6, 1.0, 1.6, 2.5}) betas.push_back(std::log(b)); break;
-    case Family::SignalDetectionLinear: for (double b : {-0.4, -0.1, 0.0, 0.2}) betas.push_back(b); break;
+    case Family::Weibull: for (double b : {1.0, 2.0, 4.0}) g.betas.push_back(std::log(b)); break;
+    case Family::SignalDetection: for (double b : {0.6, 1.0, 1.6, 2.5}) g.betas.push_back(std::log(b)); break;
+    case Family::SignalDetectionLinear: for (double b : {-0.4, -0.1, 0.0, 0.2}) g.betas.push_back(b); break;
   }
-  double u[4] = {0, 0, 0, 0};
+  const double low_rate = std::clamp((data.k.front() + 0.5) / (data.n.front() + 1.0), 0.02, o.gamma_max - 0.02);
+  if (m.fourth_free) g.fourth = m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max);
+  return g;
+}
+
+// The start: the grid's best cell, or an earlier fit's parameters (a refit).
+void starting_point(const Model& m, const FitOptions& o, const StartGrid& g, const FitResult* start, double u[4]) {
   u[2] = 0.0;  // lambda in the middle of its range
-  if (m.fourth_free) u[3] = m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max);
-  double best = std::numeric_limits<double>::infinity();
-  double best_u[2] = {alphas[3], betas[1]};
+  u[3] = g.fourth;
   if (start) {
     // Back to unconstrained coordinates, kept inside the box.
     const Parameters& p = start->params;
-    best_u[0] = m.log_alpha() ? std::log(std::max(p.alpha, 1e-300)) : p.alpha;
-    best_u[1] = m.log_beta() ? std::log(std::max(p.beta, 1e-300)) : p.beta;
+    u[0] = m.log_alpha() ? std::log(std::max(p.alpha, 1e-300)) : p.alpha;
+    u[1] = m.log_beta() ? std::log(std::max(p.beta, 1e-300)) : p.beta;
     if (m.lambda_free) u[2] = logit(std::clamp((p.lambda - o.lambda_min) / (o.lambda_max - o.lambda_min), 1e-6, 1 - 1e-6));
     if (m.fourth_free) u[3] = m.sdt_yes_no() ? start->criterion : logit(std::clamp(p.gamma / o.gamma_max, 1e-6, 1 - 1e-6));
-  } else {
-    for (double a : alphas)
-      for (double b : betas) {
-        u[0] = a;
-        u[1] = b;
-        double c = 0;
-        m(u, &c);
-        if (c < best) { best = c; best_u[0] = a; best_u[1] = b; }
-      }
+    return;
   }
+  double best = std::numeric_limits<double>::infinity();
+  double best_u[2] = {g.alphas[3], g.betas[1]};
+  for (double a : g.alphas)
+    for (double b : g.betas) {
+      u[0] = a;
+      u[1] = b;
+      double c = 0;
+      m(u, &c);
+      if (c < best) { best = c; best_u[0] = a; best_u[1] = b; }
+    }
   u[0] = best_u[0];
   u[1] = best_u[1];
+}
 
-  ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<Model, 4>(new Model(m)));
+ceres::GradientProblemSolver::Options solver_options() {
   ceres::GradientProblemSolver::Options options;
   options.max_num_iterations = 500;
   options.function_tolerance = 1e-11;
   options.gradient_tolerance = 1e-9;
   options.parameter_tolerance = 1e-10;
   options.logging_type = ceres::SILENT;
-  ceres::GradientProblemSolver::Summary summary;
-  ceres::Solve(options, problem, u, &summary);
-  // A solution with an extreme exponent or a threshold parameter far outside the tested levels
-  // may be a poor optimum reached from the grid's cell: then two canonical starts (mid and high
-  // threshold, unit exponent) are tried too, and the best of the three is kept.
-  const auto suspicious = [&] {
-    double a, b, l, f;
-    m.natural(u, a, b, l, f);
-    const bool power = o.family == Family::Weibull || o.family == Family::SignalDetection;
-    if (power && (b > 5.0 || b < 0.2)) return true;
-    if (positive_levels) return a < lo / 10 || a > hi * 10;
-    return a < lo - (hi - lo) || a > hi + (hi - lo);
-  };
-  if (!start && (!summary.IsSolutionUsable() || suspicious())) {
-    for (int which : {3, 6}) {
-      double v[4];
-      v[0] = alphas[which];
-      v[1] = (o.family == Family::CumulativeNormal || o.family == Family::Logistic) ? betas[2] : 0.0;  // log 1, or no intercept
-      v[2] = 0.0;
-      v[3] = m.fourth_free ? (m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max)) : 0.0;
-      ceres::GradientProblemSolver::Summary other;
-      ceres::Solve(options, problem, v, &other);
-      if (other.IsSolutionUsable() && (!summary.IsSolutionUsable() || other.final_cost < summary.final_cost)) {
-        std::copy(v, v + 4, u);
-        summary = other;
-      }
-    }
-  }
+  return options;
+}
 
-  FitResult r;
-  r.family = o.family;
-  r.task = o.task;
+// A solution with an extreme exponent or a threshold parameter far outside the tested levels
+// may be a poor optimum reached from the grid's cell.
+bool suspicious(const Model& m, const LevelRange& range, const double u[4]) {
   double a, b, l, f;
   m.natural(u, a, b, l, f);
-  r.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE && std::isfinite(a) &&
-                std::isfinite(b) && std::isfinite(l) && std::isfinite(f);
-  if (!r.converged) {
-    r.message = "the solver did not converge: " + summary.message;
-    if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(l) || !std::isfinite(f)) {
-      const double grid_best[4] = {best_u[0], best_u[1], 0.0, m.fourth_free && m.sdt_yes_no() ? -normal_quantile(low_rate) : (m.fourth_free ? logit(low_rate / o.gamma_max) : 0.0)};
-      m.natural(grid_best, a, b, l, f);  // report the grid's best start rather than NaN
+  const bool power = m.family == Family::Weibull || m.family == Family::SignalDetection;
+  if (power && (b > 5.0 || b < 0.2)) return true;
+  if (range.positive_only) return a < range.lo / 10 || a > range.hi * 10;
+  return a < range.lo - (range.hi - range.lo) || a > range.hi + (range.hi - range.lo);
+}
+
+// Minimises the negative log-likelihood from u; when the solution looks degenerate (and this is
+// not a refit), two canonical starts (mid and high threshold, unit exponent) are tried too, and
+// the best of the three is kept in u.
+ceres::GradientProblemSolver::Summary minimise(const Model& m, const LevelRange& range, const StartGrid& g, bool refit, double u[4]) {
+  ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<Model, 4>(new Model(m)));
+  const ceres::GradientProblemSolver::Options options = solver_options();
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(options, problem, u, &summary);
+  if (refit || (summary.IsSolutionUsable() && !suspicious(m, range, u))) return summary;
+  for (int which : {3, 6}) {
+    const bool sigmoid = m.family == Family::CumulativeNormal || m.family == Family::Logistic;
+    double v[4] = {g.alphas[which], sigmoid ? g.betas[2] : 0.0, 0.0, m.fourth_free ? g.fourth : 0.0};  // log 1, or no intercept
+    ceres::GradientProblemSolver::Summary other;
+    ceres::Solve(options, problem, v, &other);
+    if (other.IsSolutionUsable() && (!summary.IsSolutionUsable() || other.final_cost < summary.final_cost)) {
+      std::copy(v, v + 4, u);
+      summary = other;
     }
   }
-  r.params.alpha = a;
-  r.params.beta = b;
-  r.params.lambda = l;
-  if (m.sdt_yes_no()) { r.criterion = f; r.params.gamma = normal_cdf(-f); }
-  else r.params.gamma = yes_no ? f : 0.5;
+  return summary;
+}
 
-  // Log-likelihood and deviance.
+// The binomial log-likelihood (coefficients included) and the deviance against the saturated
+// model, at the fitted parameters.
+void add_likelihood(const Data& data, FitResult& r) {
   r.loglik = 0;
   r.deviance = 0;
   for (std::size_t i = 0; i < data.level.size(); ++i) {
@@ -307,12 +286,12 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
     if (k > 0) r.deviance += 2 * k * std::log(k / (n * p));
     if (n - k > 0) r.deviance += 2 * (n - k) * std::log((n - k) / (n * (1 - p)));
   }
+}
 
-  r.se = {0, 0, 0, 0};
-  if (!standard_errors) return r;
-  // Standard errors from the observed information in natural parameters; parameters that are
-  // fixed or sit on a bound have none (0).
-  const double theta[4] = {a, b, l, f};
+// Standard errors from the observed information in natural parameters; parameters that are
+// fixed or sit on a bound have none (0).
+void add_standard_errors(const Model& m, const FitOptions& o, const double theta[4], FitResult& r) {
+  const double l = theta[2], f = theta[3];
   std::vector<int> free_params = {0, 1};
   if (m.lambda_free && l > o.lambda_min + 1e-4 && l < o.lambda_max - 1e-4) free_params.push_back(2);
   if (m.fourth_free && (m.sdt_yes_no() || (f > 1e-4 && f < o.gamma_max - 1e-4))) free_params.push_back(3);
@@ -344,10 +323,49 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
   } else if (r.message.empty()) {
     r.message = "standard errors unavailable: the information matrix is not positive definite";
   }
+}
+
+FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start, bool standard_errors) {
+  const LevelRange range = level_range(data, o);
+  Model m = make_model(data, o, range);
+  const StartGrid grid = start_grid(data, o, m, range);
+  double u[4] = {0, 0, 0, 0};
+  starting_point(m, o, grid, start, u);
+  const double grid_best[4] = {u[0], u[1], 0.0, m.fourth_free ? grid.fourth : 0.0};
+  const ceres::GradientProblemSolver::Summary summary = minimise(m, range, grid, start != nullptr, u);
+
+  FitResult r;
+  r.family = o.family;
+  r.task = o.task;
+  double a, b, l, f;
+  m.natural(u, a, b, l, f);
+  const bool finite = std::isfinite(a) && std::isfinite(b) && std::isfinite(l) && std::isfinite(f);
+  r.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE && finite;
+  if (!r.converged) {
+    r.message = "the solver did not converge: " + summary.message;
+    if (!finite) m.natural(grid_best, a, b, l, f);  // report the start rather than NaN
+  }
+  r.params.alpha = a;
+  r.params.beta = b;
+  r.params.lambda = l;
+  if (m.sdt_yes_no()) { r.criterion = f; r.params.gamma = normal_cdf(-f); }
+  else r.params.gamma = o.task == Task::YesNo ? f : 0.5;
+  add_likelihood(data, r);
+  r.se = {0, 0, 0, 0};
+  if (standard_errors) {
+    const double theta[4] = {a, b, l, f};
+    add_standard_errors(m, o, theta, r);
+  }
   return r;
 }
 
 }  // namespace
+
+FitResult fit(const Data& data, const FitOptions& o) { return fit_impl(data, o, nullptr, true); }
+
+FitResult refit(const Data& data, const FitOptions& o, const FitResult& start, bool standard_errors) {
+  return fit_impl(data, o, &start, standard_errors);
+}
 
 double threshold(const FitResult& r, const Target& t) {
   const Parameters& p = r.params;

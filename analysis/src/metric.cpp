@@ -65,20 +65,20 @@ MetricThresholds MetricThresholds::parse_tsv(std::string_view text, std::string_
   return t;
 }
 
-MetricResult evaluate_metric(const Motion& m, const MetricThresholds& th) {
+MetricResult evaluate_metric(const stimulus::Motion& m, const MetricThresholds& th) {
 
   if (m.frames < 3) throw std::runtime_error("the motion has fewer than 3 frames");
-  FlightOptions fo;
+  stimulus::FlightOptions fo;
   fo.clearance = th.flight_clearance;
   MetricResult r;
-  r.flight = detect_flights(m, fo).main();
+  r.flight = stimulus::detect_flights(m, fo).main();
   const int T = r.flight.start_frame, L = r.flight.end_frame;
   const double dt = m.frame_time;
   const int w = static_cast<int>(std::lround(th.window / dt));
   if (T < 1 || L + 1 >= m.frames) throw std::runtime_error("the flight touches the clip's first or last frame");
   if (L - T < w) throw std::runtime_error("the flight is shorter than one metric window");
   const auto com = centre_of_mass_path(m);
-  const glm::dvec3 dir = fit_ballistic(com, T, L, dt).direction();
+  const glm::dvec3 dir = stimulus::fit_ballistic(com, T, L, dt).direction();
   // Central differences, at takeoff and landing too (the 7 cm rule's first and last flight
   // frames lie inside the airborne phase, so their neighbours are airborne as well).
   const auto velocity = [&](int f) { return (com[f + 1] - com[f - 1]) / (2 * dt); };

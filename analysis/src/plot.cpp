@@ -4,10 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
-#include <unistd.h>
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
+
+#include "ballistic/core/atomic_file.h"
 
 namespace ballistic::analysis {
 namespace {
@@ -83,19 +84,9 @@ class Canvas {
     OIIO::ImageBufAlgo::paste(buf_, int(x) - w / 2, int(y) - h / 2, 0, 0, turned);
   }
   void write(const std::filesystem::path& path) {
-    std::filesystem::path tmp = path;
-    tmp += ".tmp-" + std::to_string(::getpid()) + ".png";
-    if (!buf_.write(tmp.string(), OIIO::TypeDesc::UINT8)) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error(path.string() + ": cannot be written (" + buf_.geterror() + ")");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error(path.string() + ": cannot be written (" + ec.message() + ")");
-    }
+    core::replace_file_atomically(path, [&](const std::filesystem::path& tmp) {
+      if (!buf_.write(tmp.string(), OIIO::TypeDesc::UINT8)) throw std::runtime_error(path.string() + ": cannot be written (" + buf_.geterror() + ")");
+    });
   }
 
  private:
@@ -196,7 +187,7 @@ Panel psychometric_panel(const Data& d, const FitResult& f, double threshold, co
   Panel p;
   p.title = std::string("Psychometric function (") + std::string(family_name(f.family)) + ", " + std::string(task_name(f.task)) + ")";
   p.x_label = level_label;
-  p.y_label = f.task == Task::TwoInterval ? "proportion correct" : "proportion 'error'";
+  p.y_label = f.task == core::Task::TwoInterval ? "proportion correct" : "proportion 'error'";
   p.y_from_zero = true;
   Series data;
   data.style = Series::Style::Points;

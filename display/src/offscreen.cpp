@@ -2,9 +2,10 @@
 
 #include <cmath>
 #include <stdexcept>
-#include <unistd.h>
 
 #include <OpenImageIO/imagebuf.h>
+
+#include "ballistic/core/atomic_file.h"
 
 #include "ballistic/display/renderer.h"
 #include "ballistic/display/window.h"
@@ -54,19 +55,9 @@ Image Offscreen::contact_sheet(const Track& track, int count, int width, int hei
 
 void write_png(const Image& image, const std::filesystem::path& path) {
   OIIO::ImageBuf buf(OIIO::ImageSpec(image.width, image.height, 3, OIIO::TypeDesc::UINT8), const_cast<std::uint8_t*>(image.rgb.data()));
-  std::filesystem::path tmp = path;
-  tmp += ".tmp-" + std::to_string(::getpid()) + ".png";
-  if (!buf.write(tmp.string())) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path.string() + ": cannot be written (" + buf.geterror() + ")");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path.string() + ": cannot be written (" + ec.message() + ")");
-  }
+  core::replace_file_atomically(path, [&](const std::filesystem::path& tmp) {
+    if (!buf.write(tmp.string())) throw std::runtime_error(path.string() + ": cannot be written (" + buf.geterror() + ")");
+  });
 }
 
 }  // namespace ballistic::display

@@ -1,6 +1,6 @@
 #include "ballistic/display/renderer.h"
 
-#include "gl_program.h"
+#include "gl_objects.h"
 
 #include <epoxy/gl.h>
 

@@ -59,15 +59,15 @@ std::pair<double, double> bone_radii(const std::string& name) {
 
 }  // namespace
 
-Track make_track(const Motion& motion) {
+Track make_track(const stimulus::Motion& motion) {
   if (motion.frames < 1 || motion.skeleton.joints.empty()) throw std::invalid_argument("the motion has no frames");
   // Align: flight-based when the motion has a flight, otherwise from its overall travel.
-  Alignment al;
+  stimulus::Alignment al;
   try {
-    const SourceJump s = prepare_source(motion);
-    al = alignment_for(motion, s.ground, s.com_fit.direction());
+    const stimulus::SourceJump s = stimulus::prepare_source(motion);
+    al = stimulus::alignment_for(motion, s.ground, s.com_fit.direction());
   } catch (const std::exception&) {
-    const auto lowest = lowest_joint_heights(motion);
+    const auto lowest = stimulus::lowest_joint_heights(motion);
     const double ground = *std::min_element(lowest.begin(), lowest.end());
     const auto cols = motion.skeleton.root_position_columns();
     glm::dvec3 dir(1, 0, 0);
@@ -76,7 +76,7 @@ Track make_track(const Motion& motion) {
       const glm::dvec3 d(b[cols[0]] - a[cols[0]], 0, b[cols[2]] - a[cols[2]]);
       if (glm::length(d) > 1e-6) dir = glm::normalize(d);
     }
-    al = cols[0] >= 0 && cols[2] >= 0 ? alignment_for(motion, ground, dir) : Alignment{};
+    al = cols[0] >= 0 && cols[2] >= 0 ? stimulus::alignment_for(motion, ground, dir) : stimulus::Alignment{};
     if (cols[0] < 0 || cols[2] < 0) al.translation = {0, -ground, 0};
   }
   Track t;
@@ -88,15 +88,15 @@ Track make_track(const Motion& motion) {
   for (std::size_t i = 0; i < raw.size(); ++i) t.positions[i] = al.apply(raw[i]);
   std::vector<glm::dvec3> com;
   try {
-    com = centre_of_mass_path(motion, ComModel::DeLeva1996);
+    com = centre_of_mass_path(motion, stimulus::ComModel::DeLeva1996);
   } catch (const std::invalid_argument&) {
-    com = centre_of_mass_path(motion, ComModel::Root);
+    com = centre_of_mass_path(motion, stimulus::ComModel::Root);
   }
   t.com.resize(com.size());
   for (std::size_t i = 0; i < com.size(); ++i) t.com[i] = al.apply(com[i]);
   t.joint_radius.assign(t.joints, 0.0);
   for (int j = 0; j < t.joints; ++j) {
-    const Joint& joint = motion.skeleton.joints[j];
+    const stimulus::Joint& joint = motion.skeleton.joints[j];
     if (joint.parent < 0) continue;
     const auto [r0, r1] = bone_radii(motion.skeleton.joints[joint.parent].name);
     if (r0 <= 0) continue;

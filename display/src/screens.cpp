@@ -1,6 +1,6 @@
 #include "ballistic/display/screens.h"
 
-#include "gl_program.h"
+#include "gl_objects.h"
 
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>

@@ -14,7 +14,7 @@
 #include "ballistic/experiment/commands.h"
 #include "ballistic/stimulus/bvh.h"
 
-namespace ballistic::cli {
+namespace ballistic::experiment {
 namespace {
 
 namespace fs = std::filesystem;
@@ -80,6 +80,21 @@ analysis::Data read_data(const fs::path& path) {
 
 json interval(const std::array<double, 2>& i) { return json::array({i[0], i[1]}); }
 
+// A CLI11 check that passes what `parse` accepts and says what it says otherwise.
+template <class Parse>
+CLI::Validator parses_as(Parse parse) {
+  return CLI::Validator(
+      [parse](std::string& s) {
+        try {
+          parse(s);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+      },
+      "");
+}
+
 }  // namespace
 
 void add_analysis_commands(CLI::App& app) {
@@ -87,42 +102,39 @@ void add_analysis_commands(CLI::App& app) {
   {
     auto* cmd = app.add_subcommand("fit", "Fit a psychometric function to response data, with a bootstrap interval");
     struct Args {
-      std::string file, task, family = "cumnorm", plot;
-      double target = NAN, target_dprime = NAN;
-      int bootstrap = 1000;
-      std::uint64_t seed = 1;
+      std::string file, task, plot;
+      std::string family{core::family_name(analysis::FitOptions{}.family)};
+      double target = NAN, target_dprime = core::kPaperTargetDprime;
+      analysis::BootstrapOptions bootstrap;
       bool json = false;
     };
     auto a = std::make_shared<Args>();
     cmd->add_option("DATA", a->file, "TSV with a header 'level k n' or 'level response'")->required();
-    cmd->add_option("--task", a->task, "2afc or yesno")->required()->check(CLI::IsMember({"2afc", "yesno"}));
+    cmd->add_option("--task", a->task, "2afc or yesno")->required()->check(parses_as(core::parse_task));
     cmd->add_option("--family", a->family, "cumnorm, logistic, weibull, sdt or sdt-linear")->capture_default_str()
-        ->check(CLI::IsMember({"cumnorm", "logistic", "weibull", "sdt", "sdt-linear"}));
+        ->check(parses_as(core::parse_family));
     auto* t = cmd->add_option("--target", a->target, "Threshold at this probability of a positive response");
-    cmd->add_option("--target-dprime", a->target_dprime, "Threshold at this d' (default 0.25, as the paper)")->excludes(t);
-    cmd->add_option("--bootstrap", a->bootstrap, "Parametric bootstrap samples")->capture_default_str()->check(CLI::Range(10, 1000000));
-    cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
+    cmd->add_option("--target-dprime", a->target_dprime, "Threshold at this d' (the paper's by default)")->capture_default_str()->excludes(t);
+    cmd->add_option("--bootstrap", a->bootstrap.samples, "Parametric bootstrap samples")->capture_default_str()->check(CLI::Range(10, 1000000));
+    cmd->add_option("--seed", a->bootstrap.seed, "Seed")->capture_default_str();
     cmd->add_flag("--json", a->json, "Print one JSON object");
     cmd->add_option("--plot", a->plot, "Write the fit as a PNG");
     cmd->callback([a] {
       const analysis::Data data = read_data(a->file);
       analysis::FitOptions o;
-      o.task = analysis::parse_task(a->task);
-      o.family = analysis::parse_family(a->family);
-      analysis::Target target = analysis::Target::dprime(std::isnan(a->target_dprime) ? 0.25 : a->target_dprime);
+      o.task = core::parse_task(a->task);
+      o.family = core::parse_family(a->family);
+      analysis::BootstrapOptions b = a->bootstrap;
+      b.target = analysis::Target::dprime(a->target_dprime);
       if (!std::isnan(a->target)) {
         if (!(a->target > 0 && a->target < 1)) throw CommandError("--target must be a probability in (0, 1)");
-        target = analysis::Target::probability(a->target);
+        b.target = analysis::Target::probability(a->target);
       }
-      if (target.kind == analysis::Target::Kind::Dprime && !(target.value > 0))
+      if (b.target.kind == analysis::Target::Kind::Dprime && !(b.target.value > 0))
         throw CommandError("--target-dprime must be positive");
       const analysis::FitResult r = [&] {
         try { return analysis::fit(data, o); } catch (const std::invalid_argument& e) { throw CommandError(a->file + ": " + e.what()); }
       }();
-      analysis::BootstrapOptions b;
-      b.samples = a->bootstrap;
-      b.seed = a->seed;
-      b.target = target;
       analysis::BootstrapResult br;
       try {
         br = analysis::bootstrap(data, o, r, b);
@@ -131,14 +143,14 @@ void add_analysis_commands(CLI::App& app) {
       }
       if (!a->plot.empty())
         analysis::write_png({analysis::psychometric_panel(data, r, br.threshold, br.threshold_ci, "level")}, a->plot);
-      const json j{{"family", analysis::family_name(r.family)},
-                   {"task", analysis::task_name(r.task)},
+      const json j{{"family", core::family_name(r.family)},
+                   {"task", core::task_name(r.task)},
                    {"alpha", r.params.alpha},
                    {"beta", r.params.beta},
                    {"lambda", r.params.lambda},
                    {"gamma", r.params.gamma},
                    {"se", {{"alpha", r.se.alpha}, {"beta", r.se.beta}, {"lambda", r.se.lambda}, {"gamma", r.se.gamma}}},
-                   {"target", {{"kind", target.kind == analysis::Target::Kind::Dprime ? "dprime" : "probability"}, {"value", target.value}}},
+                   {"target", {{"kind", b.target.kind == analysis::Target::Kind::Dprime ? "dprime" : "probability"}, {"value", b.target.value}}},
                    {"threshold", br.threshold},
                    {"threshold_ci", interval(br.threshold_ci)},
                    {"alpha_ci", interval(br.alpha_ci)},
@@ -155,7 +167,7 @@ void add_analysis_commands(CLI::App& app) {
         return;
       }
       std::printf("%s fit (%s): alpha %.5g, beta %.5g, lambda %.3g, gamma %.3g; deviance %.3g (p %.3g)%s\n",
-                  std::string(analysis::family_name(r.family)).c_str(), a->task.c_str(), r.params.alpha, r.params.beta,
+                  std::string(core::family_name(r.family)).c_str(), a->task.c_str(), r.params.alpha, r.params.beta,
                   r.params.lambda, r.params.gamma, r.deviance, br.deviance_p, r.converged ? "" : " NOT CONVERGED");
       std::printf("threshold %.5g, 95%% interval [%.5g, %.5g] (%d of %d bootstrap refits)\n", br.threshold, br.threshold_ci[0],
                   br.threshold_ci[1], br.used, br.samples);
@@ -178,7 +190,7 @@ void add_analysis_commands(CLI::App& app) {
         catch (const std::invalid_argument& e) { throw CommandError(e.what()); }
       }
       const auto evaluate = [&](const std::string& file) {
-        const Motion m = read_bvh(file);
+        const stimulus::Motion m = stimulus::read_bvh(file);
         try { return analysis::evaluate_metric(m, th); } catch (const std::exception& e) { throw CommandError(file + ": " + e.what()); }
       };
       const analysis::MetricResult r = evaluate(a->file);
@@ -218,4 +230,4 @@ void add_analysis_commands(CLI::App& app) {
   }
 }
 
-}  // namespace ballistic::cli
+}  // namespace ballistic::experiment

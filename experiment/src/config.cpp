@@ -8,6 +8,7 @@
 
 #include <toml++/toml.h>
 
+#include "ballistic/core/constants.h"
 #include "ballistic/logging/log.h"
 #include "ballistic/staircase/observer.h"
 
@@ -118,59 +119,67 @@ struct Reader {
 
 }  // namespace
 
-ErrorSpec Condition::error_at(double level) const {
+stimulus::ErrorSpec Condition::error_at(double level) const {
+  using stimulus::ErrorSpec;
   switch (variety) {
-    case ErrorVariety::Horizontal: return ErrorSpec::horizontal_error(sign * level);
-    case ErrorVariety::Vertical: return ErrorSpec::vertical_error(sign * level);
-    case ErrorVariety::Gravity: return ErrorSpec::gravity_error(-9.8 + sign * level);
-    case ErrorVariety::Composite: return ErrorSpec::composite_error(sign * level, sign * level);
-    case ErrorVariety::None: break;
+    case stimulus::ErrorVariety::Horizontal: return ErrorSpec::horizontal_error(sign * level);
+    case stimulus::ErrorVariety::Vertical: return ErrorSpec::vertical_error(sign * level);
+    case stimulus::ErrorVariety::Gravity: return ErrorSpec::gravity_error(core::kGravity + sign * level);
+    case stimulus::ErrorVariety::Composite: return ErrorSpec::composite_error(sign * level, sign * level);
+    case stimulus::ErrorVariety::None: break;
   }
   return ErrorSpec::none();
 }
 
 double Condition::signed_value(double level) const {
-  return variety == ErrorVariety::Gravity ? -9.8 + sign * level : sign * level;
+  return variety == stimulus::ErrorVariety::Gravity ? core::kGravity + sign * level : sign * level;
 }
 
-std::string Condition::paper_condition() const {
+std::optional<core::PaperCondition> Condition::paper_condition() const {
+  using core::PaperCondition;
   switch (variety) {
-    case ErrorVariety::Horizontal: return sign > 0 ? "H_accel" : "H_decel";
-    case ErrorVariety::Vertical: return sign > 0 ? "V_accel" : "V_decel";
-    case ErrorVariety::Gravity: return sign > 0 ? "G_decr" : "G_incr";
-    default: return "";
+    case stimulus::ErrorVariety::Horizontal: return sign > 0 ? PaperCondition::HorizontalAcceleration : PaperCondition::HorizontalDeceleration;
+    case stimulus::ErrorVariety::Vertical: return sign > 0 ? PaperCondition::VerticalAcceleration : PaperCondition::VerticalDeceleration;
+    case stimulus::ErrorVariety::Gravity: return sign > 0 ? PaperCondition::GravityDecreased : PaperCondition::GravityIncreased;
+    default: return std::nullopt;
   }
 }
 
-StudyConfig parse_config(const std::string& text, const std::filesystem::path& path) {
-  Reader r{path.string()};
-  toml::table root;
-  try {
-    root = toml::parse(text, path.string());
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(path.string() + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
-  }
-  StudyConfig c;
-  c.path = path;
-  c.text = text;
-  r.only(root, "", {"study", "task", "motions", "condition", "staircase_order", "training", "breaks", "display", "simulation", "analysis"});
+namespace {
 
+// An observer spec of the config ("paper", "metric" or a staircase-sim spec), checked.
+void check_observer(const Reader& r, const toml::table& t, const char* key, const std::string& where, const std::string& spec,
+                    const char* also) {
+  if (spec.empty() || spec == "paper" || spec == "metric") return;
+  try {
+    staircase::parse_observer(spec);
+  } catch (const std::invalid_argument& e) {
+    r.fail(*t.get(key), where + key, std::string(e.what()) + also);
+  }
+}
+
+void read_study(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::table* study = r.table(root, "study", "");
   if (!study) r.fail_line(1, "study", "missing: give [study] with a name and a seed");
   r.only(*study, "study", {"name", "seed", "max_trials"});
   c.name = r.string(*study, "name", "study.", "", {}, true);
   if (!logging::valid_participant_id(c.name)) r.fail(*study->get("name"), "study.name", "letters, digits, '-' and '_' only");
-  c.seed = static_cast<std::uint64_t>(r.number(*study, "seed", "study.", 1, 0, 9e15));
+  c.seed = static_cast<std::uint64_t>(r.number(*study, "seed", "study.", static_cast<double>(c.seed), 0, 9e15));
   c.max_trials = r.integer(*study, "max_trials", "study.", c.max_trials, 1, 100000);
+}
 
-  if (const toml::table* t = r.table(root, "task", "")) {
-    r.only(*t, "task", {"kind", "rating", "catch_proportion"});
-    c.task = r.string(*t, "kind", "task.", "yesno", {"yesno", "2afc"}) == "2afc" ? Task::TwoInterval : Task::YesNo;
-    c.rating = r.boolean(*t, "rating", "task.", false);
-    c.catch_proportion = r.number(*t, "catch_proportion", "task.", c.task == Task::YesNo ? 0.3 : 0.0, 0.0, 0.9);
-    if (c.task == Task::TwoInterval && c.catch_proportion > 0) r.fail(*t, "task.catch_proportion", "two-interval tasks have no catch trials");
-    if (c.task == Task::YesNo && c.catch_proportion <= 0) r.fail(*t, "task.catch_proportion", "yes/no needs catch trials for the false-alarm rate");
-  }
+void read_task(const Reader& r, const toml::table& root, StudyConfig& c) {
+  const toml::table* t = r.table(root, "task", "");
+  if (!t) return;
+  r.only(*t, "task", {"kind", "rating", "catch_proportion"});
+  c.task = core::parse_task(r.string(*t, "kind", "task.", std::string(core::task_name(c.task)), {"yesno", "2afc"}));
+  c.rating = r.boolean(*t, "rating", "task.", c.rating);
+  c.catch_proportion = r.number(*t, "catch_proportion", "task.", c.task == core::Task::YesNo ? c.catch_proportion : 0.0, 0.0, 0.9);
+  if (c.task == core::Task::TwoInterval && c.catch_proportion > 0) r.fail(*t, "task.catch_proportion", "two-interval tasks have no catch trials");
+  if (c.task == core::Task::YesNo && c.catch_proportion <= 0) r.fail(*t, "task.catch_proportion", "yes/no needs catch trials for the false-alarm rate");
+}
+
+void read_motions(const Reader& r, const toml::table& root, const std::filesystem::path& path, StudyConfig& c) {
   if (const toml::table* t = r.table(root, "motions", "")) {
     r.only(*t, "motions", {"builtin", "files"});
     for (double v : r.numbers(*t, "builtin", "motions.")) {
@@ -190,124 +199,145 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
     }
   }
   if (c.builtin_motions.empty() && c.motion_files.empty()) c.builtin_motions = {1, 2, 3, 4, 5, 6, 7};
+}
 
-  c.order = staircase::parse_order(r.string(root, "staircase_order", "", "random", {"sequential", "random", "fully-random"}));
+void read_staircase(const Reader& r, const toml::table& s, Condition& k) {
+  const std::string sw = "condition.staircase.";
+  r.only(s, "condition.staircase", {"rule", "start", "low_start", "steps", "up_steps", "down_steps", "step_type", "min", "max",
+                                    "reversals", "trials", "discard", "last", "initial_1up1down"});
+  staircase::StaircaseConfig& sc = k.staircase;
+  try {
+    sc.rule = staircase::parse_rule(r.string(s, "rule", sw, staircase::rule_name(sc.rule)));
+  } catch (const std::invalid_argument& e) {
+    r.fail(*s.get("rule"), "condition.staircase.rule", e.what());
+  }
+  sc.start = r.number(s, "start", sw, 0, 0, 1000, true);
+  if (s.get("low_start")) { k.two_staircases = true; k.low_start = r.number(s, "low_start", sw, 0, 0, 1000); }
+  if (const auto steps = r.numbers(s, "steps", sw); !steps.empty()) sc.steps = steps;
+  sc.up_steps = r.numbers(s, "up_steps", sw);
+  sc.down_steps = r.numbers(s, "down_steps", sw);
+  sc.step_type = staircase::parse_step_type(r.string(s, "step_type", sw, std::string(staircase::step_type_name(sc.step_type)), {"lin", "log", "db"}));
+  sc.min_level = r.number(s, "min", sw, sc.min_level, 0.0, 1000);
+  sc.max_level = r.number(s, "max", sw, sc.max_level, 0.0, 1000);
+  sc.max_reversals = r.integer(s, "reversals", sw, sc.max_reversals, 0, 100000);
+  sc.max_trials = r.integer(s, "trials", sw, sc.max_trials, 0, 100000);
+  sc.termination = staircase::termination_for(sc.max_reversals, sc.max_trials);
+  sc.discard_reversals = r.integer(s, "discard", sw, sc.discard_reversals, 0, 10000);
+  sc.estimate_reversals = r.integer(s, "last", sw, sc.estimate_reversals, 0, 10000);
+  sc.initial_one_up_one_down = r.boolean(s, "initial_1up1down", sw, sc.initial_one_up_one_down);
+  if (k.variety == stimulus::ErrorVariety::Gravity && sc.max_level > 30) r.fail(s, "condition.staircase.max", "a gravity change above 30 m/s^2 is not sane");
+  if (k.variety != stimulus::ErrorVariety::Gravity && sc.max_level > 5) r.fail(s, "condition.staircase.max", "velocity errors above 5 m/s are not sane");
+  try {
+    sc.validate();
+    if (k.two_staircases) { auto low = sc; low.start = k.low_start; low.validate(); }
+  } catch (const std::invalid_argument& e) {
+    r.fail(s, "condition.staircase", e.what());
+  }
+}
 
+Condition read_condition(const Reader& r, const toml::table& t, std::set<std::string>& ids) {
+  const std::string w = "condition.";
+  r.only(t, "condition", {"id", "error", "direction", "render", "staircase", "observer", "stop_ci_width", "levels", "repeats"});
+  Condition k;
+  k.id = r.string(t, "id", w, "", {}, true);
+  if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), "condition.id", "letters, digits, '-' and '_' only");
+  if (!ids.insert(k.id).second) r.fail(*t.get("id"), "condition.id", "'" + k.id + "' is used twice");
+  k.variety = stimulus::parse_variety(r.string(t, "error", w, "", {"horizontal", "vertical", "gravity", "composite"}, true));
+  const std::string dir = k.variety == stimulus::ErrorVariety::Gravity
+                              ? r.string(t, "direction", w, "", {"decreased", "increased"}, true)
+                              : r.string(t, "direction", w, "", {"acceleration", "deceleration"}, true);
+  k.sign = (dir == "acceleration" || dir == "decreased") ? +1 : -1;
+  k.render = r.string(t, "render", w, "human", {"human", "sphere"}) == "sphere" ? Render::Sphere : Render::Human;
+  k.observer = r.string(t, "observer", w, k.observer);
+  check_observer(r, t, "observer", w, k.observer, "");
+  k.stop_ci_width = r.number(t, "stop_ci_width", w, k.stop_ci_width, 0.0, 100.0);
+  k.fixed_levels = r.numbers(t, "levels", w);
+  for (double v : k.fixed_levels)
+    if (v < 0) r.fail(*t.get("levels"), "condition.levels", "levels are magnitudes (>= 0)");
+  k.repeats = r.integer(t, "repeats", w, k.repeats, 0, 10000);
+  if (!k.fixed_levels.empty() && k.repeats == 0) r.fail(*t.get("levels"), "condition.repeats", "give repeats with levels");
+  const toml::table* s = r.table(t, "staircase", w);
+  if (!s && k.fixed_levels.empty()) r.fail(t, "condition.staircase", "missing: give a staircase or fixed levels");
+  if (s) read_staircase(r, *s, k);
+  return k;
+}
+
+void read_conditions(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::node* conds = root.get("condition");
   if (!conds || !conds->is_array_of_tables()) r.fail_line(1, "condition", "missing: give at least one [[condition]]");
   std::set<std::string> ids;
-  for (const toml::node& n : *conds->as_array()) {
-    const toml::table& t = *n.as_table();
-    const std::string w = "condition.";
-    r.only(t, "condition", {"id", "error", "direction", "render", "staircase", "observer", "stop_ci_width", "levels", "repeats"});
-    Condition k;
-    k.id = r.string(t, "id", w, "", {}, true);
-    if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), "condition.id", "letters, digits, '-' and '_' only");
-    if (!ids.insert(k.id).second) r.fail(*t.get("id"), "condition.id", "'" + k.id + "' is used twice");
-    k.variety = parse_variety(r.string(t, "error", w, "", {"horizontal", "vertical", "gravity", "composite"}, true));
-    const std::string dir = k.variety == ErrorVariety::Gravity
-                                ? r.string(t, "direction", w, "", {"decreased", "increased"}, true)
-                                : r.string(t, "direction", w, "", {"acceleration", "deceleration"}, true);
-    k.sign = (dir == "acceleration" || dir == "decreased") ? +1 : -1;
-    k.render = r.string(t, "render", w, "human", {"human", "sphere"}) == "sphere" ? Render::Sphere : Render::Human;
-    k.observer = r.string(t, "observer", w, "");
-    if (!k.observer.empty() && k.observer != "paper" && k.observer != "metric") {
-      try {
-        staircase::parse_observer(k.observer);
-      } catch (const std::invalid_argument& e) {
-        r.fail(*t.get("observer"), "condition.observer", e.what());
-      }
-    }
-    k.stop_ci_width = r.number(t, "stop_ci_width", w, 0.0, 0.0, 100.0);
-    k.fixed_levels = r.numbers(t, "levels", w);
-    for (double v : k.fixed_levels)
-      if (v < 0) r.fail(*t.get("levels"), "condition.levels", "levels are magnitudes (>= 0)");
-    k.repeats = r.integer(t, "repeats", w, 0, 0, 10000);
-    if (!k.fixed_levels.empty() && k.repeats == 0) r.fail(*t.get("levels"), "condition.repeats", "give repeats with levels");
-    const toml::table* s = r.table(t, "staircase", w);
-    if (!s && k.fixed_levels.empty()) r.fail(t, "condition.staircase", "missing: give a staircase or fixed levels");
-    if (s) {
-      const std::string sw = "condition.staircase.";
-      r.only(*s, "condition.staircase", {"rule", "start", "low_start", "steps", "up_steps", "down_steps", "step_type", "min", "max",
-                                         "reversals", "trials", "discard", "last", "initial_1up1down"});
-      staircase::StaircaseConfig& sc = k.staircase;
-      try {
-        sc.rule = staircase::parse_rule(r.string(*s, "rule", sw, "1-up-2-down"));
-      } catch (const std::invalid_argument& e) {
-        r.fail(*s->get("rule"), "condition.staircase.rule", e.what());
-      }
-      sc.start = r.number(*s, "start", sw, 0, 0, 1000, true);
-      if (s->get("low_start")) { k.two_staircases = true; k.low_start = r.number(*s, "low_start", sw, 0, 0, 1000); }
-      sc.steps = r.numbers(*s, "steps", sw);
-      sc.up_steps = r.numbers(*s, "up_steps", sw);
-      sc.down_steps = r.numbers(*s, "down_steps", sw);
-      if (sc.steps.empty()) sc.steps = {0.1};
-      sc.step_type = staircase::parse_step_type(r.string(*s, "step_type", sw, "lin", {"lin", "log", "db"}));
-      sc.min_level = r.number(*s, "min", sw, 0.0, 0.0, 1000);
-      sc.max_level = r.number(*s, "max", sw, 5.0, 0.0, 1000);
-      sc.max_reversals = r.integer(*s, "reversals", sw, 12, 0, 100000);
-      sc.max_trials = r.integer(*s, "trials", sw, 0, 0, 100000);
-      sc.termination = sc.max_reversals > 0 && sc.max_trials > 0 ? staircase::Termination::Either
-                       : sc.max_trials > 0                     ? staircase::Termination::Trials
-                                                               : staircase::Termination::Reversals;
-      sc.discard_reversals = r.integer(*s, "discard", sw, 4, 0, 10000);
-      sc.estimate_reversals = r.integer(*s, "last", sw, 0, 0, 10000);
-      sc.initial_one_up_one_down = r.boolean(*s, "initial_1up1down", sw, false);
-      if (k.variety == ErrorVariety::Gravity && sc.max_level > 30) r.fail(*s, "condition.staircase.max", "a gravity change above 30 m/s^2 is not sane");
-      if (k.variety != ErrorVariety::Gravity && sc.max_level > 5) r.fail(*s, "condition.staircase.max", "velocity errors above 5 m/s are not sane");
-      try {
-        sc.validate();
-        if (k.two_staircases) { auto low = sc; low.start = k.low_start; low.validate(); }
-      } catch (const std::invalid_argument& e) {
-        r.fail(*s, "condition.staircase", e.what());
-      }
-    }
-    c.conditions.push_back(std::move(k));
-  }
+  for (const toml::node& n : *conds->as_array()) c.conditions.push_back(read_condition(r, *n.as_table(), ids));
+}
 
+void read_training_and_breaks(const Reader& r, const toml::table& root, StudyConfig& c) {
   if (const toml::table* t = r.table(root, "training", "")) {
     r.only(*t, "training", {"trials", "error_fraction"});
-    c.training_trials = r.integer(*t, "trials", "training.", 0, 0, 1000);
-    c.training_error_fraction = r.number(*t, "error_fraction", "training.", 0.5, 0.0, 1.0);
+    c.training_trials = r.integer(*t, "trials", "training.", c.training_trials, 0, 1000);
+    c.training_error_fraction = r.number(*t, "error_fraction", "training.", c.training_error_fraction, 0.0, 1.0);
   }
   if (const toml::table* t = r.table(root, "breaks", "")) {
     r.only(*t, "breaks", {"every", "enabled"});
     c.block_trials = r.integer(*t, "every", "breaks.", c.block_trials, 5, 100000);
-    c.breaks = r.boolean(*t, "enabled", "breaks.", true);
+    c.breaks = r.boolean(*t, "enabled", "breaks.", c.breaks);
   }
-  if (const toml::table* t = r.table(root, "display", "")) {
-    r.only(*t, "display", {"width", "height", "fullscreen", "monitor", "content_rate", "sphere_radius", "repeat_dropped",
-                           "blur_samples", "msaa", "shadow_size"});
-    c.blur_samples = r.one_of(*t, "blur_samples", "display.", c.blur_samples, {1, 2, 4});
-    c.msaa = r.one_of(*t, "msaa", "display.", c.msaa, {0, 1, 2, 4, 8, 16});
-    c.shadow_size = r.integer(*t, "shadow_size", "display.", c.shadow_size, 64, 8192);
-    c.width = r.integer(*t, "width", "display.", c.width, 160, 8192);
-    c.height = r.integer(*t, "height", "display.", c.height, 120, 8192);
-    c.fullscreen = r.boolean(*t, "fullscreen", "display.", false);
-    c.monitor = r.integer(*t, "monitor", "display.", 0, 0, 16);
-    c.content_rate = r.number(*t, "content_rate", "display.", 30.0, 1.0, 240.0);
-    c.sphere_radius = r.number(*t, "sphere_radius", "display.", 0.12, 0.01, 1.0);
-    c.repeat_dropped = r.boolean(*t, "repeat_dropped", "display.", true);
-  }
+}
+
+void read_display(const Reader& r, const toml::table& root, StudyConfig& c) {
+  const toml::table* t = r.table(root, "display", "");
+  if (!t) return;
+  r.only(*t, "display", {"width", "height", "fullscreen", "monitor", "content_rate", "sphere_radius", "repeat_dropped",
+                         "blur_samples", "msaa", "shadow_size"});
+  c.blur_samples = r.one_of(*t, "blur_samples", "display.", c.blur_samples, {1, 2, 4});
+  c.msaa = r.one_of(*t, "msaa", "display.", c.msaa, {0, 1, 2, 4, 8, 16});
+  c.shadow_size = r.integer(*t, "shadow_size", "display.", c.shadow_size, 64, 8192);
+  c.width = r.integer(*t, "width", "display.", c.width, 160, 8192);
+  c.height = r.integer(*t, "height", "display.", c.height, 120, 8192);
+  c.fullscreen = r.boolean(*t, "fullscreen", "display.", c.fullscreen);
+  c.monitor = r.integer(*t, "monitor", "display.", c.monitor, 0, 16);
+  c.content_rate = r.number(*t, "content_rate", "display.", c.content_rate, 1.0, 240.0);
+  c.sphere_radius = r.number(*t, "sphere_radius", "display.", c.sphere_radius, 0.01, 1.0);
+  c.repeat_dropped = r.boolean(*t, "repeat_dropped", "display.", c.repeat_dropped);
+}
+
+void read_simulation_and_analysis(const Reader& r, const toml::table& root, StudyConfig& c) {
   if (const toml::table* t = r.table(root, "simulation", "")) {
     r.only(*t, "simulation", {"observer", "spread", "criterion", "metric_noise"});
-    c.observer = r.string(*t, "observer", "simulation.", "paper");
-    if (c.observer != "paper" && c.observer != "metric") {
-      try {
-        staircase::parse_observer(c.observer);
-      } catch (const std::invalid_argument& e) {
-        r.fail(*t->get("observer"), "simulation.observer", std::string(e.what()) + " (or paper, metric)");
-      }
-    }
+    c.observer = r.string(*t, "observer", "simulation.", c.observer);
+    check_observer(r, *t, "observer", "simulation.", c.observer, " (or paper, metric)");
     c.observer_spread = r.number(*t, "spread", "simulation.", c.observer_spread, 0.0, 2.0);
     c.criterion = r.number(*t, "criterion", "simulation.", c.criterion, -5.0, 5.0);
     c.metric_noise = r.number(*t, "metric_noise", "simulation.", c.metric_noise, 0.0, 10.0);
   }
   if (const toml::table* t = r.table(root, "analysis", "")) {
     r.only(*t, "analysis", {"target_dprime", "bootstrap"});
-    c.target_dprime = r.number(*t, "target_dprime", "analysis.", 0.25, 0.01, 5.0);
-    c.running_fit_bootstrap = r.integer(*t, "bootstrap", "analysis.", 200, 20, 100000);
+    c.target_dprime = r.number(*t, "target_dprime", "analysis.", c.target_dprime, 0.01, 5.0);
+    c.running_fit_bootstrap = r.integer(*t, "bootstrap", "analysis.", c.running_fit_bootstrap, 20, 100000);
   }
+}
+
+}  // namespace
+
+StudyConfig parse_config(const std::string& text, const std::filesystem::path& path) {
+  Reader r{path.string()};
+  toml::table root;
+  try {
+    root = toml::parse(text, path.string());
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(path.string() + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+  StudyConfig c;
+  c.path = path;
+  c.text = text;
+  r.only(root, "", {"study", "task", "motions", "condition", "staircase_order", "training", "breaks", "display", "simulation", "analysis"});
+  read_study(r, root, c);
+  read_task(r, root, c);
+  read_motions(r, root, path, c);
+  c.order = staircase::parse_order(r.string(root, "staircase_order", "", std::string(staircase::order_name(c.order)),
+                                            {"sequential", "random", "fully-random"}));
+  read_conditions(r, root, c);
+  read_training_and_breaks(r, root, c);
+  read_display(r, root, c);
+  read_simulation_and_analysis(r, root, c);
   return c;
 }
 

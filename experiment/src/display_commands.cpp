@@ -8,7 +8,7 @@
 #include "ballistic/experiment/commands.h"
 #include "ballistic/stimulus/bvh.h"
 
-namespace ballistic::cli {
+namespace ballistic::experiment {
 
 void add_display_commands(CLI::App& app) {
   {
@@ -26,7 +26,7 @@ void add_display_commands(CLI::App& app) {
       if (a->width < 16 || a->height < 16 || a->width > 8192 || a->height > 8192)
         throw CommandError("--width and --height must be between 16 and 8192 pixels");
       if (a->out.size() < 4 || a->out.substr(a->out.size() - 4) != ".png") throw CommandError(a->out + ": the output must be a .png file");
-      const Motion m = read_bvh(a->file);
+      const stimulus::Motion m = stimulus::read_bvh(a->file);
       const display::Track track = display::make_track(m);
       display::SceneOptions o;
       o.mode = a->sphere ? display::Mode::Sphere : display::Mode::Human;
@@ -51,7 +51,7 @@ void add_display_commands(CLI::App& app) {
     cmd->add_flag("--sphere", a->sphere, "A sphere on the centre-of-mass path instead of the character");
     cmd->add_flag("--loop", a->loop, "Repeat until the window is closed");
     cmd->callback([a] {
-      const Motion m = read_bvh(a->file);
+      const stimulus::Motion m = stimulus::read_bvh(a->file);
       const display::Track track = display::make_track(m);
       display::Window window;
       display::SceneOptions o;
@@ -65,4 +65,4 @@ void add_display_commands(CLI::App& app) {
   }
 }
 
-}  // namespace ballistic::cli
+}  // namespace ballistic::experiment

@@ -20,7 +20,7 @@ class HumanResponder : public Responder {
  public:
   HumanResponder(const StudyConfig& c, Window& w)
       : c_(c), window_(w), keyboard_(w), fixation_(w, fixation_screen(), 64),
-        prompt_(w, c.task == Task::TwoInterval ? two_interval_prompt() : yes_no_prompt(false)),
+        prompt_(w, c.task == core::Task::TwoInterval ? two_interval_prompt() : yes_no_prompt(false)),
         rating_(w, {"How sure are you?", "0 = sure there was an error  ...  9 = sure there was none"}),
         pause_(w, pause_prompt()) {
     SceneOptions human;
@@ -34,7 +34,7 @@ class HumanResponder : public Responder {
     human_ = std::make_unique<Renderer>(w.width(), w.height(), human);
     sphere_ = std::make_unique<Renderer>(w.width(), w.height(), sphere);
     TextScreen intro(w, {"You will see animated jumps made from motion capture.",
-                         c.task == Task::TwoInterval ? "Each trial shows two jumps; one of them has an error." :
+                         c.task == core::Task::TwoInterval ? "Each trial shows two jumps; one of them has an error." :
                                                        "Some of them have errors in their flight.",
                          "Press any key to begin."});
     intro.show();
@@ -55,7 +55,7 @@ class HumanResponder : public Responder {
     Answer a;
     fixation_.show();
     pause_for(0.5);
-    if (c_.task == Task::TwoInterval) {
+    if (c_.task == core::Task::TwoInterval) {
       const Track first = make_track(s.interval_with_error == 1 ? *s.modified : *s.unchanged);
       const Track second = make_track(s.interval_with_error == 2 ? *s.modified : *s.unchanged);
       a.dropped_frames += present(window_, r, first, po).late_frames;
@@ -68,12 +68,12 @@ class HumanResponder : public Responder {
     const double offset = display_time();
     prompt_.show();
     keyboard_.clear();
-    const std::vector<int> keys = c_.task == Task::TwoInterval ? std::vector<int>{GLFW_KEY_1, GLFW_KEY_2}
+    const std::vector<int> keys = c_.task == core::Task::TwoInterval ? std::vector<int>{GLFW_KEY_1, GLFW_KEY_2}
                                                                : std::vector<int>{GLFW_KEY_E, GLFW_KEY_N};
     const auto key = keyboard_.wait(keys);
     if (!key || key->key == GLFW_KEY_ESCAPE) return paused(s, rng);
     a.reaction_time = key->time - offset;
-    if (c_.task == Task::TwoInterval) {
+    if (c_.task == core::Task::TwoInterval) {
       const int chosen = key->key == GLFW_KEY_1 ? 1 : 2;
       a.response = std::to_string(chosen);
       a.positive = chosen == s.interval_with_error;

@@ -14,11 +14,11 @@ int main(int argc, char** argv) {
   CLI::App app{"ballistic: adaptive perception experiments on errors in ballistic human motion"};
   app.require_subcommand(1);
   app.set_version_flag("--version", BALLISTIC_VERSION_STRING);
-  ballistic::cli::add_motion_commands(app);
-  ballistic::cli::add_staircase_commands(app);
-  ballistic::cli::add_analysis_commands(app);
-  ballistic::cli::add_display_commands(app);
-  ballistic::cli::add_study_commands(app);
+  ballistic::experiment::add_motion_commands(app);
+  ballistic::experiment::add_staircase_commands(app);
+  ballistic::experiment::add_analysis_commands(app);
+  ballistic::experiment::add_display_commands(app);
+  ballistic::experiment::add_study_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

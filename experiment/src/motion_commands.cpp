@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ballistic/experiment/commands.h"
-#include "ballistic/experiment/output_file.h"
+#include "ballistic/core/atomic_file.h"
 #include "ballistic/stimulus/bvh.h"
 #include "ballistic/stimulus/perturb.h"
 #include "ballistic/stimulus/resample.h"
@@ -16,7 +16,7 @@
 #include "ballistic/stimulus/sphere.h"
 #include "ballistic/stimulus/synthetic.h"
 
-namespace ballistic::cli {
+namespace ballistic::experiment {
 namespace {
 
 namespace fs = std::filesystem;
@@ -27,7 +27,7 @@ template <class F>
 auto about(const fs::path& file, F&& f) -> decltype(f()) {
   try {
     return f();
-  } catch (const BvhError&) {
+  } catch (const stimulus::BvhError&) {
     throw;  // already names file and line
   } catch (const CommandError&) {
     throw;
@@ -36,17 +36,17 @@ auto about(const fs::path& file, F&& f) -> decltype(f()) {
   }
 }
 
-SourceJump load_source(const fs::path& file, double clearance) {
-  Motion m = read_bvh(file);
-  SourceJumpOptions options;
+stimulus::SourceJump load_source(const fs::path& file, double clearance) {
+  stimulus::Motion m = stimulus::read_bvh(file);
+  stimulus::SourceJumpOptions options;
   options.flight.clearance = clearance;
-  return about(file, [&] { return prepare_source(std::move(m), options); });
+  return about(file, [&] { return stimulus::prepare_source(std::move(m), options); });
 }
 
-json describe(const fs::path& file, const SourceJump& s) {
-  const Motion& m = s.motion;
+json describe(const fs::path& file, const stimulus::SourceJump& s) {
+  const stimulus::Motion& m = s.motion;
   int joints = 0, end_sites = 0;
-  for (const Joint& j : m.skeleton.joints) (j.end_site ? end_sites : joints)++;
+  for (const stimulus::Joint& j : m.skeleton.joints) (j.end_site ? end_sites : joints)++;
   const auto cols = m.skeleton.root_position_columns();
   const int T = s.flight.start_frame;
   // Root velocity at the flight's first frame by central differences, as CMU's manifest gives it.
@@ -108,11 +108,11 @@ void add_motion_commands(CLI::App& app) {
       std::error_code ec;
       fs::create_directories(*out, ec);
       if (ec) throw CommandError(*out + ": cannot create folder (" + ec.message() + ")");
-      const int n = static_cast<int>(builtin_jump_params().size());
+      const int n = static_cast<int>(stimulus::builtin_jump_params().size());
       for (int i = 1; i <= n; ++i) {
         char name[32];
         std::snprintf(name, sizeof name, "jump%02d.bvh", i);
-        write_file_atomically(fs::path(*out) / name, format_bvh(builtin_jump(i)));
+        core::write_file_atomically(fs::path(*out) / name, stimulus::format_bvh(stimulus::builtin_jump(i)));
       }
       std::printf("wrote %d built-in jumps to %s\n", n, out->c_str());
     });
@@ -127,7 +127,7 @@ void add_motion_commands(CLI::App& app) {
     cmd->add_option("--clearance", a->clearance, "Flight threshold above the ground, metres")
         ->capture_default_str()->check(CLI::Range(0.001, 1.0));
     cmd->callback([a] {
-      const SourceJump s = load_source(a->file, a->clearance);
+      const stimulus::SourceJump s = load_source(a->file, a->clearance);
       const json j = describe(a->file, s);
       if (a->json) std::printf("%s\n", j.dump(2).c_str());
       else print_summary(j);
@@ -151,26 +151,26 @@ void add_motion_commands(CLI::App& app) {
     cmd->add_option("--out", a->out, "Output BVH file")->required();
     cmd->add_option("--fps", a->fps, "Resample the output to this rate, Hz (default: the capture rate)");
     cmd->callback([a] {
-      const ErrorVariety variety = parse_variety(a->error);
-      ErrorSpec spec;
+      const stimulus::ErrorVariety variety = stimulus::parse_variety(a->error);
+      stimulus::ErrorSpec spec;
       switch (variety) {
-        case ErrorVariety::Horizontal: spec = ErrorSpec::horizontal_error(a->magnitude); break;
-        case ErrorVariety::Vertical: spec = ErrorSpec::vertical_error(a->magnitude); break;
-        case ErrorVariety::Gravity: spec = ErrorSpec::gravity_error(a->magnitude); break;
+        case stimulus::ErrorVariety::Horizontal: spec = stimulus::ErrorSpec::horizontal_error(a->magnitude); break;
+        case stimulus::ErrorVariety::Vertical: spec = stimulus::ErrorSpec::vertical_error(a->magnitude); break;
+        case stimulus::ErrorVariety::Gravity: spec = stimulus::ErrorSpec::gravity_error(a->magnitude); break;
         default:
           if (std::isnan(a->vertical)) throw CommandError("--error composite needs --vertical E2 (m/s)");
-          spec = ErrorSpec::composite_error(a->magnitude, a->vertical);
+          spec = stimulus::ErrorSpec::composite_error(a->magnitude, a->vertical);
       }
-      if (variety != ErrorVariety::Composite && !std::isnan(a->vertical))
+      if (variety != stimulus::ErrorVariety::Composite && !std::isnan(a->vertical))
         throw CommandError("--vertical goes only with --error composite");
       if (a->fps < 0.0 || !std::isfinite(a->fps)) throw CommandError("--fps must be a positive rate in Hz");
       validate(spec);
       check_output_path(a->out);
-      const SourceJump s = load_source(a->file, 0.07);
-      Motion out = about(a->file, [&] { return apply_error(s, spec); });
+      const stimulus::SourceJump s = load_source(a->file, 0.07);
+      stimulus::Motion out = about(a->file, [&] { return stimulus::apply_error(s, spec); });
       if (a->fps > 0.0) out = resample(out, a->fps);
-      write_file_atomically(a->out, format_bvh(out));
-      std::printf("wrote %s: %s error, %d frames at %.1f Hz\n", a->out.c_str(), std::string(variety_name(variety)).c_str(),
+      core::write_file_atomically(a->out, stimulus::format_bvh(out));
+      std::printf("wrote %s: %s error, %d frames at %.1f Hz\n", a->out.c_str(), std::string(stimulus::variety_name(variety)).c_str(),
                   out.frames, out.fps());
     });
   }
@@ -183,12 +183,12 @@ void add_motion_commands(CLI::App& app) {
     cmd->add_option("--out", a->out, "Output BVH file")->required();
     cmd->callback([a] {
       check_output_path(a->out);
-      const Motion m = read_bvh(a->file);
-      const Motion s = about(a->file, [&] { return sphere_motion(m); });
-      write_file_atomically(a->out, format_bvh(s));
+      const stimulus::Motion m = stimulus::read_bvh(a->file);
+      const stimulus::Motion s = about(a->file, [&] { return stimulus::sphere_motion(m); });
+      core::write_file_atomically(a->out, stimulus::format_bvh(s));
       std::printf("wrote %s: sphere on the centre-of-mass path, %d frames\n", a->out.c_str(), s.frames);
     });
   }
 }
 
-}  // namespace ballistic::cli
+}  // namespace ballistic::experiment

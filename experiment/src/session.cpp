@@ -1,6 +1,5 @@
 #include "ballistic/experiment/session.h"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -8,43 +7,261 @@
 #include <stdexcept>
 
 #include "ballistic/analysis/bootstrap.h"
+#include "ballistic/core/constants.h"
+#include "ballistic/core/random.h"
+#include "ballistic/staircase/interleave.h"
 #include "ballistic/stimulus/bvh.h"
 #include "ballistic/stimulus/synthetic.h"
-#include "ballistic/staircase/interleave.h"
 
 namespace ballistic::experiment {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
+// The session's folder, its manifest and the trials its log already holds.
+struct OpenSession {
+  fs::path dir;
+  logging::Manifest manifest;
+  std::vector<logging::TrialRecord> logged;
+  bool fresh = true;     // no manifest yet: a new manifest is written
+  bool complete = false; // the log is of a finished session: nothing to run
+  std::string warning;
+};
+
+// A new session folder, or with o.resume the newest one (checked against the config's seed
+// and hash, its torn tail cut off).
+OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
+  OpenSession s;
+  if (!o.resume) {
+    s.dir = logging::create_session(o.out, c.name, o.participant);
+    return s;
+  }
+  auto dir = logging::latest_session(o.out, c.name, o.participant);
+  s.dir = dir ? *dir : logging::create_session(o.out, c.name, o.participant);  // nothing yet: start it
+  const fs::path manifest = s.dir / "manifest.json";
+  std::error_code ec;
+  if (!fs::exists(manifest, ec)) return s;  // killed before its manifest (and so before any trial): start in place
+  s.fresh = false;
+  s.manifest = logging::read_manifest(manifest);
+  const std::string hash = logging::fnv1a_hex(c.text);
+  if (s.manifest.seed != c.seed && !o.force)
+    throw std::runtime_error(manifest.string() + ": the session was run with seed " + std::to_string(s.manifest.seed) + ", not " +
+                             std::to_string(c.seed) + "; use --force to resume anyway");
+  if (s.manifest.config_hash != hash && !o.force)
+    throw std::runtime_error(manifest.string() + ": the session was run with another config (hash " + s.manifest.config_hash +
+                             ", now " + hash + "); use --force to resume anyway");
+  logging::RecoveredLog rec = logging::read_log(s.dir / "trials.jsonl");
+  if (rec.torn) {
+    logging::truncate_log(s.dir / "trials.jsonl", rec.valid_bytes);
+    s.warning = rec.warning;
+  }
+  s.logged = std::move(rec.trials);
+  s.complete = s.manifest.state == "complete";
+  return s;
 }
 
-double uniform(std::mt19937_64& rng) { return staircase::uniform_unit(rng); }
+logging::Manifest new_manifest(const StudyConfig& c, const SessionOptions& o, const Responder& responder, const fs::path& dir) {
+  logging::Manifest m;
+  m.study = c.name;
+  m.participant = o.participant;
+  m.session = dir.filename().string();
+  m.config = c.text;
+  m.config_hash = logging::fnv1a_hex(c.text);
+  m.seed = c.seed;
+  m.program_version = BALLISTIC_VERSION;
+  m.git_commit = BALLISTIC_GIT_COMMIT;
+  m.mode = o.mode;
+  m.display = responder.display();
+  m.started = logging::utc_now();
+  return m;
+}
+
+// What runs the test trials: the interleaved staircases and the shuffled fixed-level queue.
+struct Schedule {
+  std::vector<StaircaseSlot> slots;
+  std::optional<staircase::Interleaver> interleaver;
+  std::deque<std::pair<int, double>> queue;  // (condition, level) of the constant stimuli
+
+  bool staircases_open() const { return interleaver && !interleaver->finished(); }
+  bool finished() const { return !staircases_open() && queue.empty(); }
+  // Takes out of the schedule every staircase of condition k.
+  void retire_condition(int k) {
+    for (std::size_t s = 0; s < slots.size(); ++s)
+      if (slots[s].condition == k) interleaver->retire(static_cast<int>(s));
+  }
+};
+
+Schedule make_schedule(const StudyConfig& c, int participant_index) {
+  Schedule s;
+  s.slots = staircase_slots(c);
+  std::vector<std::pair<int, double>> fixed;
+  for (std::size_t k = 0; k < c.conditions.size(); ++k)
+    for (int r = 0; r < c.conditions[k].repeats; ++r)
+      for (double l : c.conditions[k].fixed_levels) fixed.push_back({static_cast<int>(k), l});
+  std::mt19937_64 shuffle(core::derive_seed(c.seed, {static_cast<std::uint64_t>(participant_index) + 99}));
+  for (std::size_t i = fixed.size(); i > 1; --i) std::swap(fixed[i - 1], fixed[core::uniform_below(shuffle, i)]);
+  s.queue.assign(fixed.begin(), fixed.end());
+  std::vector<staircase::Staircase> stairs;
+  for (const StaircaseSlot& slot : s.slots) stairs.emplace_back(slot.config);
+  if (!stairs.empty()) s.interleaver.emplace(stairs, c.order, core::mix_seed(c.seed + 7 * participant_index + 1));
+  return s;
+}
+
+// One trial as planned, before it is shown.
+struct Plan {
+  Stimulus stimulus;
+  int staircase = -1;       // the interleaver's pick, or -1
+  bool from_queue = false;  // a constant-stimulus level
+};
+
+// The next trial of the schedule, drawn from the trial's own generator; nothing once the
+// schedule is done (after training).
+std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Schedule& schedule, int index, std::mt19937_64& rng) {
+  Plan p;
+  Stimulus& s = p.stimulus;
+  if (index < c.training_trials) {
+    s.kind = "training";
+    s.condition = &c.conditions[core::uniform_below(rng, c.conditions.size())];
+    const bool error = core::uniform_unit(rng) < c.training_error_fraction;
+    s.level = error ? (s.condition->fixed_levels.empty() ? s.condition->staircase.start : s.condition->fixed_levels.back()) : 0.0;
+  } else {
+    if (schedule.finished()) return std::nullopt;
+    const bool open = schedule.staircases_open();
+    if (c.task == core::Task::YesNo && core::uniform_unit(rng) < c.catch_proportion) {
+      s.kind = "catch";
+    } else {
+      s.kind = "test";
+      p.from_queue = !schedule.queue.empty() && (!open || core::uniform_unit(rng) < 0.5);
+      if (p.from_queue) {
+        s.condition = &c.conditions[schedule.queue.front().first];
+        s.level = schedule.queue.front().second;
+        schedule.queue.pop_front();
+      } else {
+        const auto pick = schedule.interleaver->next();
+        p.staircase = pick->staircase;
+        s.condition = &c.conditions[schedule.slots[p.staircase].condition];
+        s.level = pick->level;
+      }
+    }
+  }
+  s.source = static_cast<int>(core::uniform_below(rng, sources.jumps.size()));
+  s.spec = s.condition && s.level > 0 ? s.condition->error_at(s.level) : stimulus::ErrorSpec::none();
+  if (c.task == core::Task::TwoInterval && s.kind != "catch") s.interval_with_error = core::uniform_unit(rng) < 0.5 ? 1 : 2;
+  return p;
+}
+
+// A logged trial replays only as the trial this config and seed plan at its place.
+void check_replay(const logging::TrialRecord& rec, const Plan& p, const Sources& sources, const fs::path& log, int index) {
+  const Stimulus& s = p.stimulus;
+  if (rec.index != index || rec.kind != s.kind || rec.staircase != p.staircase || (s.kind == "test" && rec.level != s.level) ||
+      rec.source != sources.names[s.source])
+    throw std::runtime_error(log.string() + ":" + std::to_string(index + 1) + ": the log does not replay under this config and seed");
+}
+
+logging::TrialRecord make_record(const StudyConfig& c, const Sources& sources, const Plan& p, const Answer& a, int index,
+                                 int test_trials) {
+  const Stimulus& s = p.stimulus;
+  logging::TrialRecord rec;
+  rec.index = index;
+  rec.block = test_trials / c.block_trials;
+  rec.condition = s.condition ? s.condition->id : "";
+  rec.staircase = p.staircase;
+  rec.level = s.level;
+  rec.level_unit = s.condition ? s.condition->unit() : "";
+  rec.error = std::string(stimulus::variety_name(s.spec.variety));
+  rec.error_horizontal = s.spec.horizontal;
+  rec.error_vertical = s.spec.vertical;
+  rec.error_gravity = s.spec.variety == stimulus::ErrorVariety::Gravity ? s.spec.gravity : core::kGravity;
+  rec.source = sources.names[s.source];
+  rec.kind = s.kind;
+  rec.interval_with_error = s.interval_with_error;
+  rec.put_back = a.dropped_frames > 0 && c.repeat_dropped && s.kind == "test";
+  rec.response = a.response;
+  rec.positive = a.positive;
+  rec.rating = a.rating;
+  rec.reaction_time = a.reaction_time;
+  rec.dropped_frames = a.dropped_frames;
+  return rec;
+}
+
+// Running fits at the end of a block: a condition whose threshold interval (at the target d')
+// is narrower than its stop width retires its staircases.
+void retire_converged(const StudyConfig& c, const std::vector<logging::TrialRecord>& logged, Schedule& schedule, int block, int upto) {
+  if (!schedule.interleaver) return;
+  for (std::size_t k = 0; k < c.conditions.size(); ++k) {
+    const Condition& cond = c.conditions[k];
+    if (cond.stop_ci_width <= 0) continue;
+    std::vector<double> level;
+    std::vector<int> resp;
+    for (const auto& r : logged) {
+      if (r.put_back || r.index > upto) continue;
+      if (r.kind == "test" && r.condition == cond.id) { level.push_back(r.level); resp.push_back(r.positive); }
+      if (r.kind == "catch") { level.push_back(0.0); resp.push_back(r.positive); }
+    }
+    try {
+      const analysis::Data d = analysis::Data::trials(level, resp);
+      analysis::FitOptions fo;
+      fo.family = core::Family::SignalDetection;
+      fo.task = c.task;
+      const analysis::FitResult f = analysis::fit(d, fo);
+      analysis::BootstrapOptions bo;
+      bo.samples = c.running_fit_bootstrap;
+      bo.seed = core::mix_seed(c.seed + 31 * block + k);
+      bo.threads = 1;
+      bo.target = analysis::Target::dprime(c.target_dprime);
+      const analysis::BootstrapResult b = analysis::bootstrap(d, fo, f, bo);
+      if (b.threshold_ci[1] - b.threshold_ci[0] < cond.stop_ci_width) schedule.retire_condition(static_cast<int>(k));
+    } catch (const std::exception&) {
+      // too little data to fit yet
+    }
+  }
+}
+
+// Hands a test trial's outcome to its staircase or queue; true when it counts (not put back).
+bool settle(const StudyConfig& c, Schedule& schedule, const Plan& p, const logging::TrialRecord& rec) {
+  const Stimulus& s = p.stimulus;
+  if (rec.put_back) {
+    if (p.from_queue) schedule.queue.push_back({static_cast<int>(s.condition - c.conditions.data()), s.level});
+    else schedule.interleaver->put_back();
+    return false;
+  }
+  if (!p.from_queue) schedule.interleaver->respond(rec.positive);
+  return true;
+}
 
 }  // namespace
 
+std::vector<StaircaseSlot> staircase_slots(const StudyConfig& c) {
+  std::vector<StaircaseSlot> slots;
+  for (std::size_t k = 0; k < c.conditions.size(); ++k) {
+    const Condition& cond = c.conditions[k];
+    if (!cond.fixed_levels.empty()) continue;
+    slots.push_back({static_cast<int>(k), cond.staircase});
+    if (cond.two_staircases) {
+      slots.push_back({static_cast<int>(k), cond.staircase});
+      slots.back().config.start = cond.low_start;
+    }
+  }
+  return slots;
+}
+
 std::mt19937_64 trial_rng(std::uint64_t seed, int participant, int index) {
-  return std::mt19937_64(mix(seed ^ mix(static_cast<std::uint64_t>(participant) * 1000003ULL + 17) ^
-                             mix(static_cast<std::uint64_t>(index) + 0x51ULL)));
+  return std::mt19937_64(core::mix_seed(seed ^ core::mix_seed(static_cast<std::uint64_t>(participant) * 1000003ULL + 17) ^
+                                        core::mix_seed(static_cast<std::uint64_t>(index) + 0x51ULL)));
 }
 
 Sources load_sources(const StudyConfig& c) {
   Sources s;
   for (int i : c.builtin_motions) {
-    s.jumps.push_back(prepare_source(builtin_jump(i)));
+    s.jumps.push_back(stimulus::prepare_source(stimulus::builtin_jump(i)));
     char name[32];
     std::snprintf(name, sizeof name, "builtin:jump%02d", i);
     s.names.push_back(name);
   }
   for (const auto& f : c.motion_files) {
-    Motion m = read_bvh(f);
+    stimulus::Motion m = stimulus::read_bvh(f);
     try {
-      s.jumps.push_back(prepare_source(std::move(m)));
+      s.jumps.push_back(stimulus::prepare_source(std::move(m)));
     } catch (const std::exception& e) {
       throw std::runtime_error(f.string() + ": " + e.what());
     }
@@ -57,235 +274,73 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   if (!logging::valid_participant_id(o.participant))
     throw std::invalid_argument("participant id '" + o.participant + "' may hold only letters, digits, '-' and '_'");
   if (sources.jumps.empty()) throw std::runtime_error("the study has no source motions");
+  OpenSession session = open_session(c, o);
   SessionResult result;
-
-  // Where: a new session folder, or the newest one when resuming.
-  logging::Manifest manifest;
-  std::vector<logging::TrialRecord> logged;
-  const std::string hash = logging::fnv1a_hex(c.text);
-  bool fresh = !o.resume;
-  if (o.resume) {
-    auto dir = logging::latest_session(o.out, c.name, o.participant);
-    if (!dir) dir = logging::create_session(o.out, c.name, o.participant);  // nothing yet: start it
-    result.dir = *dir;
-    std::error_code ec;
-    if (!fs::exists(*dir / "manifest.json", ec)) {
-      fresh = true;  // killed before its manifest was written (and so before any trial): start in place
-    } else {
-      manifest = logging::read_manifest(*dir / "manifest.json");
-      if (manifest.seed != c.seed && !o.force)
-        throw std::runtime_error((*dir / "manifest.json").string() + ": the session was run with seed " +
-                                 std::to_string(manifest.seed) + ", not " + std::to_string(c.seed) + "; use --force to resume anyway");
-      if (manifest.config_hash != hash && !o.force)
-        throw std::runtime_error((*dir / "manifest.json").string() + ": the session was run with another config (hash " +
-                                 manifest.config_hash + ", now " + hash + "); use --force to resume anyway");
-      logging::RecoveredLog rec = logging::read_log(*dir / "trials.jsonl");
-      if (rec.torn) {
-        logging::truncate_log(*dir / "trials.jsonl", rec.valid_bytes);
-        result.warning = rec.warning;
-      }
-      logged = std::move(rec.trials);
-      result.resumed_from = static_cast<int>(logged.size());
-      if (manifest.state == "complete") {
-        result.trials = static_cast<int>(logged.size());
-        result.complete = true;
-        return result;
-      }
-    }
-  } else {
-    result.dir = logging::create_session(o.out, c.name, o.participant);
+  result.dir = session.dir;
+  result.warning = session.warning;
+  result.resumed_from = static_cast<int>(session.logged.size());
+  if (session.complete) {
+    result.trials = result.resumed_from;
+    result.complete = true;
+    return result;
   }
-  if (fresh) {
-    manifest.study = c.name;
-    manifest.participant = o.participant;
-    manifest.session = result.dir.filename().string();
-    manifest.config = c.text;
-    manifest.config_hash = hash;
-    manifest.seed = c.seed;
-    manifest.program_version = BALLISTIC_VERSION;
-    manifest.git_commit = BALLISTIC_GIT_COMMIT;
-    manifest.mode = o.mode;
-    manifest.display = responder.display();
-    manifest.started = logging::utc_now();
-  }
+  logging::Manifest& manifest = session.manifest;
+  if (session.fresh) manifest = new_manifest(c, o, responder, session.dir);
   manifest.state = "running";
-  logging::write_manifest(result.dir / "manifest.json", manifest);
-  logging::TrialLog log(result.dir / "trials.jsonl");
+  logging::write_manifest(session.dir / "manifest.json", manifest);
+  logging::TrialLog log(session.dir / "trials.jsonl");
+  std::vector<logging::TrialRecord>& logged = session.logged;
 
-  // Staircases (one or two per condition) and the fixed-level queue.
-  std::vector<staircase::Staircase> stairs;
-  std::vector<int> stair_condition;
-  std::vector<std::pair<int, double>> fixed;  // (condition, level)
-  for (std::size_t k = 0; k < c.conditions.size(); ++k) {
-    const Condition& cond = c.conditions[k];
-    if (!cond.fixed_levels.empty()) {
-      for (int r = 0; r < cond.repeats; ++r)
-        for (double l : cond.fixed_levels) fixed.push_back({static_cast<int>(k), l});
-      continue;
-    }
-    stairs.emplace_back(cond.staircase);
-    stair_condition.push_back(static_cast<int>(k));
-    if (cond.two_staircases) {
-      auto low = cond.staircase;
-      low.start = cond.low_start;
-      stairs.emplace_back(low);
-      stair_condition.push_back(static_cast<int>(k));
-    }
-  }
-  std::mt19937_64 schedule_rng(mix(c.seed ^ mix(static_cast<std::uint64_t>(o.participant_index) + 99)));
-  for (std::size_t i = fixed.size(); i > 1; --i) std::swap(fixed[i - 1], fixed[staircase::uniform_below(schedule_rng, i)]);
-  std::deque<std::pair<int, double>> queue(fixed.begin(), fixed.end());
-  std::optional<staircase::Interleaver> inter;
-  if (!stairs.empty()) inter.emplace(stairs, c.order, mix(c.seed + 7 * o.participant_index + 1));
-
-  Motion modified;
-  StimulusWorkspace ws;
+  Schedule schedule = make_schedule(c, o.participant_index);
+  stimulus::Motion modified;
+  stimulus::StimulusWorkspace workspace;
   const auto session_start = std::chrono::steady_clock::now();
+  // Simulated sessions keep a nominal clock, so their logs are reproducible byte for byte.
+  const auto now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count(); };
   int test_trials = 0;
-  const auto stop_converged = [&](int block, int upto) {
-    // Running fit at the end of a block: a condition whose threshold interval is narrower than
-    // its stop width retires its staircases.
-    for (std::size_t k = 0; k < c.conditions.size(); ++k) {
-      const Condition& cond = c.conditions[k];
-      if (cond.stop_ci_width <= 0 || !inter) continue;
-      std::vector<double> level;
-      std::vector<int> resp;
-      for (const auto& r : logged) {
-        if (r.put_back || r.index > upto) continue;
-        if (r.kind == "test" && r.condition == cond.id) { level.push_back(r.level); resp.push_back(r.positive); }
-        if (r.kind == "catch") { level.push_back(0.0); resp.push_back(r.positive); }
-      }
-      try {
-        const analysis::Data d = analysis::Data::trials(level, resp);
-        analysis::FitOptions fo;
-        fo.family = analysis::Family::SignalDetection;
-        fo.task = c.task == Task::TwoInterval ? analysis::Task::TwoInterval : analysis::Task::YesNo;
-        const analysis::FitResult f = analysis::fit(d, fo);
-        analysis::BootstrapOptions bo;
-        bo.samples = c.running_fit_bootstrap;
-        bo.seed = mix(c.seed + 31 * block + k);
-        bo.threads = 1;
-        bo.target = analysis::Target::dprime(c.target_dprime);
-        const analysis::BootstrapResult b = analysis::bootstrap(d, fo, f, bo);
-        if (b.threshold_ci[1] - b.threshold_ci[0] < cond.stop_ci_width)
-          for (std::size_t s = 0; s < stairs.size(); ++s)
-            if (stair_condition[s] == static_cast<int>(k)) inter->retire(static_cast<int>(s));
-      } catch (const std::exception&) {
-        // too little data to fit yet
-      }
-    }
-  };
-
   for (int index = 0; index < c.max_trials; ++index) {
-    const bool replay = index < static_cast<int>(logged.size());
     std::mt19937_64 rng = trial_rng(c.seed, o.participant_index, index);
-    Stimulus s;
-    int stair = -1;
-    bool from_queue = false;
-    if (index < c.training_trials) {
-      s.kind = "training";
-      const int k = static_cast<int>(staircase::uniform_below(rng, c.conditions.size()));
-      s.condition = &c.conditions[k];
-      const bool error = uniform(rng) < c.training_error_fraction;
-      s.level = error ? (s.condition->fixed_levels.empty() ? s.condition->staircase.start : s.condition->fixed_levels.back()) : 0.0;
-    } else {
-      const bool stairs_open = inter && !inter->finished();
-      if (!stairs_open && queue.empty()) break;
-      const bool is_catch = c.task == Task::YesNo && uniform(rng) < c.catch_proportion;
-      if (is_catch) {
-        s.kind = "catch";
-      } else {
-        s.kind = "test";
-        from_queue = !queue.empty() && (!stairs_open || uniform(rng) < 0.5);
-        if (from_queue) {
-          s.condition = &c.conditions[queue.front().first];
-          s.level = queue.front().second;
-          queue.pop_front();
-        } else {
-          const auto pick = inter->next();
-          stair = pick->staircase;
-          s.condition = &c.conditions[stair_condition[stair]];
-          s.level = pick->level;
-        }
-      }
-    }
-    s.source = static_cast<int>(staircase::uniform_below(rng, sources.jumps.size()));
-    s.spec = s.condition && s.level > 0 ? s.condition->error_at(s.level) : ErrorSpec::none();
-    if (c.task == Task::TwoInterval && s.kind != "catch") s.interval_with_error = uniform(rng) < 0.5 ? 1 : 2;
-
-    Answer a;
-    logging::TrialRecord rec;
+    std::optional<Plan> plan = plan_trial(c, sources, schedule, index, rng);
+    if (!plan) break;
+    const bool replay = index < static_cast<int>(logged.size());
     if (replay) {
-      rec = logged[index];
-      if (rec.index != index || rec.kind != s.kind || rec.staircase != stair ||
-          (s.kind == "test" && rec.level != s.level) || rec.source != sources.names[s.source])
-        throw std::runtime_error((result.dir / "trials.jsonl").string() + ":" + std::to_string(index + 1) +
-                                 ": the log does not replay under this config and seed");
-      a.positive = rec.positive;
+      check_replay(logged[index], *plan, sources, session.dir / "trials.jsonl", index);
     } else {
-      const SourceJump& src = sources.jumps[s.source];
+      Stimulus& s = plan->stimulus;
+      const stimulus::SourceJump& src = sources.jumps[s.source];
       try {
-        apply_error(src, s.spec, modified, ws);
+        stimulus::apply_error(src, s.spec, modified, workspace);
       } catch (const std::exception& e) {
         throw std::runtime_error("condition " + (s.condition ? s.condition->id : std::string("catch")) + " level " +
                                  std::to_string(s.level) + " on " + sources.names[s.source] + ": " + e.what());
       }
       s.modified = &modified;
       s.unchanged = &src.motion;
-      // Simulated sessions keep a nominal clock, so their logs are reproducible byte for byte.
-      const auto now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count(); };
       const double t0 = responder.simulated() ? index * 3.0 : now();
-      a = responder.respond(s, rng);
+      const Answer a = responder.respond(s, rng);
       if (a.quit) {
         result.aborted = true;
         break;
       }
-      rec.index = index;
-      rec.block = test_trials / c.block_trials;
-      rec.condition = s.condition ? s.condition->id : "";
-      rec.staircase = stair;
-      rec.level = s.level;
-      rec.level_unit = s.condition ? s.condition->unit() : "";
-      rec.error = std::string(variety_name(s.spec.variety));
-      rec.error_horizontal = s.spec.horizontal;
-      rec.error_vertical = s.spec.vertical;
-      rec.error_gravity = s.spec.variety == ErrorVariety::Gravity ? s.spec.gravity : -9.8;
-      rec.source = sources.names[s.source];
-      rec.kind = s.kind;
-      rec.interval_with_error = s.interval_with_error;
-      rec.put_back = a.dropped_frames > 0 && c.repeat_dropped && s.kind == "test";
-      rec.response = a.response;
-      rec.positive = a.positive;
-      rec.rating = a.rating;
-      rec.reaction_time = a.reaction_time;
-      rec.dropped_frames = a.dropped_frames;
+      logging::TrialRecord rec = make_record(c, sources, *plan, a, index, test_trials);
       rec.started = t0;
       rec.ended = responder.simulated() ? t0 + 2.5 : now();
       log.append(rec);
       logged.push_back(rec);
       if (o.on_trial) o.on_trial(index);
     }
-    if (s.kind == "test") {
-      if (rec.put_back) {
-        if (from_queue) queue.push_back({static_cast<int>(s.condition - c.conditions.data()), s.level});
-        else inter->put_back();
-      } else {
-        if (!from_queue) inter->respond(rec.positive);
-        ++test_trials;
-        if (test_trials % c.block_trials == 0) {
-          const int block = test_trials / c.block_trials;
-          stop_converged(block, index);
-          if (!replay && c.breaks) responder.on_break(block);
-        }
-      }
-    }
+    if (plan->stimulus.kind != "test" || !settle(c, schedule, *plan, logged[index])) continue;
+    if (++test_trials % c.block_trials != 0) continue;
+    const int block = test_trials / c.block_trials;
+    retire_converged(c, logged, schedule, block, index);
+    if (!replay && c.breaks) responder.on_break(block);
   }
   result.trials = static_cast<int>(logged.size());
   result.complete = !result.aborted;
   manifest.state = result.aborted ? "aborted" : "complete";
   manifest.ended = logging::utc_now();
   manifest.trials = result.trials;
-  logging::write_manifest(result.dir / "manifest.json", manifest);
+  logging::write_manifest(session.dir / "manifest.json", manifest);
   if (result.complete) responder.on_end();
   return result;
 }

@@ -4,6 +4,9 @@
 #include <memory>
 
 #include "ballistic/analysis/metric.h"
+#include "ballistic/core/constants.h"
+#include "ballistic/core/normal.h"
+#include "ballistic/core/random.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/staircase/observer.h"
 
@@ -16,15 +19,14 @@ class ModelResponder : public Responder {
  public:
   ModelResponder(const StudyConfig& c, int participant) : task_(c.task), rating_(c.rating) {
     std::mt19937_64 rng = trial_rng(c.seed, participant, -1);
-    const double u = std::clamp(staircase::uniform_unit(rng), 1e-12, 1 - 1e-12);
-    const double z = staircase::normal_quantile(u);  // this participant's sensitivity, in spreads
-    const staircase::Task t = c.task == Task::TwoInterval ? staircase::Task::TwoInterval : staircase::Task::YesNo;
+    const double u = std::clamp(core::uniform_unit(rng), 1e-12, 1 - 1e-12);
+    const double z = core::normal_quantile(u);  // this participant's sensitivity, in spreads
     for (const Condition& k : c.conditions) {
       const std::string spec = k.observer.empty() ? c.observer : k.observer;
       if (spec == "paper") {
-        std::string pc = k.paper_condition();
-        if (pc.empty()) pc = "H_accel";  // composite: the horizontal line, the more visible part
-        staircase::SignalDetection sd = staircase::paper_observer(staircase::parse_condition(pc), t, c.observer_spread, z);
+        // composite: the horizontal line, the more visible part
+        const core::PaperCondition pc = k.paper_condition().value_or(core::PaperCondition::HorizontalAcceleration);
+        staircase::SignalDetection sd = staircase::paper_observer(pc, c.task, c.observer_spread, z);
         sd.criterion = c.criterion;
         if (c.rating) for (int i = 0; i < 9; ++i) sd.rating_criteria.push_back(c.criterion - 2.0 + 0.5 * i);
         observers_.emplace_back(sd);
@@ -39,20 +41,20 @@ class ModelResponder : public Responder {
     // Catch trials go to the first condition's observer at level 0 (its false-alarm rate).
     const std::size_t k = s.condition ? static_cast<std::size_t>(s.condition - conditions_->data()) : 0;
     const Observer& o = observers_[k];
-    // The models see the level, a magnitude: |E| in m/s, or |G' + 9.8| in m/s^2 for gravity.
+    // The models see the level, a magnitude: |E| in m/s, or |G' - core::kGravity| in m/s^2 for gravity.
     const double level = s.kind == "catch" ? 0.0 : s.level;
     const staircase::Response r = o.respond(level, rng);
     Answer a;
     a.positive = r.positive;
     a.rating = rating_ ? std::max(0, r.rating) : -1;
-    if (task_ == Task::TwoInterval) a.response = r.positive ? std::to_string(s.interval_with_error) : std::to_string(3 - s.interval_with_error);
+    if (task_ == core::Task::TwoInterval) a.response = r.positive ? std::to_string(s.interval_with_error) : std::to_string(3 - s.interval_with_error);
     else a.response = r.positive ? "error" : "no error";
     a.reaction_time = 0.8;
     return a;
   }
 
  private:
-  Task task_;
+  core::Task task_;
   bool rating_;
   std::vector<Observer> observers_;
   const std::vector<Condition>* conditions_ = nullptr;
@@ -64,16 +66,17 @@ class MetricResponder : public Responder {
  public:
   MetricResponder(const StudyConfig& c) : task_(c.task), noise_(c.metric_noise), criterion_(1.0) {}
   Answer respond(const Stimulus& s, std::mt19937_64& rng) override {
-    const auto evidence = [&](const Motion& m) {
+    const auto evidence = [&](const stimulus::Motion& m) {
       const analysis::MetricResult r = analysis::evaluate_metric(m);
       const analysis::MetricThresholds t = analysis::MetricThresholds::paper();
-      const double g = r.g_eff > -9.8 ? (r.g_eff + 9.8) / (t.g_eff_upper + 9.8) : (r.g_eff + 9.8) / (t.g_eff_lower + 9.8);
-      const double u = std::clamp(staircase::uniform_unit(rng), 1e-12, 1 - 1e-12);
-      return std::max(std::sqrt(std::max(0.0, r.composite_max)), g) + noise_ * staircase::normal_quantile(u);
+      const double g0 = core::kGravity;
+      const double g = r.g_eff > g0 ? (r.g_eff - g0) / (t.g_eff_upper - g0) : (r.g_eff - g0) / (t.g_eff_lower - g0);
+      const double u = std::clamp(core::uniform_unit(rng), 1e-12, 1 - 1e-12);
+      return std::max(std::sqrt(std::max(0.0, r.composite_max)), g) + noise_ * core::normal_quantile(u);
     };
     Answer a;
     a.reaction_time = 0.8;
-    if (task_ == Task::TwoInterval) {
+    if (task_ == core::Task::TwoInterval) {
       const double e_mod = evidence(*s.modified), e_src = evidence(*s.unchanged);
       a.positive = e_mod > e_src;
       a.response = a.positive ? std::to_string(s.interval_with_error) : std::to_string(3 - s.interval_with_error);
@@ -85,7 +88,7 @@ class MetricResponder : public Responder {
   }
 
  private:
-  Task task_;
+  core::Task task_;
   double noise_, criterion_;
 };
 

@@ -15,13 +15,13 @@
 #include "ballistic/experiment/report.h"
 #include "ballistic/experiment/session.h"
 
-namespace ballistic::cli {
+namespace ballistic::experiment {
 namespace {
 
-experiment::StudyConfig load(const std::string& path) {
+StudyConfig load(const std::string& path) {
   try {
-    return experiment::load_config(path);
-  } catch (const experiment::ConfigError& e) {
+    return load_config(path);
+  } catch (const ConfigError& e) {
     throw CommandError(e.what());
   }
 }
@@ -41,9 +41,9 @@ void add_study_commands(CLI::App& app) {
     cmd->add_flag("--force", a->force, "Resume even if the config changed");
     cmd->add_option("--threads", a->threads, "Worker threads")->capture_default_str()->check(CLI::Range(1, 64));
     cmd->callback([a] {
-      experiment::StudyConfig c = load(a->config);
+      StudyConfig c = load(a->config);
       if (a->seed >= 0) c.seed = static_cast<std::uint64_t>(a->seed);
-      const experiment::Sources sources = experiment::load_sources(c);
+      const Sources sources = load_sources(c);
       std::atomic<int> next{0}, done{0};
       std::atomic<long> trials{0};
       std::mutex error_mutex;
@@ -61,15 +61,15 @@ void add_study_commands(CLI::App& app) {
           char id[32];
           std::snprintf(id, sizeof id, "sim-%03d", p + 1);
           try {
-            auto responder = experiment::make_simulated_responder(c, p);
-            experiment::SessionOptions o;
+            auto responder = make_simulated_responder(c, p);
+            SessionOptions o;
             o.out = a->out;
             o.participant = id;
             o.participant_index = p;
             o.resume = a->resume;
             o.force = a->force;
             o.on_trial = [&](int) { if (++trials % 200 == 0) progress(); };
-            const auto r = experiment::run_session(c, sources, *responder, o);
+            const auto r = run_session(c, sources, *responder, o);
             if (!r.warning.empty()) std::fprintf(stderr, "\nwarning: %s\n", r.warning.c_str());
           } catch (const std::exception& e) {
             std::lock_guard<std::mutex> lock(error_mutex);
@@ -99,8 +99,8 @@ void add_study_commands(CLI::App& app) {
     cmd->callback([a] {
       if (!logging::valid_participant_id(a->participant))
         throw CommandError("participant id '" + a->participant + "' may hold only letters, digits, '-' and '_' (1-64 of them)");
-      const experiment::StudyConfig c = load(a->config);
-      const experiment::Sources sources = experiment::load_sources(c);
+      const StudyConfig c = load(a->config);
+      const Sources sources = load_sources(c);
       display::WindowOptions wo;
       wo.width = c.width;
       wo.height = c.height;
@@ -108,31 +108,28 @@ void add_study_commands(CLI::App& app) {
       wo.monitor = c.monitor;
       wo.title = "ballistic: " + c.name;
       display::Window window(wo);
-      auto responder = experiment::make_human_responder(c, window);
-      experiment::SessionOptions o;
+      auto responder = make_human_responder(c, window);
+      SessionOptions o;
       o.out = a->out;
       o.participant = a->participant;
       o.resume = a->resume;
       o.force = a->force;
       o.mode = "run";
-      const auto r = experiment::run_session(c, sources, *responder, o);
+      const auto r = run_session(c, sources, *responder, o);
       if (!r.warning.empty()) std::fprintf(stderr, "warning: %s\n", r.warning.c_str());
       std::printf("%s: %d trials, %s\n", r.dir.string().c_str(), r.trials, r.aborted ? "stopped by the participant (resume with --resume)" : "complete");
     });
   }
   {
     auto* cmd = app.add_subcommand("report", "Thresholds, tables like the paper's and plots from a study's sessions");
-    struct Args { std::string dir, out; double target = 0.25; int bootstrap = 500; };
+    struct Args { std::string dir, out; ReportOptions options; };
     auto a = std::make_shared<Args>();
     cmd->add_option("DIR", a->dir, "Folder of session logs (simulate's or run's --out)")->required();
     cmd->add_option("--out", a->out, "Report folder")->required();
-    cmd->add_option("--target-dprime", a->target, "Threshold at this d'")->capture_default_str()->check(CLI::Range(0.01, 5.0));
-    cmd->add_option("--bootstrap", a->bootstrap, "Bootstrap samples")->capture_default_str()->check(CLI::Range(20, 100000));
+    cmd->add_option("--target-dprime", a->options.target_dprime, "Threshold at this d'")->capture_default_str()->check(CLI::Range(0.01, 5.0));
+    cmd->add_option("--bootstrap", a->options.bootstrap, "Bootstrap samples")->capture_default_str()->check(CLI::Range(20, 100000));
     cmd->callback([a] {
-      experiment::ReportOptions o;
-      o.target_dprime = a->target;
-      o.bootstrap = a->bootstrap;
-      const auto rows = experiment::write_report(a->dir, a->out, o);
+      const auto rows = write_report(a->dir, a->out, a->options);
       std::printf("%-10s %-7s %22s %26s %8s %12s\n", "condition", "render", "threshold", "95% interval", "trials", "paper");
       for (const auto& c : rows) {
         char paper[32] = "-";
@@ -145,4 +142,4 @@ void add_study_commands(CLI::App& app) {
   }
 }
 
-}  // namespace ballistic::cli
+}  // namespace ballistic::experiment

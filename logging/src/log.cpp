@@ -13,33 +13,88 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ballistic/core/atomic_file.h"
+
 namespace ballistic::logging {
 
 using nlohmann::json;
 
+namespace {
+
+// The trial record's schema, written once: each field's name beside the member it holds. The
+// JSON line, its reader and the CSV columns all walk this list in this order.
+template <class Record, class Visit>
+void for_each_field(Record& r, Visit&& visit) {
+  visit("index", r.index);
+  visit("block", r.block);
+  visit("condition", r.condition);
+  visit("staircase", r.staircase);
+  visit("level", r.level);
+  visit("level_unit", r.level_unit);
+  visit("error", r.error);
+  visit("error_horizontal", r.error_horizontal);
+  visit("error_vertical", r.error_vertical);
+  visit("error_gravity", r.error_gravity);
+  visit("source", r.source);
+  visit("kind", r.kind);
+  visit("interval_with_error", r.interval_with_error);
+  visit("put_back", r.put_back);
+  visit("response", r.response);
+  visit("positive", r.positive);
+  visit("rating", r.rating);
+  visit("reaction_time", r.reaction_time);
+  visit("dropped_frames", r.dropped_frames);
+  visit("started", r.started);
+  visit("ended", r.ended);
+}
+
+// The manifest's schema, likewise.
+template <class M, class Visit>
+void for_each_field_of_manifest(M& m, Visit&& visit) {
+  visit("study", m.study);
+  visit("participant", m.participant);
+  visit("session", m.session);
+  visit("config", m.config);
+  visit("config_hash", m.config_hash);
+  visit("seed", m.seed);
+  visit("program_version", m.program_version);
+  visit("git_commit", m.git_commit);
+  visit("mode", m.mode);
+  visit("display", m.display);
+  visit("started", m.started);
+  visit("ended", m.ended);
+  visit("state", m.state);
+  visit("trials", m.trials);
+}
+
+// One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break, with quotes
+// doubled.
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + '"';
+}
+
+std::string csv_value(const std::string& s) { return csv_field(s); }
+std::string csv_value(bool b) { return b ? "1" : "0"; }
+std::string csv_value(int i) { return std::to_string(i); }
+std::string csv_value(double d) {
+  std::ostringstream out;
+  out.precision(17);
+  out << d;
+  return out.str();
+}
+
+}  // namespace
+
 std::string to_json_line(const TrialRecord& r) {
-  return json{{"index", r.index},
-              {"block", r.block},
-              {"condition", r.condition},
-              {"staircase", r.staircase},
-              {"level", r.level},
-              {"level_unit", r.level_unit},
-              {"error", r.error},
-              {"error_horizontal", r.error_horizontal},
-              {"error_vertical", r.error_vertical},
-              {"error_gravity", r.error_gravity},
-              {"source", r.source},
-              {"kind", r.kind},
-              {"interval_with_error", r.interval_with_error},
-              {"put_back", r.put_back},
-              {"response", r.response},
-              {"positive", r.positive},
-              {"rating", r.rating},
-              {"reaction_time", r.reaction_time},
-              {"dropped_frames", r.dropped_frames},
-              {"started", r.started},
-              {"ended", r.ended}}
-      .dump();
+  json j = json::object();
+  for_each_field(r, [&](const char* key, const auto& field) { j[key] = field; });
+  return j.dump();
 }
 
 TrialRecord from_json_line(std::string_view line) {
@@ -49,36 +104,16 @@ TrialRecord from_json_line(std::string_view line) {
   } catch (const json::exception&) {
     throw std::invalid_argument("not a JSON object");
   }
+  if (!j.is_object()) throw std::invalid_argument("not a JSON object");
   TrialRecord r;
-  const auto get = [&](const char* key, auto& field) {
+  for_each_field(r, [&](const char* key, auto& field) {
     if (!j.contains(key)) throw std::invalid_argument(std::string("missing field '") + key + "'");
     try {
       j.at(key).get_to(field);
     } catch (const json::exception&) {
       throw std::invalid_argument(std::string("field '") + key + "' has the wrong type");
     }
-  };
-  get("index", r.index);
-  get("block", r.block);
-  get("condition", r.condition);
-  get("staircase", r.staircase);
-  get("level", r.level);
-  get("level_unit", r.level_unit);
-  get("error", r.error);
-  get("error_horizontal", r.error_horizontal);
-  get("error_vertical", r.error_vertical);
-  get("error_gravity", r.error_gravity);
-  get("source", r.source);
-  get("kind", r.kind);
-  get("interval_with_error", r.interval_with_error);
-  get("put_back", r.put_back);
-  get("response", r.response);
-  get("positive", r.positive);
-  get("rating", r.rating);
-  get("reaction_time", r.reaction_time);
-  get("dropped_frames", r.dropped_frames);
-  get("started", r.started);
-  get("ended", r.ended);
+  });
   return r;
 }
 
@@ -159,31 +194,9 @@ std::string utc_now() {
 }
 
 void write_manifest(const std::filesystem::path& path, const Manifest& m) {
-  const json j{{"study", m.study},
-               {"participant", m.participant},
-               {"session", m.session},
-               {"config", m.config},
-               {"config_hash", m.config_hash},
-               {"seed", m.seed},
-               {"program_version", m.program_version},
-               {"git_commit", m.git_commit},
-               {"mode", m.mode},
-               {"display", m.display},
-               {"started", m.started},
-               {"ended", m.ended},
-               {"state", m.state},
-               {"trials", m.trials}};
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << j.dump(2) << '\n';
-    out.flush();
-    if (!out) throw std::runtime_error(path.string() + ": cannot be written");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error(path.string() + ": cannot be written (" + ec.message() + ")");
+  json j = json::object();
+  for_each_field_of_manifest(m, [&](const char* key, const auto& field) { j[key] = field; });
+  core::write_file_atomically(path, j.dump(2) + "\n");
 }
 
 Manifest read_manifest(const std::filesystem::path& path) {
@@ -192,20 +205,7 @@ Manifest read_manifest(const std::filesystem::path& path) {
   try {
     const json j = json::parse(in);
     Manifest m;
-    m.study = j.at("study");
-    m.participant = j.at("participant");
-    m.session = j.at("session");
-    m.config = j.at("config");
-    m.config_hash = j.at("config_hash");
-    m.seed = j.at("seed");
-    m.program_version = j.at("program_version");
-    m.git_commit = j.at("git_commit");
-    m.mode = j.at("mode");
-    m.display = j.at("display");
-    m.started = j.at("started");
-    m.ended = j.at("ended");
-    m.state = j.at("state");
-    m.trials = j.at("trials");
+    for_each_field_of_manifest(m, [&](const char* key, auto& field) { j.at(key).get_to(field); });
     return m;
   } catch (const json::exception& e) {
     throw std::runtime_error(path.string() + ": not a session manifest (" + e.what() + ")");
@@ -250,24 +250,16 @@ std::optional<std::filesystem::path> latest_session(const std::filesystem::path&
 }
 
 void write_trials_csv(const std::filesystem::path& path, const std::vector<CsvRow>& rows) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << "study,participant,session,index,block,condition,staircase,level,level_unit,error,error_horizontal,error_vertical,error_gravity,source,"
-           "kind,interval_with_error,put_back,response,positive,rating,reaction_time,dropped_frames,started,ended\n";
-    out.precision(17);
-    for (const CsvRow& row : rows) {
-      const TrialRecord& r = row.trial;
-      out << row.study << ',' << row.participant << ',' << row.session << ',' << r.index << ',' << r.block << ',' << r.condition << ',' << r.staircase << ',' << r.level << ',' << r.level_unit
-          << ',' << r.error << ',' << r.error_horizontal << ',' << r.error_vertical << ',' << r.error_gravity << ','
-          << r.source << ',' << r.kind << ',' << r.interval_with_error << ',' << (r.put_back ? 1 : 0) << ',' << r.response
-          << ',' << (r.positive ? 1 : 0) << ',' << r.rating << ',' << r.reaction_time << ',' << r.dropped_frames << ','
-          << r.started << ',' << r.ended << '\n';
-    }
-    if (!out) throw std::runtime_error(path.string() + ": cannot be written");
+  std::string out = "study,participant,session";
+  TrialRecord header;
+  for_each_field(header, [&](const char* key, const auto&) { out += ','; out += key; });
+  out += '\n';
+  for (const CsvRow& row : rows) {
+    out += csv_field(row.study) + ',' + csv_field(row.participant) + ',' + csv_field(row.session);
+    for_each_field(row.trial, [&](const char*, const auto& field) { out += ',' + csv_value(field); });
+    out += '\n';
   }
-  std::filesystem::rename(tmp, path);
+  core::write_file_atomically(path, out);
 }
 
 }  // namespace ballistic::logging

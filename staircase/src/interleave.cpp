@@ -2,32 +2,18 @@
 
 #include <stdexcept>
 
+#include "ballistic/core/names.h"
+#include "ballistic/core/random.h"
+
 namespace ballistic::staircase {
 
-std::string_view order_name(Order o) {
-  switch (o) {
-    case Order::Sequential: return "sequential";
-    case Order::Random: return "random";
-    case Order::FullyRandom: return "fully-random";
-  }
-  return "?";
-}
+namespace {
+constexpr core::NameTable<Order, 3> kOrderNames{
+    {{Order::Sequential, "sequential"}, {Order::Random, "random"}, {Order::FullyRandom, "fully-random"}}};
+}  // namespace
 
-Order parse_order(std::string_view s) {
-  for (Order o : {Order::Sequential, Order::Random, Order::FullyRandom})
-    if (order_name(o) == s) return o;
-  throw std::invalid_argument("order '" + std::string(s) + "' is not sequential, random or fully-random");
-}
-
-std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n) {
-  if (n == 0) throw std::invalid_argument("uniform_below: empty range");
-  const std::uint64_t limit = UINT64_MAX - UINT64_MAX % n;  // reject the incomplete last block
-  std::uint64_t x;
-  do x = rng(); while (x >= limit);
-  return x % n;
-}
-
-double uniform_unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+std::string_view order_name(Order o) { return core::name_of(kOrderNames, o); }
+Order parse_order(std::string_view s) { return core::parse_name(kOrderNames, s, "order"); }
 
 Interleaver::Interleaver(std::vector<Staircase> staircases, Order order, std::uint64_t seed)
     : staircases_(std::move(staircases)), order_(order), rng_(seed) {
@@ -52,13 +38,13 @@ void Interleaver::refill() {
   if (order_ == Order::FullyRandom) {
     std::vector<int> candidates;
     for (int i = 0; i < n; ++i) if (open(i)) candidates.push_back(i);
-    if (!candidates.empty()) round_.push_back(candidates[uniform_below(rng_, candidates.size())]);
+    if (!candidates.empty()) round_.push_back(candidates[core::uniform_below(rng_, candidates.size())]);
     return;
   }
   for (int i = 0; i < n; ++i)
     if (open(i)) round_.push_back(i);
   if (order_ == Order::Random)  // Fisher-Yates with the portable draw
-    for (std::size_t i = round_.size(); i > 1; --i) std::swap(round_[i - 1], round_[uniform_below(rng_, i)]);
+    for (std::size_t i = round_.size(); i > 1; --i) std::swap(round_[i - 1], round_[core::uniform_below(rng_, i)]);
 }
 
 std::optional<Interleaver::Pick> Interleaver::next() {

@@ -4,16 +4,9 @@
 #include <random>
 #include <stdexcept>
 
-namespace ballistic::staircase {
+#include "ballistic/core/random.h"
 
-namespace {
-std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser: independent seeds per run
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-}  // namespace
+namespace ballistic::staircase {
 
 SimulationSummary simulate(const StaircaseConfig& config, const Observer& observer, const SimulationOptions& options) {
   config.validate();
@@ -32,7 +25,7 @@ SimulationSummary simulate(const StaircaseConfig& config, const Observer& observ
   double sum = 0, sum2 = 0, trials = 0, at_bound = 0;
   long long counted = 0, positives = 0;
   for (int run = 0; run < options.runs; ++run) {
-    std::mt19937_64 rng(mix(options.seed ^ mix(static_cast<std::uint64_t>(run))));
+    std::mt19937_64 rng(core::derive_seed(options.seed, {static_cast<std::uint64_t>(run)}));
     Staircase s(config);
     while (!s.finished() && s.trials() < options.max_trials_per_run) {
       const bool counting = s.reversals() >= options.count_after_reversal;

@@ -5,37 +5,27 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "ballistic/core/names.h"
+
 namespace ballistic::staircase {
 
-std::string_view step_type_name(StepType t) {
-  switch (t) {
-    case StepType::Linear: return "lin";
-    case StepType::Log10: return "log";
-    case StepType::Decibel: return "db";
-  }
-  return "?";
-}
+namespace {
+constexpr core::NameTable<StepType, 3> kStepTypeNames{
+    {{StepType::Linear, "lin"}, {StepType::Log10, "log"}, {StepType::Decibel, "db"}}};
+constexpr core::NameTable<Termination, 4> kTerminationNames{{{Termination::Reversals, "reversals"},
+                                                             {Termination::Trials, "trials"},
+                                                             {Termination::Either, "either"},
+                                                             {Termination::Both, "both"}}};
+}  // namespace
 
-StepType parse_step_type(std::string_view s) {
-  for (StepType t : {StepType::Linear, StepType::Log10, StepType::Decibel})
-    if (step_type_name(t) == s) return t;
-  throw std::invalid_argument("step type '" + std::string(s) + "' is not lin, log or db");
-}
+std::string_view step_type_name(StepType t) { return core::name_of(kStepTypeNames, t); }
+StepType parse_step_type(std::string_view s) { return core::parse_name(kStepTypeNames, s, "step type"); }
+std::string_view termination_name(Termination t) { return core::name_of(kTerminationNames, t); }
+Termination parse_termination(std::string_view s) { return core::parse_name(kTerminationNames, s, "termination"); }
 
-std::string_view termination_name(Termination t) {
-  switch (t) {
-    case Termination::Reversals: return "reversals";
-    case Termination::Trials: return "trials";
-    case Termination::Either: return "either";
-    case Termination::Both: return "both";
-  }
-  return "?";
-}
-
-Termination parse_termination(std::string_view s) {
-  for (Termination t : {Termination::Reversals, Termination::Trials, Termination::Either, Termination::Both})
-    if (termination_name(t) == s) return t;
-  throw std::invalid_argument("termination '" + std::string(s) + "' is not reversals, trials, either or both");
+Termination termination_for(int max_reversals, int max_trials) {
+  if (max_reversals > 0 && max_trials > 0) return Termination::Either;
+  return max_trials > 0 ? Termination::Trials : Termination::Reversals;
 }
 
 Rule parse_rule(std::string_view s) {
@@ -152,6 +142,7 @@ void Staircase::update(bool positive) {
   positives_ = negatives_ = 0;
   if (last_direction_ != 0 && direction != last_direction_) {
     reversal_levels_.push_back(level_);
+    reversal_trials_.push_back(trials() - 1);
     initial_phase_ = false;
   }
   last_direction_ = direction;
@@ -226,7 +217,7 @@ Staircase Staircase::replay(StaircaseConfig config, const std::vector<Trial>& hi
 bool operator==(const Staircase& a, const Staircase& b) {
   return a.level_ == b.level_ && a.positives_ == b.positives_ && a.negatives_ == b.negatives_ &&
          a.last_direction_ == b.last_direction_ && a.initial_phase_ == b.initial_phase_ &&
-         a.trials_at_bound_ == b.trials_at_bound_ && a.reversal_levels_ == b.reversal_levels_ &&
+         a.trials_at_bound_ == b.trials_at_bound_ && a.reversal_levels_ == b.reversal_levels_ && a.reversal_trials_ == b.reversal_trials_ &&
          a.history_ == b.history_ && a.config_.rule == b.config_.rule && a.config_.start == b.config_.start &&
          a.config_.steps == b.config_.steps && a.config_.down_steps == b.config_.down_steps &&
          a.config_.up_steps == b.config_.up_steps && a.config_.step_type == b.config_.step_type &&

@@ -75,6 +75,7 @@ std::string Staircase::to_json() const {
               {"initial_phase", initial_phase_},
               {"trials_at_bound", trials_at_bound_},
               {"reversal_levels", reversal_levels_},
+              {"reversal_trials", reversal_trials_},
               {"history", history}}
       .dump();
 }
@@ -90,6 +91,8 @@ Staircase Staircase::from_json(std::string_view text) {
     s.initial_phase_ = j.at("initial_phase").get<bool>();
     s.trials_at_bound_ = j.at("trials_at_bound").get<int>();
     s.reversal_levels_ = j.at("reversal_levels").get<std::vector<double>>();
+    s.reversal_trials_ = j.at("reversal_trials").get<std::vector<int>>();
+    if (s.reversal_trials_.size() != s.reversal_levels_.size()) throw std::invalid_argument("staircase state: reversal lists differ in length");
     for (const json& t : j.at("history")) s.history_.push_back({t.at(0).get<double>(), t.at(1).get<bool>()});
     return s;
   });

@@ -7,7 +7,7 @@
 
 #include "ballistic/stimulus/kinematics.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 glm::dmat3 Alignment::rotation() const { return axis_rotation(1, yaw_degrees); }
 
@@ -73,4 +73,4 @@ Motion align(const Motion& m, const Alignment& al) {
   return out;
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 void rampin(double e, int a, int b, std::span<double> u) {
   const int n = static_cast<int>(u.size());
@@ -142,4 +142,4 @@ void deseam_after_landing(double dv, double offset, double w, double dt, std::sp
   }
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <system_error>
 
-namespace ballistic {
+namespace ballistic::stimulus {
 namespace {
 
 // A line-aware tokenizer over the HIERARCHY part; the MOTION rows are read line by line.
@@ -266,4 +266,4 @@ std::string format_bvh(const Motion& m) {
   return out;
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

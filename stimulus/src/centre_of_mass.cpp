@@ -4,7 +4,7 @@
 
 #include "ballistic/stimulus/kinematics.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 std::span<const Segment> de_leva_1996_segments() {
   // de Leva (1996) Table 4, male. Endpoints as CMU joints: the head runs from the vertex (the
@@ -65,4 +65,4 @@ std::vector<glm::dvec3> centre_of_mass_path(const Motion& m, ComModel model) {
   return path;
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -6,7 +6,7 @@
 
 #include "ballistic/stimulus/kinematics.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 const FlightPhase& FlightDetection::main() const {
   if (flights.empty()) throw std::runtime_error("no flight phase: the lowest joint never rises more than the clearance above the ground");
@@ -39,4 +39,4 @@ FlightDetection detect_flights(const Motion& m, const FlightOptions& options) {
   return detect_flights(lowest, m.frame_time, options);
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

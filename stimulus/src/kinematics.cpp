@@ -6,7 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 glm::dmat3 axis_rotation(int axis, double degrees) {
   const double a = degrees * std::numbers::pi / 180.0;
@@ -72,4 +72,4 @@ std::vector<double> lowest_joint_heights(const Motion& m) {
   return lowest;
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -5,28 +5,21 @@
 #include <stdexcept>
 #include <string>
 
+#include "ballistic/core/names.h"
 #include "ballistic/stimulus/appendix.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
-std::string_view variety_name(ErrorVariety v) {
-  switch (v) {
-    case ErrorVariety::None: return "none";
-    case ErrorVariety::Horizontal: return "horizontal";
-    case ErrorVariety::Vertical: return "vertical";
-    case ErrorVariety::Gravity: return "gravity";
-    case ErrorVariety::Composite: return "composite";
-  }
-  return "?";
-}
+namespace {
+constexpr core::NameTable<ErrorVariety, 5> kVarietyNames{{{ErrorVariety::None, "none"},
+                                                        {ErrorVariety::Horizontal, "horizontal"},
+                                                        {ErrorVariety::Vertical, "vertical"},
+                                                        {ErrorVariety::Gravity, "gravity"},
+                                                        {ErrorVariety::Composite, "composite"}}};
+}  // namespace
 
-ErrorVariety parse_variety(std::string_view name) {
-  for (ErrorVariety v : {ErrorVariety::None, ErrorVariety::Horizontal, ErrorVariety::Vertical, ErrorVariety::Gravity,
-                         ErrorVariety::Composite})
-    if (variety_name(v) == name) return v;
-  throw std::invalid_argument("unknown error variety '" + std::string(name) +
-                              "' (expected none, horizontal, vertical, gravity or composite)");
-}
+std::string_view variety_name(ErrorVariety v) { return core::name_of(kVarietyNames, v); }
+ErrorVariety parse_variety(std::string_view name) { return core::parse_name(kVarietyNames, name, "error variety"); }
 
 namespace {
 void check_range(const char* field, double value, double lo, double hi, const char* unit) {
@@ -159,4 +152,4 @@ Motion apply_error(const SourceJump& source, const ErrorSpec& spec) {
   return out;
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 void resample(const Motion& m, double fps, Motion& out) {
   if (!(fps > 0.0) || !std::isfinite(fps))
@@ -44,4 +44,4 @@ Motion resample(const Motion& m, double fps) {
   return out;
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

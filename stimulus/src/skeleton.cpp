@@ -1,6 +1,6 @@
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 std::string_view channel_name(Channel c) {
   switch (c) {
@@ -30,4 +30,4 @@ std::array<int, 3> Skeleton::root_position_columns() const {
   return columns;
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

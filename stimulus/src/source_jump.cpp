@@ -10,7 +10,7 @@
 #include "ballistic/stimulus/kinematics.h"
 #include "ballistic/stimulus/perturb.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 double BallisticFit::horizontal_speed() const { return glm::length(horizontal_velocity); }
 
@@ -75,4 +75,4 @@ SourceJump prepare_source(Motion motion, const SourceJumpOptions& options) {
   return s;
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

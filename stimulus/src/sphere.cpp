@@ -1,6 +1,6 @@
 #include "ballistic/stimulus/sphere.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 Motion sphere_motion(const Motion& m, ComModel model) {
   const auto path = centre_of_mass_path(m, model);
@@ -16,4 +16,4 @@ Motion sphere_motion(const Motion& m, ComModel model) {
   return s;
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -5,10 +5,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "ballistic/core/constants.h"
 #include "ballistic/stimulus/centre_of_mass.h"
 #include "ballistic/stimulus/kinematics.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 namespace {
 
 // A sagittal pose in world pitch angles (degrees), each positive when the segment's far end
@@ -236,10 +237,10 @@ Plan plan_jump(const Body& body, const SyntheticJumpParams& p) {
 
 std::span<const SyntheticJumpParams> builtin_jump_params() {
   static const SyntheticJumpParams params[] = {
-      {1.30, 1.85, -9.8, 0.90, 0.9, 120.0}, {1.45, 2.10, -9.8, 1.00, 1.0, 120.0},
-      {1.60, 1.90, -9.8, 1.00, 1.1, 120.0}, {1.40, 2.00, -9.8, 0.95, 1.0, 120.0},
-      {1.70, 2.15, -9.8, 1.10, 1.1, 120.0}, {1.55, 1.95, -9.8, 1.00, 0.9, 120.0},
-      {1.50, 2.05, -9.8, 1.05, 1.0, 120.0},
+      {1.30, 1.85, core::kGravity, 0.90, 0.9, 120.0}, {1.45, 2.10, core::kGravity, 1.00, 1.0, 120.0},
+      {1.60, 1.90, core::kGravity, 1.00, 1.1, 120.0}, {1.40, 2.00, core::kGravity, 0.95, 1.0, 120.0},
+      {1.70, 2.15, core::kGravity, 1.10, 1.1, 120.0}, {1.55, 1.95, core::kGravity, 1.00, 0.9, 120.0},
+      {1.50, 2.05, core::kGravity, 1.05, 1.0, 120.0},
   };
   return params;
 }
@@ -290,4 +291,4 @@ Motion builtin_jump(int index) {
   return synthetic_jump(params[index - 1]);
 }
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -9,11 +9,12 @@
 #include "ballistic/stimulus/bvh.h"
 #include "ballistic/stimulus/perturb.h"
 #include "ballistic/stimulus/synthetic.h"
-#include "ballistic/staircase/observer.h"
+#include "ballistic/core/normal.h"
 #include "support.h"
 
-using namespace ballistic;
+using namespace ballistic::stimulus;
 using namespace ballistic::analysis;
+using namespace ballistic::core;
 using namespace ballistic::testing;
 
 TEST(Dprime, PapersExamples) {
@@ -29,12 +30,12 @@ TEST(Dprime, CorrectionsAndTwoInterval) {
   // 20 of 20 hits: log-linear uses 20.5 / 21, half-count 1 - 1/40.
   const double f = 0.25;
   EXPECT_NEAR(dprime_yes_no(20, 20, 5, 20, RateCorrection::LogLinear),
-              staircase::normal_quantile(20.5 / 21) - staircase::normal_quantile(5.5 / 21), 1e-12);
+              ballistic::core::normal_quantile(20.5 / 21) - ballistic::core::normal_quantile(5.5 / 21), 1e-12);
   EXPECT_NEAR(dprime_yes_no(20, 20, 5, 20, RateCorrection::HalfCount),
-              staircase::normal_quantile(1 - 1.0 / 40) - staircase::normal_quantile(f), 1e-12);
+              ballistic::core::normal_quantile(1 - 1.0 / 40) - ballistic::core::normal_quantile(f), 1e-12);
   EXPECT_THROW(dprime_yes_no(20, 20, 5, 20, RateCorrection::None), std::domain_error);
   EXPECT_THROW(dprime_yes_no(21, 20, 5, 20), std::invalid_argument);
-  EXPECT_NEAR(dprime_2afc(staircase::normal_cdf(1.0 / std::sqrt(2.0))), 1.0, 1e-12);
+  EXPECT_NEAR(dprime_2afc(ballistic::core::normal_cdf(1.0 / std::sqrt(2.0))), 1.0, 1e-12);
   EXPECT_NEAR(dprime_2afc(0.5), 0.0, 1e-12);
 }
 
@@ -44,9 +45,9 @@ TEST(Ratings, BinormalFitRecoversThePlantedModel) {
   const double t[9] = {2.5, 2.0, 1.5, 1.0, 0.5, 0.0, -0.5, -1.0, -1.5};
   RatingData d;
   for (int k = 0; k < 10; ++k) {
-    const double hi = k == 0 ? 1.0 : staircase::normal_cdf(t[k - 1]), lo = k == 9 ? 0.0 : staircase::normal_cdf(t[k]);
-    const double his = k == 0 ? 1.0 : staircase::normal_cdf((t[k - 1] - mu) / sigma),
-                 los = k == 9 ? 0.0 : staircase::normal_cdf((t[k] - mu) / sigma);
+    const double hi = k == 0 ? 1.0 : ballistic::core::normal_cdf(t[k - 1]), lo = k == 9 ? 0.0 : ballistic::core::normal_cdf(t[k]);
+    const double his = k == 0 ? 1.0 : ballistic::core::normal_cdf((t[k - 1] - mu) / sigma),
+                 los = k == 9 ? 0.0 : ballistic::core::normal_cdf((t[k] - mu) / sigma);
     d.noise[k] = 1000 * (hi - lo);
     d.signal[k] = 1000 * (his - los);
   }

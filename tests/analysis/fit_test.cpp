@@ -5,13 +5,14 @@
 
 #include "ballistic/analysis/bootstrap.h"
 #include "ballistic/analysis/fit.h"
-#include "ballistic/staircase/interleave.h"
-#include "ballistic/staircase/observer.h"
+#include "ballistic/core/random.h"
+#include "ballistic/core/normal.h"
 #include "support.h"
 
 using namespace ballistic::analysis;
-using ballistic::staircase::normal_cdf;
-using ballistic::staircase::normal_quantile;
+using namespace ballistic::core;
+using ballistic::core::normal_cdf;
+using ballistic::core::normal_quantile;
 
 namespace {
 
@@ -32,7 +33,7 @@ Data simulated(Family f, Task t, Parameters p, double fourth, int per_level, std
   for (double x : kLevels) {
     const double prob = probability(f, t, p.alpha, p.beta, p.lambda, fourth, x);
     int hits = 0;
-    for (int i = 0; i < per_level; ++i) hits += ballistic::staircase::uniform_unit(rng) < prob;
+    for (int i = 0; i < per_level; ++i) hits += ballistic::core::uniform_unit(rng) < prob;
     k.push_back(hits);
     n.push_back(per_level);
   }

@@ -14,7 +14,7 @@
 #include "ballistic/display/window.h"
 #include "ballistic/stimulus/synthetic.h"
 
-using namespace ballistic;
+using namespace ballistic::stimulus;
 using namespace ballistic::display;
 
 namespace {

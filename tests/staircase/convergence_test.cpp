@@ -6,6 +6,7 @@
 #include "ballistic/staircase/simulation.h"
 
 using namespace ballistic::staircase;
+using namespace ballistic::core;
 
 namespace {
 

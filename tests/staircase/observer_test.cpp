@@ -4,20 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include "ballistic/core/normal.h"
 #include "ballistic/staircase/observer.h"
 #include "support.h"
 
 using namespace ballistic::staircase;
+using namespace ballistic::core;
 using namespace ballistic::testing;
-
-TEST(Normal, QuantileInvertsTheCdf) {
-  for (double p : {1e-10, 1e-4, 0.01, 0.02425, 0.1, 0.31, 0.5, 0.69, 0.9, 0.99, 1 - 1e-6}) {
-    const double z = normal_quantile(p);
-    EXPECT_NEAR(normal_cdf(z), p, 1e-12 * std::max(1.0, p / (1 - p))) << p;
-  }
-  EXPECT_NEAR(normal_quantile(0.975), 1.959963984540054, 1e-12);
-  EXPECT_THROW(normal_quantile(0.0), std::domain_error);
-}
 
 TEST(Psychometric, FamiliesHaveTheirClosedForms) {
   const PsychometricFunction n{Family::CumulativeNormal, 0.5, 0.2, 0.5, 0.02};

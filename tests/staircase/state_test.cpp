@@ -9,6 +9,7 @@
 #include "ballistic/staircase/observer.h"
 
 using namespace ballistic::staircase;
+using namespace ballistic::core;
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include "ballistic/stimulus/synthetic.h"
 #include "support.h"
 
-using namespace ballistic;
+using namespace ballistic::stimulus;
 using namespace ballistic::testing;
 
 TEST(Euler, DecompositionInvertsCompositionForEveryOrder) {

@@ -6,7 +6,7 @@
 #include "ballistic/stimulus/appendix.h"
 #include "ballistic/stimulus/synthetic.h"
 
-using namespace ballistic;
+using namespace ballistic::stimulus;
 
 TEST(Appendix, RampinRisesSmoothlyFromZeroToE) {
   std::vector<double> u(40);

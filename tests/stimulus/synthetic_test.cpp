@@ -9,7 +9,7 @@
 #include "ballistic/stimulus/source_jump.h"
 #include "ballistic/stimulus/synthetic.h"
 
-using namespace ballistic;
+using namespace ballistic::stimulus;
 
 TEST(Synthetic, SevenVariantsWithThePapersMeanTakeoffVelocity) {
   const auto params = builtin_jump_params();

@@ -9,9 +9,16 @@
 #include <string>
 #include <vector>
 
-#include "ballistic/analysis/psychometric.h"
+#include "ballistic/core/constants.h"
+#include "ballistic/core/psychometric.h"
 
 namespace ballistic::analysis {
+
+// Natural parameters. gamma is the guess rate (0.5 for 2AFC; the false-alarm rate for yes/no,
+// for the sdt families gamma = Phi(-c)); lambda the lapse rate.
+struct Parameters {
+  double alpha = 0, beta = 1, lambda = 0, gamma = 0.5;
+};
 
 // Responses grouped by level: k positive of n at each level. Levels are distinct.
 struct Data {
@@ -25,8 +32,8 @@ struct Data {
 };
 
 struct FitOptions {
-  Family family = Family::CumulativeNormal;
-  Task task = Task::TwoInterval;
+  core::Family family = core::Family::CumulativeNormal;
+  core::Task task = core::Task::TwoInterval;
   // Lapse rate: free within [lambda_min, lambda_max], or fixed when they are equal.
   double lambda_min = 0.0, lambda_max = 0.06;
   // Yes/no guess rate (false alarms): free in [0, gamma_max] unless fixed (>= 0), e.g. from
@@ -37,8 +44,8 @@ struct FitOptions {
 struct FitResult {
   Parameters params;
   Parameters se;                  // standard errors from the observed information; 0 for fixed ones
-  Family family = Family::CumulativeNormal;
-  Task task = Task::TwoInterval;
+  core::Family family = core::Family::CumulativeNormal;
+  core::Task task = core::Task::TwoInterval;
   double criterion = 0;           // sdt yes/no only: c, with gamma = Phi(-c)
   double loglik = 0;              // binomial log-likelihood, coefficients included
   double deviance = 0;            // against the saturated model
@@ -63,7 +70,7 @@ FitResult refit(const Data& data, const FitOptions& options, const FitResult& st
 // which is read off the function without lapses.
 struct Target {
   enum class Kind { Probability, Dprime } kind = Kind::Dprime;
-  double value = 0.25;
+  double value = core::kPaperTargetDprime;
   static Target probability(double p) { return {Kind::Probability, p}; }
   static Target dprime(double d) { return {Kind::Dprime, d}; }
 };

@@ -5,6 +5,7 @@
 #include <string_view>
 #include <vector>
 
+#include "ballistic/core/constants.h"
 #include "ballistic/stimulus/flight.h"
 #include "ballistic/stimulus/motion.h"
 
@@ -13,7 +14,7 @@ namespace ballistic::analysis {
 // Constants of the metric; paper() has the published ones (metric_constants.tsv).
 struct MetricThresholds {
   double window = 0.1;      // s, eq. 4 and 6
-  double gravity = -9.8;    // m/s^2, expected in eq. 6
+  double gravity = core::kGravity;    // m/s^2, expected in eq. 6
   double h_err_lower = -0.13, h_err_upper = 0.10;  // m/s, eq. 5
   double v_err_lower = -0.32, v_err_upper = 0.22;  // m/s, eq. 7
   double g_eff_lower = -12.7, g_eff_upper = -9.0;  // m/s^2, eq. 3
@@ -39,7 +40,7 @@ struct MetricResult {
   double h_err_min = 0, h_err_max = 0, v_err_min = 0, v_err_max = 0, composite_max = 0;
   bool pass = false;      // gravity, every window's components and composite all within bounds
   std::vector<MetricWindow> windows;
-  FlightPhase flight;
+  stimulus::FlightPhase flight;
   // Centre-of-mass velocities over the flight (for plots): time since the flight's first frame
   // (s), along the jump (m/s), and up (m/s).
   std::vector<double> time, horizontal_velocity, vertical_velocity;
@@ -47,6 +48,6 @@ struct MetricResult {
 
 // Evaluates the motion's flight phase. Throws std::runtime_error when there is no flight or it
 // is shorter than one window.
-MetricResult evaluate_metric(const Motion& motion, const MetricThresholds& thresholds = MetricThresholds::paper());
+MetricResult evaluate_metric(const stimulus::Motion& motion, const MetricThresholds& thresholds = MetricThresholds::paper());
 
 }  // namespace ballistic::analysis

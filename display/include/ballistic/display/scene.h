@@ -58,6 +58,6 @@ struct Track {
 
 // Aligns the motion (flight-based when it has one) and precomputes its track. A skeleton
 // without CMU joint names gets its root as the centre of mass.
-Track make_track(const Motion& motion);
+Track make_track(const stimulus::Motion& motion);
 
 }  // namespace ballistic::display

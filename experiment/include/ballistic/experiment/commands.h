@@ -7,7 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
-namespace ballistic::cli {
+namespace ballistic::experiment {
 
 class CommandError : public std::runtime_error {
  public:
@@ -25,4 +25,4 @@ void add_display_commands(CLI::App& app);
 // simulate, run and report: whole studies.
 void add_study_commands(CLI::App& app);
 
-}  // namespace ballistic::cli
+}  // namespace ballistic::experiment

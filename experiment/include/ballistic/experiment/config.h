@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "ballistic/core/constants.h"
+#include "ballistic/core/paper.h"
+#include "ballistic/core/psychometric.h"
 #include "ballistic/staircase/interleave.h"
 #include "ballistic/staircase/staircase.h"
 #include "ballistic/stimulus/perturb.h"
@@ -21,15 +24,20 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class Task { YesNo, TwoInterval };
 enum class Render { Human, Sphere };
 
 struct Condition {
   std::string id;
-  ErrorVariety variety = ErrorVariety::Horizontal;
+  stimulus::ErrorVariety variety = stimulus::ErrorVariety::Horizontal;
   int sign = +1;             // +1: acceleration / gravity decreased; -1: deceleration / increased
   Render render = Render::Human;
-  staircase::StaircaseConfig staircase;
+  // Levels are magnitudes, so a study's staircases are bounded to [0, 5] unless it says otherwise.
+  staircase::StaircaseConfig staircase = [] {
+    staircase::StaircaseConfig s;
+    s.min_level = 0.0;
+    s.max_level = 5.0;
+    return s;
+  }();
   bool two_staircases = false;  // one starting high (start) and one low (low_start)
   double low_start = 0;
   double stop_ci_width = 0;     // > 0: stop once the running fit's interval is this narrow
@@ -38,13 +46,13 @@ struct Condition {
   int repeats = 0;                   // with fixed_levels: trials per level
 
   // The error spec for a staircase level (a magnitude, >= 0): signed velocity, or the new
-  // gravitational constant -9.8 + sign * level.
-  ErrorSpec error_at(double level) const;
+  // gravitational constant core::kGravity + sign * level.
+  stimulus::ErrorSpec error_at(double level) const;
   // The level in Table 2's terms: signed m/s, or the effective constant in m/s^2.
   double signed_value(double level) const;
-  const char* unit() const { return variety == ErrorVariety::Gravity ? "m/s^2" : "m/s"; }
-  // The paper's Table 1 condition it matches ("H_accel" ...), or "" (composite).
-  std::string paper_condition() const;
+  const char* unit() const { return variety == stimulus::ErrorVariety::Gravity ? "m/s^2" : "m/s"; }
+  // The paper's Table 1 condition it matches, or none (composite errors).
+  std::optional<core::PaperCondition> paper_condition() const;
 };
 
 struct StudyConfig {
@@ -52,7 +60,7 @@ struct StudyConfig {
   std::string text;             // the file as read
   std::string name = "study";
   std::uint64_t seed = 1;
-  Task task = Task::YesNo;
+  core::Task task = core::Task::YesNo;
   bool rating = false;
   double catch_proportion = 0.3;  // yes/no: unchanged motions mixed in
   std::vector<int> builtin_motions;           // 1-7
@@ -80,7 +88,7 @@ struct StudyConfig {
   double criterion = 0.5;          // yes/no criterion of simulated observers
   double metric_noise = 0.3;       // metric observer's internal noise
   // analysis
-  double target_dprime = 0.25;
+  double target_dprime = core::kPaperTargetDprime;
   int running_fit_bootstrap = 200;
 };
 

@@ -9,10 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "ballistic/core/constants.h"
+
 namespace ballistic::experiment {
 
 struct ReportOptions {
-  double target_dprime = 0.25;
+  double target_dprime = core::kPaperTargetDprime;
   int bootstrap = 500;
   std::uint64_t seed = 1;
 };

@@ -20,7 +20,7 @@ namespace ballistic::experiment {
 
 // The source motions of a study, prepared once.
 struct Sources {
-  std::vector<SourceJump> jumps;
+  std::vector<stimulus::SourceJump> jumps;
   std::vector<std::string> names;
 };
 // Built-in jumps and files of the config; throws std::runtime_error naming a bad file.
@@ -29,12 +29,12 @@ Sources load_sources(const StudyConfig& config);
 struct Stimulus {
   const Condition* condition = nullptr;  // null for catch trials
   double level = 0;                      // magnitude in the condition's unit
-  ErrorSpec spec;
+  stimulus::ErrorSpec spec;
   int source = 0;
   std::string kind;                      // test, catch, training
   int interval_with_error = 0;           // 2AFC: 1 or 2
-  const Motion* modified = nullptr;      // the motion with the error (the unchanged one for catch trials)
-  const Motion* unchanged = nullptr;     // the source motion
+  const stimulus::Motion* modified = nullptr;      // the motion with the error (the unchanged one for catch trials)
+  const stimulus::Motion* unchanged = nullptr;     // the source motion
 };
 
 struct Answer {
@@ -81,6 +81,14 @@ SessionResult run_session(const StudyConfig& config, const Sources& sources, Res
 
 // Simulated participants: the config's observer (paper, metric or a spec) for each condition.
 std::unique_ptr<Responder> make_simulated_responder(const StudyConfig& config, int participant_index);
+
+// The staircases of a session, in the interleaver's order: one per staircase condition, two
+// (the second starting at low_start) for a condition with low_start.
+struct StaircaseSlot {
+  int condition;  // index into StudyConfig::conditions
+  staircase::StaircaseConfig config;
+};
+std::vector<StaircaseSlot> staircase_slots(const StudyConfig& config);
 
 // A generator for trial `index` of participant `participant` of a study seeded `seed`.
 std::mt19937_64 trial_rng(std::uint64_t seed, int participant, int index);

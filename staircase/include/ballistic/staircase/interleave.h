@@ -18,11 +18,6 @@ enum class Order { Sequential, Random, FullyRandom };
 std::string_view order_name(Order o);   // "sequential", "random", "fully-random"
 Order parse_order(std::string_view s);  // throws std::invalid_argument
 
-// A uniform integer in [0, n) from a 64-bit generator, the same on every platform.
-std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n);
-// A uniform double in [0, 1), the same on every platform.
-double uniform_unit(std::mt19937_64& rng);
-
 class Interleaver {
  public:
   Interleaver(std::vector<Staircase> staircases, Order order, std::uint64_t seed);

@@ -10,33 +10,27 @@
 #include <string_view>
 #include <vector>
 
+#include "ballistic/core/paper.h"
+#include "ballistic/core/psychometric.h"
+
 namespace ballistic::staircase {
-
-// Standard normal cumulative distribution and its inverse.
-double normal_cdf(double z);
-double normal_quantile(double p);  // p in (0, 1)
-
-enum class Family { CumulativeNormal, Logistic, Weibull };
-std::string_view family_name(Family f);   // "cumnorm", "logistic", "weibull"
-Family parse_family(std::string_view s);  // throws std::invalid_argument
 
 // psi(x) = gamma + (1 - gamma - lambda) F(x; alpha, beta), with
 // cumnorm F = Phi((x - alpha) / beta), logistic F = 1 / (1 + exp(-(x - alpha) / beta)),
-// weibull F = 1 - exp(-(x / alpha)^beta) for x > 0 (0 otherwise).
+// weibull F = 1 - exp(-(x / alpha)^beta) for x > 0 (0 otherwise): core::psychometric. The
+// family is one of those three.
 struct PsychometricFunction {
-  Family family = Family::CumulativeNormal;
+  core::Family family = core::Family::CumulativeNormal;
   double alpha = 0.0, beta = 1.0, gamma = 0.0, lambda = 0.0;
   double operator()(double x) const;
   double core(double x) const;  // F alone
 };
 
-enum class Task { TwoInterval, YesNo };
-
 // Signal detection: d'(E) = max(0, intercept + (|E| / alpha)^beta). Two-interval forced
 // choice: P(correct) = Phi(d' / sqrt 2). Yes/no with criterion c: hit rate Phi(d' - c), false
-// alarm rate Phi(-c). A lapse (rate `lapse`) answers at random instead.
+// alarm rate Phi(-c). A lapse (rate `lapse`) answers at random instead (core::sdt_probability).
 struct SignalDetection {
-  Task task = Task::TwoInterval;
+  core::Task task = core::Task::TwoInterval;
   double alpha = 1.0, beta = 1.0, intercept = 0.0;
   double criterion = 0.0;
   double lapse = 0.0;
@@ -75,20 +69,10 @@ class Observer {
 // "sdtyn:alpha=0.1,beta=1,c=1,lapse=0.02". Throws std::invalid_argument naming the bad part.
 Observer parse_observer(std::string_view spec);
 
-// The paper's conditions (Table 1) and their signal-detection presets.
-enum class PaperCondition { HorizontalAcceleration, HorizontalDeceleration, VerticalAcceleration,
-                            VerticalDeceleration, GravityDecreased, GravityIncreased };
-std::string_view condition_name(PaperCondition c);   // "H_accel", ... as in table1_sensitivity.tsv
-PaperCondition parse_condition(std::string_view s);  // throws std::invalid_argument
-
-struct RegressionLine { double intercept, slope; };  // d' = intercept + slope |E|
-// Table 1's regression lines, built in.
-RegressionLine table1_line(PaperCondition c);
-
 // A yes/no signal-detection observer on the condition's Table 1 line (alpha = 1 / slope,
 // beta = 1, the line's intercept), so d' = 0.25 falls at the paper's Table 2 threshold. `spread`
 // scales the slope of participant `participant_z` (a standard normal draw) by exp(spread * z).
-SignalDetection paper_observer(PaperCondition c, Task task = Task::YesNo, double spread = 0.0,
+SignalDetection paper_observer(core::PaperCondition c, core::Task task = core::Task::YesNo, double spread = 0.0,
                                double participant_z = 0.0);
 
 }  // namespace ballistic::staircase

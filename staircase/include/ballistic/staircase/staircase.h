@@ -39,6 +39,9 @@ std::string rule_name(const Rule& r);  // "1-up-3-down"
 enum class Termination { Reversals, Trials, Either, Both };
 std::string_view termination_name(Termination t);  // "reversals", "trials", "either", "both"
 Termination parse_termination(std::string_view s);
+// The rule for limits given as counts (0: no limit): Either when both are set, else the one
+// that is (Reversals when neither is).
+Termination termination_for(int max_reversals, int max_trials);
 
 // Down/up step ratios recommended by Garcia-Perez (1998) for 1- to 4-down/1-up staircases.
 double garcia_perez_ratio(int down);  // 0.2845, 0.5488, 0.7393, 0.8415; throws outside 1-4
@@ -89,6 +92,8 @@ class Staircase {
   int reversals() const { return static_cast<int>(reversal_levels_.size()); }
   int trials_at_bound() const { return trials_at_bound_; }  // presented at min or max: range too narrow?
   const std::vector<double>& reversal_levels() const { return reversal_levels_; }
+  // The trial (an index into history()) whose response made each reversal.
+  const std::vector<int>& reversal_trials() const { return reversal_trials_; }
   const std::vector<Trial>& history() const { return history_; }
   const StaircaseConfig& config() const { return config_; }
 
@@ -120,6 +125,7 @@ class Staircase {
   bool initial_phase_;
   int trials_at_bound_ = 0;
   std::vector<double> reversal_levels_;
+  std::vector<int> reversal_trials_;
   std::vector<Trial> history_;
 };
 

@@ -7,7 +7,7 @@
 
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 struct Alignment {
   glm::dvec3 translation{0.0};  // applied first, metres
@@ -27,4 +27,4 @@ Motion align(const Motion& motion, const Alignment& alignment);
 // Euler angles (degrees) of rotation `r` in the order of three distinct-axis rotation channels.
 glm::dvec3 euler_degrees(const glm::dmat3& r, const Channel order[3]);
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

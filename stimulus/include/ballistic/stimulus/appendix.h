@@ -11,7 +11,7 @@
 #include "ballistic/stimulus/motion.h"
 #include "ballistic/stimulus/source_jump.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 // The ease curve of Rampin, s(x) = -2x^3 + 3x^2 on [0, 1].
 constexpr double smoothstep(double x) { return x * x * (3.0 - 2.0 * x); }
@@ -61,4 +61,4 @@ void deseam(double dy, double dv, double t_a, double t_b, double frame_time, std
 void deseam_after_landing(double dv, double t_landing_offset, double window, double frame_time,
                           std::span<glm::dvec3> root);
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

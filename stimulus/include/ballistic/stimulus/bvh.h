@@ -12,7 +12,7 @@
 
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 class BvhError : public std::runtime_error {
  public:
@@ -34,4 +34,4 @@ Motion read_bvh(const std::filesystem::path& path, const BvhReadOptions& options
 // Numbers are written in shortest round-trip form, so format then parse is lossless.
 std::string format_bvh(const Motion& motion);
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

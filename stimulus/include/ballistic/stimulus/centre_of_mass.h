@@ -15,7 +15,7 @@
 
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 enum class ComModel { DeLeva1996, Root };
 
@@ -48,4 +48,4 @@ class CentreOfMass {
 // Centre of mass of every frame, metres.
 std::vector<glm::dvec3> centre_of_mass_path(const Motion& motion, ComModel model = ComModel::DeLeva1996);
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -7,7 +7,7 @@
 
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 struct FlightOptions {
   double clearance = 0.07;   // metres above the ground the lowest joint must rise (paper: 7 cm)
@@ -33,4 +33,4 @@ FlightDetection detect_flights(const Motion& motion, const FlightOptions& option
 FlightDetection detect_flights(std::span<const double> lowest_joint_heights, double frame_time,
                                const FlightOptions& options = {});
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -12,7 +12,7 @@
 
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 // Rotation matrix of `degrees` about the X, Y or Z axis (right-handed).
 glm::dmat3 axis_rotation(int axis, double degrees);
@@ -28,4 +28,4 @@ std::vector<glm::dvec3> joint_positions(const Motion& motion);
 // Height (metres) of the lowest joint or End Site in each frame.
 std::vector<double> lowest_joint_heights(const Motion& motion);
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -14,7 +14,7 @@
 
 #include <glm/vec3.hpp>
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 // Metres per BVH unit in CMU's cgspeed conversions (ASF `length 0.45`: 1 unit = 1/0.45 inch).
 inline constexpr double kCmuMetresPerUnit = 0.0254 / 0.45;
@@ -65,4 +65,4 @@ struct Motion {
   }
 };
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

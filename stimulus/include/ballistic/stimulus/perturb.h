@@ -7,10 +7,11 @@
 
 #include <glm/vec3.hpp>
 
+#include "ballistic/core/constants.h"
 #include "ballistic/stimulus/motion.h"
 #include "ballistic/stimulus/source_jump.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 enum class ErrorVariety { None, Horizontal, Vertical, Gravity, Composite };
 
@@ -24,13 +25,13 @@ struct ErrorSpec {
   ErrorVariety variety = ErrorVariety::None;
   double horizontal = 0.0;  // m/s, Horizontal and Composite
   double vertical = 0.0;    // m/s, Vertical and Composite
-  double gravity = -9.8;    // m/s^2, Gravity only
+  double gravity = core::kGravity;    // m/s^2, Gravity only
 
   static ErrorSpec none() { return {}; }
-  static ErrorSpec horizontal_error(double e) { return {ErrorVariety::Horizontal, e, 0.0, -9.8}; }
-  static ErrorSpec vertical_error(double e) { return {ErrorVariety::Vertical, 0.0, e, -9.8}; }
+  static ErrorSpec horizontal_error(double e) { return {ErrorVariety::Horizontal, e, 0.0, core::kGravity}; }
+  static ErrorSpec vertical_error(double e) { return {ErrorVariety::Vertical, 0.0, e, core::kGravity}; }
   static ErrorSpec gravity_error(double g) { return {ErrorVariety::Gravity, 0.0, 0.0, g}; }
-  static ErrorSpec composite_error(double h, double v) { return {ErrorVariety::Composite, h, v, -9.8}; }
+  static ErrorSpec composite_error(double h, double v) { return {ErrorVariety::Composite, h, v, core::kGravity}; }
 };
 
 // Sane ranges: |velocity error| <= 5 m/s, gravity in [-50, -1] m/s^2, all finite.
@@ -66,4 +67,4 @@ StimulusSummary apply_error(const SourceJump& source, const ErrorSpec& spec, Mot
 // Convenience form that allocates its own output.
 Motion apply_error(const SourceJump& source, const ErrorSpec& spec);
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -3,7 +3,7 @@
 
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 // Samples the motion every 1/fps seconds from its first frame to no later than its last,
 // interpolating channels linearly (rotations along the shorter way round). An integer ratio
@@ -11,4 +11,4 @@ namespace ballistic {
 void resample(const Motion& motion, double fps, Motion& out);
 Motion resample(const Motion& motion, double fps);
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

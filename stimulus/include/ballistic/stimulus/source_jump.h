@@ -9,7 +9,7 @@
 #include "ballistic/stimulus/flight.h"
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 // Least-squares ballistic fit of a trajectory over the flight, times from the flight's first
 // frame: horizontal position linear in t, height quadratic in t.
@@ -43,4 +43,4 @@ struct SourceJump {
 // channels, the clip has no flight phase, or the flight is too short for the 0.2 s error window.
 SourceJump prepare_source(Motion motion, const SourceJumpOptions& options = {});
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

@@ -4,10 +4,10 @@
 #include "ballistic/stimulus/centre_of_mass.h"
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 // A one-joint motion ("Sphere", channels Xposition Yposition Zposition) whose root follows the
 // centre of mass of `motion`, frame for frame, at the same rate. It is valid BVH.
 Motion sphere_motion(const Motion& motion, ComModel model = ComModel::DeLeva1996);
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

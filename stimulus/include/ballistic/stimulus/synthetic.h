@@ -9,14 +9,15 @@
 
 #include <span>
 
+#include "ballistic/core/constants.h"
 #include "ballistic/stimulus/motion.h"
 
-namespace ballistic {
+namespace ballistic::stimulus {
 
 struct SyntheticJumpParams {
   double takeoff_horizontal = 1.5;  // centre-of-mass velocity at toe-off, m/s, along +Z (as CMU)
   double takeoff_vertical = 2.0;    // m/s, up
-  double gravity = -9.8;            // m/s^2
+  double gravity = core::kGravity;            // m/s^2
   double crouch_depth = 1.0;        // 1 = a typical crouch; scales knee and hip bend
   double arm_swing = 1.0;           // 1 = a typical arm swing
   double frame_rate = 120.0;        // Hz
@@ -37,4 +38,4 @@ Motion builtin_jump(int index);
 struct SyntheticTiming { double takeoff, landing; };
 SyntheticTiming synthetic_timing(const SyntheticJumpParams& params);
 
-}  // namespace ballistic
+}  // namespace ballistic::stimulus

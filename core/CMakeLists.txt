@@ -1,0 +1,7 @@
+ballistic_add_module(core SOURCES
+  src/atomic_file.cpp
+  src/normal.cpp
+  src/paper.cpp
+  src/psychometric.cpp
+  src/random.cpp
+)

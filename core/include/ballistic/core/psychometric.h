@@ -1,0 +1,83 @@
+// The psychometric families and tasks, and their one formula: the probability of a positive
+// response ("correct" in 2AFC, "error seen" in yes/no) at a level x (|E| in m/s or m/s^2).
+// Templated on the number type so that Ceres' automatic differentiation runs through it;
+// simulated observers call the same code with doubles.
+#pragma once
+
+#include <cmath>
+#include <string_view>
+#include <type_traits>
+
+namespace ballistic::core {
+
+// cumnorm F = Phi((x - alpha) / beta); logistic F = 1 / (1 + exp(-(x - alpha) / beta));
+// weibull F = 1 - exp(-(x / alpha)^beta) (x > 0); sdt: d'(x) = (|x| / alpha)^beta; sdt-linear:
+// the paper's regression lines, d'(x) = beta + |x| / alpha (beta is the intercept).
+enum class Family { CumulativeNormal, Logistic, Weibull, SignalDetection, SignalDetectionLinear };
+constexpr bool is_sdt(Family f) { return f == Family::SignalDetection || f == Family::SignalDetectionLinear; }
+std::string_view family_name(Family f);   // "cumnorm", "logistic", "weibull", "sdt", "sdt-linear"
+Family parse_family(std::string_view s);  // throws std::invalid_argument
+
+// Two-interval forced choice, or yes/no with catch trials.
+enum class Task { TwoInterval, YesNo };
+std::string_view task_name(Task t);       // "2afc", "yesno"
+Task parse_task(std::string_view s);      // throws std::invalid_argument
+
+template <class T>
+T standard_normal_cdf(const T& z) {
+  using std::erfc;
+  return T(0.5) * erfc(-z * T(0.70710678118654752440));
+}
+
+// F(x; alpha, beta) of the cumnorm, logistic and weibull families (0 to 1, no guesses or lapses).
+template <class T>
+T sigmoid(Family family, const T& alpha, const T& beta, double x) {
+  using std::exp;
+  using std::pow;
+  switch (family) {
+    case Family::CumulativeNormal: return standard_normal_cdf((T(x) - alpha) / beta);
+    case Family::Logistic: return T(1.0) / (T(1.0) + exp(-(T(x) - alpha) / beta));
+    default: return x > 0.0 ? T(1.0) - exp(-pow(T(x) / alpha, beta)) : T(0.0);
+  }
+}
+
+// psi(x) = gamma + (1 - gamma - lambda) F(x): guess rate gamma, lapse rate lambda.
+template <class T>
+T psychometric(Family family, const T& alpha, const T& beta, const T& gamma, const T& lambda, double x) {
+  return gamma + (T(1.0) - gamma - lambda) * sigmoid(family, alpha, beta, x);
+}
+
+// Sensitivity of a signal-detection observer: d'(x) = max(0, intercept + (|x| / alpha)^power),
+// and 0 at x = 0 (an unchanged motion). A constant power of 1 skips the power function.
+template <class T, class P>
+T sdt_dprime(const T& alpha, const P& power, const T& intercept, double x) {
+  using std::pow;
+  if (x == 0.0) return T(0.0);
+  const T ratio = T(std::abs(x)) / alpha;
+  T d;
+  if constexpr (std::is_same_v<P, double>) d = intercept + (power == 1.0 ? ratio : T(pow(ratio, power)));
+  else d = intercept + pow(ratio, power);
+  return d < T(0.0) ? T(0.0) : d;
+}
+
+// P(positive | d'): 2AFC Phi(d' / sqrt 2); yes/no with criterion c, Phi(d' - c). A lapse (rate
+// `lapse`) answers at random instead.
+template <class T>
+T sdt_probability(Task task, const T& dprime, const T& criterion, const T& lapse) {
+  const T core = task == Task::TwoInterval ? standard_normal_cdf(dprime * T(0.70710678118654752440))
+                                           : standard_normal_cdf(dprime - criterion);
+  return lapse * T(0.5) + (T(1.0) - lapse) * core;
+}
+
+// P(positive | x) in the parameters a fit estimates: (alpha, beta, lambda, fourth), where the
+// fourth is the criterion c for the sdt families in yes/no and the guess rate gamma otherwise
+// (2AFC: always 0.5).
+template <class T>
+T probability(Family family, Task task, const T& alpha, const T& beta, const T& lambda, const T& fourth, double x) {
+  if (family == Family::SignalDetection) return sdt_probability(task, sdt_dprime(alpha, beta, T(0.0), x), fourth, lambda);
+  if (family == Family::SignalDetectionLinear) return sdt_probability(task, sdt_dprime(alpha, 1.0, beta, x), fourth, lambda);
+  const T gamma = task == Task::TwoInterval ? T(0.5) : fourth;
+  return psychometric(family, alpha, beta, gamma, lambda, x);
+}
+
+}  // namespace ballistic::core
