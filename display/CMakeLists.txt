@@ -1,6 +1,6 @@
 find_package(glfw3 REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET GLOBAL epoxy)  # GLOBAL: the display tests use it too
 # Debian's OpenImageIO CMake config names a missing opencv4 folder; its pkg-config module works.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 

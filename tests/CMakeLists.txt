@@ -41,6 +41,8 @@ ballistic_test_suite(staircase_tests LIBS ballistic::staircase SOURCES
 ballistic_test_suite(analysis_tests LIBS ballistic::analysis SOURCES
   analysis/fit_test.cpp analysis/detection_metric_test.cpp)
 # Display tests need a display: scripts/test.sh runs CTest under xvfb-run.
-ballistic_test_suite(display_tests LIBS ballistic::display SOURCES display/display_test.cpp GL SERIAL)
+ballistic_test_suite(display_tests LIBS ballistic::display PkgConfig::EPOXY SOURCES display/display_test.cpp GL SERIAL)
+# The GL-object tests reach the display module's private helpers.
+target_include_directories(display_tests PRIVATE ${PROJECT_SOURCE_DIR}/display/src)
 ballistic_test_suite(cli_tests LIBS nlohmann_json::nlohmann_json SOURCES cli/cli_test.cpp PROGRAM GL)
 ballistic_test_suite(study_tests LIBS nlohmann_json::nlohmann_json SOURCES experiment/study_test.cpp PROGRAM GL SERIAL)

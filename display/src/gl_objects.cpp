@@ -1,40 +1,173 @@
 #include "gl_objects.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
 namespace ballistic::display::detail {
 namespace {
 
-GLuint compile(GLenum type, const char* src) {
-  const GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
+std::string shader_log(GLuint s) {
+  GLint length = 0;
+  glGetShaderiv(s, GL_INFO_LOG_LENGTH, &length);
+  std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+  glGetShaderInfoLog(s, length, nullptr, log.data());
+  return log.c_str();
+}
+
+std::string program_log(GLuint p) {
+  GLint length = 0;
+  glGetProgramiv(p, GL_INFO_LOG_LENGTH, &length);
+  std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+  glGetProgramInfoLog(p, length, nullptr, log.data());
+  return log.c_str();
+}
+
+GlObject compile(GLenum type, const char* src) {
+  GlObject s(GlKind::Shader, glCreateShader(type));
+  glShaderSource(s.id(), 1, &src, nullptr);
+  glCompileShader(s.id());
   GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    glDeleteShader(s);
-    throw std::runtime_error(std::string("shader: ") + log);
-  }
+  glGetShaderiv(s.id(), GL_COMPILE_STATUS, &ok);
+  if (!ok)
+    throw std::runtime_error(std::string(type == GL_VERTEX_SHADER ? "vertex" : "fragment") + " shader does not compile: " + shader_log(s.id()));
   return s;
 }
 
 }  // namespace
 
-GLuint link_program(const char* vs, const char* fs) {
-  const GLuint p = glCreateProgram();
-  const GLuint v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
-  glAttachShader(p, v);
-  glAttachShader(p, f);
-  glLinkProgram(p);
-  glDeleteShader(v);
-  glDeleteShader(f);
+GlObject& GlObject::operator=(GlObject&& other) noexcept {
+  if (this != &other) {
+    reset();
+    kind_ = other.kind_;
+    id_ = other.id_;
+    other.id_ = 0;
+  }
+  return *this;
+}
+
+void GlObject::reset() {
+  if (id_ == 0) return;
+  switch (kind_) {
+    case GlKind::Buffer: glDeleteBuffers(1, &id_); break;
+    case GlKind::VertexArray: glDeleteVertexArrays(1, &id_); break;
+    case GlKind::Texture: glDeleteTextures(1, &id_); break;
+    case GlKind::Framebuffer: glDeleteFramebuffers(1, &id_); break;
+    case GlKind::Renderbuffer: glDeleteRenderbuffers(1, &id_); break;
+    case GlKind::Program: {
+      // A program in use would live on (flagged for deletion) until another is used.
+      GLint current = 0;
+      glGetIntegerv(GL_CURRENT_PROGRAM, &current);
+      if (static_cast<GLuint>(current) == id_) glUseProgram(0);
+      glDeleteProgram(id_);
+      break;
+    }
+    case GlKind::Shader: glDeleteShader(id_); break;
+  }
+  id_ = 0;
+}
+
+GlObject make_buffer() {
+  GLuint id = 0;
+  glGenBuffers(1, &id);
+  return {GlKind::Buffer, id};
+}
+
+GlObject make_vertex_array() {
+  GLuint id = 0;
+  glGenVertexArrays(1, &id);
+  return {GlKind::VertexArray, id};
+}
+
+GlObject make_texture() {
+  GLuint id = 0;
+  glGenTextures(1, &id);
+  return {GlKind::Texture, id};
+}
+
+GlObject make_framebuffer() {
+  GLuint id = 0;
+  glGenFramebuffers(1, &id);
+  return {GlKind::Framebuffer, id};
+}
+
+GlObject make_renderbuffer() {
+  GLuint id = 0;
+  glGenRenderbuffers(1, &id);
+  return {GlKind::Renderbuffer, id};
+}
+
+GlObject link_program(const char* vs, const char* fs) {
+  const GlObject v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
+  GlObject p(GlKind::Program, glCreateProgram());
+  glAttachShader(p.id(), v.id());
+  glAttachShader(p.id(), f.id());
+  glLinkProgram(p.id());
+  glDetachShader(p.id(), v.id());
+  glDetachShader(p.id(), f.id());
   GLint ok = 0;
-  glGetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("shader program does not link");
+  glGetProgramiv(p.id(), GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("shader program does not link: " + program_log(p.id()));
   return p;
 }
+
+void check_framebuffer(const char* what) {
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw std::runtime_error(std::string("renderer: framebuffer incomplete: ") + what);
+}
+
+Mesh Mesh::create(const std::vector<float>& vertices, int components, const std::vector<unsigned>& indices, GLuint instances) {
+  Mesh m;
+  m.vao = make_vertex_array();
+  glBindVertexArray(m.vao.id());
+  m.vbo = make_buffer();
+  glBindBuffer(GL_ARRAY_BUFFER, m.vbo.id());
+  glBufferData(GL_ARRAY_BUFFER, vertices.size() * sizeof(float), vertices.data(), GL_STATIC_DRAW);
+  m.ibo = make_buffer();
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo.id());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, indices.size() * sizeof(unsigned), indices.data(), GL_STATIC_DRAW);
+  glVertexAttribPointer(0, components, GL_FLOAT, GL_FALSE, components * sizeof(float), nullptr);
+  glEnableVertexAttribArray(0);
+  if (instances) {
+    glBindBuffer(GL_ARRAY_BUFFER, instances);
+    point_instances(0);
+    glEnableVertexAttribArray(2);
+    glEnableVertexAttribArray(3);
+    glVertexAttribDivisor(2, 1);
+    glVertexAttribDivisor(3, 1);
+  }
+  m.count = static_cast<GLsizei>(indices.size());
+  glBindVertexArray(0);
+  return m;
+}
+
+void Mesh::point_instances(std::size_t first) {
+  const std::size_t stride = 8 * sizeof(float);
+  glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(first * stride));
+  glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(first * stride + 4 * sizeof(float)));
+}
+
+void Mesh::draw_instances(GLuint instances, std::size_t first, int n) const {
+  if (n <= 0) return;
+  glBindVertexArray(vao.id());
+  glBindBuffer(GL_ARRAY_BUFFER, instances);
+  point_instances(first);
+  glDrawElementsInstanced(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr, n);
+}
+
+Mesh polygon_mesh(int corners, GLuint instances) {
+  std::vector<float> v;
+  for (int i = 0; i < corners; ++i) {
+    const double a = 2 * M_PI * i / corners;
+    v.insert(v.end(), {static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a))});
+  }
+  std::vector<unsigned> order{0};  // 0, 1, n-1, 2, n-2, ...
+  for (int lo = 1, hi = corners - 1; lo <= hi;) order.push_back(order.size() % 2 == 1 ? lo++ : hi--);
+  std::vector<unsigned> idx;
+  for (std::size_t i = 2; i < order.size(); ++i) idx.insert(idx.end(), {order[i - 2], order[i - 1], order[i]});
+  return Mesh::create(v, 2, idx, instances);
+}
+
+Mesh quad_mesh(GLuint instances) { return Mesh::create({0, -1, 1, -1, 1, 1, 0, 1}, 2, {0, 1, 2, 0, 2, 3}, instances); }
 
 }  // namespace ballistic::display::detail

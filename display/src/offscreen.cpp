@@ -25,6 +25,7 @@ WindowOptions hidden() {
 Offscreen::Offscreen() : window_(hidden()) {}
 
 Image Offscreen::render(const Track& track, double t, int width, int height, const SceneOptions& options) {
+  make_current();
   Renderer r(width, height, options);
   r.draw(track, t);
   Image img{width, height, {}};
@@ -34,6 +35,7 @@ Image Offscreen::render(const Track& track, double t, int width, int height, con
 
 Image Offscreen::contact_sheet(const Track& track, int count, int width, int height, const SceneOptions& options) {
   if (count < 1 || count > 400) throw std::invalid_argument("contact sheet: 1 to 400 frames");
+  make_current();
   const int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
   const int rows = (count + cols - 1) / cols;
   const int tw = width / cols, th = height / rows;

@@ -1,6 +1,8 @@
 #include "ballistic/display/renderer.h"
 
+#include "figure_shaders.h"
 #include "gl_objects.h"
+#include "ground_shaders.h"
 
 #include <epoxy/gl.h>
 
@@ -37,246 +39,11 @@
 namespace ballistic::display {
 namespace {
 
-// The viewer of a pass: u_eye = (eye point, 1) for the camera, (direction towards the light, 0)
-// for the light's orthographic view. The figure is lit by a directional light (towards it:
-// u_towards_light) and ambient, without self-shadowing. A surface point p has view-space depth
-// z = dot(u_view_z.xyz, p) + u_view_z.w, which the perspective projection makes -A - B / z in
-// normalized device coordinates, u_depth = (A, B). Both lighting and depth are linear in the
-// surface normal, so the vertex shaders hand the fragment shaders their coefficients.
-const char* kFigureCommon = R"(
-layout(location = 0) in vec2 a_corner;  // the unit shape (per vertex)
-layout(location = 2) in vec4 a_inst0;   // the part (per instance)
-layout(location = 3) in vec4 a_inst1;
-uniform mat4 u_vp;
-uniform vec4 u_eye, u_view_z;
-uniform vec3 u_towards_light;
-vec3 towards_viewer(vec3 p) { return normalize(u_eye.xyz - p * u_eye.w); }
-vec3 any_perpendicular(vec3 v) { return normalize(cross(v, abs(v.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0))); }
-float view_z(vec3 p) { return dot(u_view_z.xyz, p) + u_view_z.w; }
-)";
-
-// A ball: the unit polygon a_corner spread over the disc that covers the sphere's outline, in
-// the basis x, y (across the view) and w (towards the viewer); the normal at disc point q is
-// (q, sqrt(1 - |q|^2)) in that basis. Instance: a_inst0.xyz = centre (m), a_inst1.x = radius (m).
-const char* kBallVert = R"(
-out vec2 v_disc;
-flat out vec3 v_light;  // the normal's light terms along x, y, w
-flat out vec4 v_depth;  // view z of the centre, and r times the view-z terms along x, y, w
-void main() {
-  vec3 c = a_inst0.xyz;
-  float r = a_inst1.x;
-  vec3 w = towards_viewer(c);
-  float d = length(u_eye.xyz - c);
-  // Seen from a point, the outline is a little wider than the radius.
-  float outline = u_eye.w > 0.5 ? r * d / sqrt(max(d * d - r * r, 1e-8)) : r;
-  vec3 x = any_perpendicular(w);
-  vec3 y = cross(w, x);
-  v_disc = a_corner;
-  v_light = vec3(dot(x, u_towards_light), dot(y, u_towards_light), dot(w, u_towards_light));
-  v_depth = vec4(view_z(c), r * vec3(dot(x, u_view_z.xyz), dot(y, u_view_z.xyz), dot(w, u_view_z.xyz)));
-  gl_Position = u_vp * vec4(c + outline * (a_corner.x * x + a_corner.y * y), 1.0);
-}
-)";
-
-// A limb: the quad spanned by the tapered tube's outline, from joint to joint (the joints'
-// balls round its ends), in the basis side (across) and front (towards the viewer, square to
-// the axis); across it the normal is (a, sqrt(1 - a^2)). a_corner.x: 0 at `from`, 1 at `to`;
-// a_corner.y: -1 or +1 across. Instance: a_inst0 = (from, r0), a_inst1 = (to, r1), metres.
-const char* kLimbVert = R"(
-out float v_across;
-out vec2 v_light;  // the normal's light terms along side, front
-out vec3 v_depth;  // view z of the axis, and r times the view-z terms along side, front
-void main() {
-  vec3 d = a_inst1.xyz - a_inst0.xyz;
-  float len = length(d);
-  d = len > 1e-6 ? d / len : vec3(0.0, 1.0, 0.0);
-  vec3 p = mix(a_inst0.xyz, a_inst1.xyz, a_corner.x);
-  float r = mix(a_inst0.w, a_inst1.w, a_corner.x);
-  vec3 side = cross(d, towards_viewer(p));
-  side = length(side) > 1e-4 ? normalize(side) : any_perpendicular(d);
-  vec3 front = cross(side, d);
-  v_across = a_corner.y;
-  v_light = vec2(dot(side, u_towards_light), dot(front, u_towards_light));
-  v_depth = vec3(view_z(p), r * vec2(dot(side, u_view_z.xyz), dot(front, u_view_z.xyz)));
-  gl_Position = u_vp * vec4(p + a_corner.y * r * side, 1.0);
-}
-)";
-
-const char* kFigureShade = R"(
-uniform vec2 u_depth;
-uniform vec3 u_colour;
-out vec4 o_colour;
-void shade(float light, float z) {
-  gl_FragDepth = clamp(0.5 - 0.5 * (u_depth.x + u_depth.y / z), 0.0, 1.0);
-  o_colour = vec4(u_colour * (0.35 + 0.65 * max(light, 0.0)), 1.0);
-}
-)";
-
-const char* kBallFrag = R"(
-in vec2 v_disc;
-flat in vec3 v_light;
-flat in vec4 v_depth;
-void main() {
-  vec3 n = vec3(v_disc, sqrt(max(1.0 - dot(v_disc, v_disc), 0.0)));
-  shade(dot(n, v_light), v_depth.x + dot(n, v_depth.yzw));
-}
-)";
-
-const char* kLimbFrag = R"(
-in float v_across;
-in vec2 v_light;
-in vec3 v_depth;
-void main() {
-  vec2 n = vec2(v_across, sqrt(max(1.0 - v_across * v_across, 0.0)));
-  shade(dot(n, v_light), v_depth.x + dot(n, v_depth.yz));
-}
-)";
-
-// The shadow pass: a covered texel is 1 in the sub-frame's channel (the colour mask picks it).
-const char* kCoverFrag = R"(
-out vec4 o_cover;
-void main() { o_cover = vec4(1.0); }
-)";
-
-// Sky and ground in one pass over the pixels, so no clear is needed: each pixel's camera ray
-// eye + t * ray meets the ground square (half-size u_half_size, m) or the sky at the far plane.
-// The ray, and what is linear in it (light-space x and y, view-space z), interpolate linearly
-// across the screen before the perspective divide, so a pixel only finds t. The ground is a
-// checker with lines, lit by the light unless the shadow map says a sub-frame's figure is in
-// the way: u_cover_weights averages the channels of the sub-frames drawn (all zero: none); the
-// map's border is uncovered.
-const char* kGroundVert = R"(#version 330 core
-uniform mat4 u_inv_vp;
-uniform vec3 u_eye;
-uniform mat4 u_light_vp;
-uniform vec4 u_view_z;
-noperspective out vec3 v_ray;
-noperspective out vec3 v_light_z;  // light x, y and view z per unit of t
-void main() {
-  vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2) * 2.0 - 1.0;
-  vec4 far = u_inv_vp * vec4(p, 1.0, 1.0);
-  v_ray = far.xyz - u_eye * far.w;
-  v_light_z = vec3((mat3(u_light_vp) * v_ray).xy, dot(u_view_z.xyz, v_ray));
-  gl_Position = vec4(p, 0.0, 1.0);
-}
-)";
-
-const char* kGroundFrag = R"(
-noperspective in vec3 v_ray;
-noperspective in vec3 v_light_z;
-uniform vec3 u_eye, u_sky, u_base_light;  // u_base_light: (ambient, lit diffuse) factors
-uniform vec3 u_eye_light_z;               // light x, y and view z of the eye
-uniform vec2 u_depth;
-uniform vec4 u_cover_weights;
-uniform float u_half_size;
-uniform sampler2D u_shadow;
-out vec4 o_colour;
-void main() {
-  float t = -u_eye.y / v_ray.y;
-  vec2 p = u_eye.xz + t * v_ray.xz;
-  if (!(t > 0.0) || max(abs(p.x), abs(p.y)) > u_half_size) {
-    o_colour = vec4(u_sky, 1.0);
-    gl_FragDepth = 1.0;
-    return;
-  }
-  vec2 g = floor(p / 0.5);
-  vec3 base = mix(vec3(0.40, 0.48, 0.36), vec3(0.56, 0.63, 0.50), mod(g.x + g.y, 2.0));
-  vec2 f = abs(fract(p) - 0.5);
-  if (max(f.x, f.y) > 0.488) base *= 0.75;
-  vec3 l = u_eye_light_z + t * v_light_z;
-#ifdef SHADOWED
-  float shadow = dot(texture(u_shadow, l.xy * 0.5 + 0.5), u_cover_weights);
-#else
-  float shadow = 0.0;
-#endif
-  o_colour = vec4(base * (u_base_light.x + u_base_light.y * (1.0 - shadow)), 1.0);
-  gl_FragDepth = clamp(0.5 - 0.5 * (u_depth.x + u_depth.y / l.z), 0.0, 1.0);
-}
-)";
-
-std::string figure_vertex(const char* body) { return std::string("#version 330 core\n") + kFigureCommon + body; }
-std::string figure_fragment(const char* body) { return std::string("#version 330 core\n") + kFigureShade + body; }
-
 const glm::vec3 kSky{0.62f, 0.76f, 0.92f};
 const glm::vec3 kFigure{0.78f, 0.62f, 0.50f};
 const glm::vec3 kBall{0.85f, 0.35f, 0.2f};
 constexpr float kGroundHalfSize = 150.0f;  // m
 constexpr double kBigBall = 0.06;          // m: balls this big get more corners
-
-struct Mesh {
-  GLuint vao = 0, vbo = 0, ibo = 0;
-  GLsizei count = 0;
-  // `components` floats a vertex at attribute 0; with an instance buffer, attributes 2 and 3
-  // read two vec4 per instance from it (the buffer stays the caller's).
-  void create(const std::vector<float>& vertices, int components, const std::vector<unsigned>& indices, GLuint instances) {
-    glGenVertexArrays(1, &vao);
-    glBindVertexArray(vao);
-    glGenBuffers(1, &vbo);
-    glBindBuffer(GL_ARRAY_BUFFER, vbo);
-    glBufferData(GL_ARRAY_BUFFER, vertices.size() * sizeof(float), vertices.data(), GL_STATIC_DRAW);
-    glGenBuffers(1, &ibo);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, indices.size() * sizeof(unsigned), indices.data(), GL_STATIC_DRAW);
-    glVertexAttribPointer(0, components, GL_FLOAT, GL_FALSE, components * sizeof(float), nullptr);
-    glEnableVertexAttribArray(0);
-    if (instances) {
-      glBindBuffer(GL_ARRAY_BUFFER, instances);
-      point_instances(0);
-      glEnableVertexAttribArray(2);
-      glEnableVertexAttribArray(3);
-      glVertexAttribDivisor(2, 1);
-      glVertexAttribDivisor(3, 1);
-    }
-    count = static_cast<GLsizei>(indices.size());
-    glBindVertexArray(0);
-  }
-  // Instance attributes start at instance `first` of the bound GL_ARRAY_BUFFER (VAO bound).
-  static void point_instances(std::size_t first) {
-    const std::size_t stride = 8 * sizeof(float);
-    glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(first * stride));
-    glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(first * stride + 4 * sizeof(float)));
-  }
-  void draw_instances(GLuint instances, std::size_t first, int n) const {
-    if (n <= 0) return;
-    glBindVertexArray(vao);
-    glBindBuffer(GL_ARRAY_BUFFER, instances);
-    point_instances(first);
-    glDrawElementsInstanced(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr, n);
-  }
-  void destroy() {
-    const GLuint buffers[] = {vbo, ibo};
-    glDeleteBuffers(2, buffers);
-    glDeleteVertexArrays(1, &vao);
-  }
-};
-
-// The regular polygon with `corners` corners on the unit circle, as a zig-zag of triangles
-// (no slivers meeting in one point).
-Mesh polygon_mesh(int corners, GLuint instances) {
-  std::vector<float> v;
-  for (int i = 0; i < corners; ++i) {
-    const double a = 2 * M_PI * i / corners;
-    v.insert(v.end(), {static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a))});
-  }
-  std::vector<unsigned> order{0};  // 0, 1, n-1, 2, n-2, ...
-  for (int lo = 1, hi = corners - 1; lo <= hi;) order.push_back(order.size() % 2 == 1 ? lo++ : hi--);
-  std::vector<unsigned> idx;
-  for (std::size_t i = 2; i < order.size(); ++i) idx.insert(idx.end(), {order[i - 2], order[i - 1], order[i]});
-  Mesh m;
-  m.create(v, 2, idx, instances);
-  return m;
-}
-
-Mesh quad_mesh(GLuint instances) {
-  Mesh m;
-  m.create({0, -1, 1, -1, 1, 1, 0, 1}, 2, {0, 1, 2, 0, 2, 3}, instances);
-  return m;
-}
-
-void check_framebuffer(const char* what) {
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw std::runtime_error(std::string("renderer: framebuffer incomplete: ") + what);
-}
 
 void put(std::vector<float>& out, std::size_t i, const glm::dvec3& a, double aw, const glm::dvec3& b, double bw) {
   float* p = out.data() + i * 8;
@@ -286,11 +53,13 @@ void put(std::vector<float>& out, std::size_t i, const glm::dvec3& a, double aw,
 
 // A linked program and the locations of the uniforms the shaders above use (-1: not in it).
 struct Program {
+  detail::GlObject object;
   GLuint id = 0;
   GLint vp = -1, eye = -1, view_z = -1, depth = -1, towards_light = -1, colour = -1;  // figure
   GLint inv_vp = -1, light_vp = -1, eye_light_z = -1, base_light = -1, sky = -1, half_size = -1, cover_weights = -1, shadow = -1;  // ground
   Program() = default;
-  Program(const std::string& vertex, const std::string& fragment) : id(detail::link_program(vertex.c_str(), fragment.c_str())) {
+  Program(const std::string& vertex, const std::string& fragment)
+      : object(detail::link_program(vertex.c_str(), fragment.c_str())), id(object.id()) {
     const auto at = [this](const char* name) { return glGetUniformLocation(id, name); };
     vp = at("u_vp"); eye = at("u_eye"); view_z = at("u_view_z"); depth = at("u_depth");
     towards_light = at("u_towards_light"); colour = at("u_colour");
@@ -299,120 +68,167 @@ struct Program {
   }
 };
 
+// A colour target: a framebuffer and the texture it draws into.
+struct Target {
+  detail::GlObject fbo, tex;
+};
+
+Target colour_target(int width, int height, GLenum filter, const char* what) {
+  Target t{detail::make_framebuffer(), detail::make_texture()};
+  glBindFramebuffer(GL_FRAMEBUFFER, t.fbo.id());
+  glBindTexture(GL_TEXTURE_2D, t.tex.id());
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.tex.id(), 0);
+  detail::check_framebuffer(what);
+  return t;
+}
+
+// The shadow map: one colour channel per sub-frame, filtered, uncovered beyond its border.
+Target shadow_target(int size) {
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+  if (size < 64 || size > std::min(8192, static_cast<int>(max_size)))
+    throw std::invalid_argument("renderer: shadow size must be 64 to " + std::to_string(std::min(8192, static_cast<int>(max_size))) + " texels");
+  Target t = colour_target(size, size, GL_LINEAR, "shadow");
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+  const float uncovered[4] = {0, 0, 0, 0};
+  glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, uncovered);
+  return t;
+}
+
+// The multisampled scene: colour and depth renderbuffers (0 samples: a plain one).
+struct Scene {
+  detail::GlObject fbo, colour, depth;
+};
+
+Scene scene_target(int width, int height, int samples) {
+  Scene s{detail::make_framebuffer(), detail::make_renderbuffer(), detail::make_renderbuffer()};
+  glBindFramebuffer(GL_FRAMEBUFFER, s.fbo.id());
+  glBindRenderbuffer(GL_RENDERBUFFER, s.colour.id());
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0, GL_RGBA8, width, height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, s.colour.id());
+  glBindRenderbuffer(GL_RENDERBUFFER, s.depth.id());
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0, GL_DEPTH_COMPONENT24, width, height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, s.depth.id());
+  detail::check_framebuffer("scene");
+  return s;
+}
+
+// Samples per pixel for these options: max(msaa, blur samples). Throws for what this OpenGL
+// cannot honour.
+int samples_for(int width, int height, const SceneOptions& options) {
+  if (width < 16 || height < 16 || width > 8192 || height > 8192)
+    throw std::invalid_argument("renderer: size must be between 16 and 8192 pixels");
+  const int n = options.blur_samples;
+  if (n != 1 && n != 2 && n != 4) throw std::invalid_argument("renderer: blur samples must be 1, 2 or 4");
+  const int msaa = std::max(options.msaa, 1);
+  if (msaa != 1 && msaa != 2 && msaa != 4 && msaa != 8 && msaa != 16) throw std::invalid_argument("renderer: msaa must be 0, 1, 2, 4, 8 or 16");
+  if (!(options.sphere_radius > 0)) throw std::invalid_argument("renderer: the sphere radius must be positive");
+  const int samples = std::max(msaa, n);
+  GLint max_samples = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  if (samples > max_samples)
+    throw std::invalid_argument("renderer: " + std::to_string(samples) + " samples per pixel asked (msaa and blur samples); this OpenGL offers " +
+                                std::to_string(max_samples));
+  return samples;
+}
+
 }  // namespace
 
+// Every GL object of a renderer, each freed with it (or with a constructor that throws).
 struct Renderer::Gl {
   Program ball, limb, ball_cover, limb_cover, ground, shadowed_ground;
-  GLuint ball_instances = 0, limb_instances = 0;
-  Mesh big_ball, small_ball, fine_ball, limb_quad;
-  GLuint empty_vao = 0;  // for the sky-and-ground triangle
-  GLuint shadow_fbo = 0, shadow_tex = 0;
-  GLuint scene_fbo = 0, scene_colour = 0, scene_depth = 0;  // multisampled
-  GLuint frame_fbo = 0, frame_tex = 0, background_fbo = 0, background_tex = 0;
+  detail::GlObject ball_instances, limb_instances;
+  detail::Mesh big_ball, small_ball, fine_ball, limb_quad;
+  detail::GlObject empty_vao;  // for the sky-and-ground triangle
+  Target shadow;
+  Scene scene;
+  Target frame, background;
   std::size_t ball_capacity = 0, limb_capacity = 0;  // floats the instance buffers hold
 };
 
 Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
     : gl_(std::make_unique<Gl>()), width_(width), height_(height), options_(options), camera_(camera) {
-  if (width < 16 || height < 16 || width > 8192 || height > 8192)
-    throw std::invalid_argument("renderer: size must be between 16 and 8192 pixels");
-  const int n = options_.blur_samples;
-  if (n != 1 && n != 2 && n != 4) throw std::invalid_argument("renderer: blur samples must be 1, 2 or 4");
-  const int msaa = std::max(options_.msaa, 1);
-  if (msaa != 1 && msaa != 2 && msaa != 4 && msaa != 8 && msaa != 16) throw std::invalid_argument("renderer: msaa must be 0, 1, 2, 4, 8 or 16");
-  samples_ = std::max(msaa, n);
+  samples_ = samples_for(width, height, options_);
   view_ = camera_.view();
   projection_ = camera_.projection(static_cast<double>(width_) / height_);
-  GLint max_samples = 1;
-  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
-  if (samples_ > max_samples)
-    throw std::invalid_argument("renderer: " + std::to_string(samples_) + " samples per pixel asked (msaa and blur samples); this OpenGL offers " +
-                                std::to_string(max_samples));
-  if (options_.shadow_size < 64 || options_.shadow_size > 8192) throw std::invalid_argument("renderer: shadow size must be 64 to 8192 texels");
-  if (!(options_.sphere_radius > 0)) throw std::invalid_argument("renderer: the sphere radius must be positive");
-
   Gl& g = *gl_;
-  g.ball = Program(figure_vertex(kBallVert), figure_fragment(kBallFrag));
-  g.limb = Program(figure_vertex(kLimbVert), figure_fragment(kLimbFrag));
-  g.ball_cover = Program(figure_vertex(kBallVert), std::string("#version 330 core\n") + kCoverFrag);
-  g.limb_cover = Program(figure_vertex(kLimbVert), std::string("#version 330 core\n") + kCoverFrag);
-  g.ground = Program(kGroundVert, std::string("#version 330 core\n") + kGroundFrag);
-  g.shadowed_ground = Program(kGroundVert, std::string("#version 330 core\n#define SHADOWED\n") + kGroundFrag);
+  const std::string v330 = "#version 330 core\n";
+  g.ball = Program(v330 + detail::kFigureCommon + detail::kBallVert, v330 + detail::kFigureShade + detail::kBallFrag);
+  g.limb = Program(v330 + detail::kFigureCommon + detail::kLimbVert, v330 + detail::kFigureShade + detail::kLimbFrag);
+  g.ball_cover = Program(v330 + detail::kFigureCommon + detail::kBallVert, v330 + detail::kCoverFrag);
+  g.limb_cover = Program(v330 + detail::kFigureCommon + detail::kLimbVert, v330 + detail::kCoverFrag);
+  g.ground = Program(detail::kGroundVert, v330 + detail::kGroundFrag);
+  g.shadowed_ground = Program(detail::kGroundVert, v330 + "#define SHADOWED\n" + detail::kGroundFrag);
   set_fixed_uniforms();
-  glGenBuffers(1, &g.ball_instances);
-  glGenBuffers(1, &g.limb_instances);
-  g.big_ball = polygon_mesh(16, g.ball_instances);
-  g.small_ball = polygon_mesh(10, g.ball_instances);
-  g.fine_ball = polygon_mesh(48, g.ball_instances);
-  g.limb_quad = quad_mesh(g.limb_instances);
-  glGenVertexArrays(1, &g.empty_vao);
-
-  // The shadow map: one colour channel per sub-frame, filtered.
-  glGenTextures(1, &g.shadow_tex);
-  glBindTexture(GL_TEXTURE_2D, g.shadow_tex);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, options_.shadow_size, options_.shadow_size, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
-  const float uncovered[4] = {0, 0, 0, 0};
-  glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, uncovered);
-  glGenFramebuffers(1, &g.shadow_fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, g.shadow_fbo);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, g.shadow_tex, 0);
-  check_framebuffer("shadow");
-
-  // The multisampled scene (one sample per pixel when neither blur nor anti-aliasing asks more).
-  glGenFramebuffers(1, &g.scene_fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, g.scene_fbo);
-  glGenRenderbuffers(1, &g.scene_colour);
-  glBindRenderbuffer(GL_RENDERBUFFER, g.scene_colour);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8, width, height);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.scene_colour);
-  glGenRenderbuffers(1, &g.scene_depth);
-  glBindRenderbuffer(GL_RENDERBUFFER, g.scene_depth);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_DEPTH_COMPONENT24, width, height);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.scene_depth);
-  check_framebuffer("scene");
-
-  const auto colour_target = [&](GLuint& fbo, GLuint& tex, const char* what) {
-    glGenFramebuffers(1, &fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glGenTextures(1, &tex);
-    glBindTexture(GL_TEXTURE_2D, tex);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
-    check_framebuffer(what);
-  };
-  colour_target(g.frame_fbo, g.frame_tex, "frame");
-  colour_target(g.background_fbo, g.background_tex, "background");
+  g.ball_instances = detail::make_buffer();
+  g.limb_instances = detail::make_buffer();
+  g.big_ball = detail::polygon_mesh(16, g.ball_instances.id());
+  g.small_ball = detail::polygon_mesh(10, g.ball_instances.id());
+  g.fine_ball = detail::polygon_mesh(48, g.ball_instances.id());
+  g.limb_quad = detail::quad_mesh(g.limb_instances.id());
+  g.empty_vao = detail::make_vertex_array();
+  g.shadow = shadow_target(options_.shadow_size);
+  g.scene = scene_target(width, height, samples_);
+  g.frame = colour_target(width, height, GL_NEAREST, "frame");
+  g.background = colour_target(width, height, GL_NEAREST, "background");
 
   // The background: sky and ground without the figure, as every frame draws them.
   const Region all{0, 0, width_, height_};
   draw_region(all, {}, 0, glm::mat4(1.0f));
-  copy(all, g.scene_fbo, g.background_fbo);
-  copy(all, g.background_fbo, g.frame_fbo);
+  copy(all, g.scene.fbo.id(), g.background.fbo.id());
+  copy(all, g.background.fbo.id(), g.frame.fbo.id());
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
-Renderer::~Renderer() {
-  Gl& g = *gl_;
-  for (Mesh* m : {&g.big_ball, &g.small_ball, &g.fine_ball, &g.limb_quad}) m->destroy();
-  glDeleteVertexArrays(1, &g.empty_vao);
-  const GLuint buffers[] = {g.ball_instances, g.limb_instances};
-  glDeleteBuffers(2, buffers);
-  const GLuint fbos[] = {g.shadow_fbo, g.scene_fbo, g.frame_fbo, g.background_fbo};
-  glDeleteFramebuffers(4, fbos);
-  const GLuint textures[] = {g.shadow_tex, g.frame_tex, g.background_tex};
-  glDeleteTextures(3, textures);
-  const GLuint rbs[] = {g.scene_colour, g.scene_depth};
-  glDeleteRenderbuffers(2, rbs);
-  for (const Program* p : {&g.ball, &g.limb, &g.ball_cover, &g.limb_cover, &g.ground, &g.shadowed_ground}) glDeleteProgram(p->id);
-}
+Renderer::~Renderer() = default;
 
-void Renderer::fill_instances(const Track& track, double t) {
+// The bounding box of a frame's figure over its sub-frames, and the screen rectangles (GL pixels)
+// that the figure and its shadow on the ground can reach (the shadow of a ball of radius r has a
+// radius of at most r / |light.y|, plus the shadow map's filter).
+struct Renderer::Reach {
+  struct Box { double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30; };
+  glm::dmat4 to_clip;
+  double pixels_per_unit;  // at a depth of 1 m
+  double near_plane;
+  int width, height;
+  glm::dvec3 light;
+  bool ground_shadow;
+  glm::dvec3 lo{1e30}, hi{-1e30};
+  Box body, shadow;
+  bool whole = false;  // a part is at or behind the near plane: the whole frame
+
+  void add(Box& box, const glm::dvec3& p, double r) {
+    const glm::dvec4 clip = to_clip * glm::dvec4(p, 1.0);
+    if (clip.w < near_plane + r) {
+      whole = true;
+      return;
+    }
+    const double px = (clip.x / clip.w * 0.5 + 0.5) * width, py = (clip.y / clip.w * 0.5 + 0.5) * height;
+    const double rp = r * pixels_per_unit / clip.w;
+    box = {std::min(box.x0, px - rp), std::min(box.y0, py - rp), std::max(box.x1, px + rp), std::max(box.y1, py + rp)};
+  }
+  // A ball of radius r at c.
+  void grow(const glm::dvec3& c, double r) {
+    lo = glm::min(lo, c - r);
+    hi = glm::max(hi, c + r);
+    add(body, c, r);
+    if (ground_shadow) add(shadow, c + (-c.y / light.y) * light, r / -light.y + 0.03);
+  }
+  // In GL pixels, 2 more round, clipped to the frame.
+  Region region(const Box& b) const {
+    if (whole) return Region{0, 0, width, height};
+    if (b.x1 < b.x0) return Region{};
+    const int x0 = std::clamp(static_cast<int>(std::floor(b.x0)) - 2, 0, width), x1 = std::clamp(static_cast<int>(std::ceil(b.x1)) + 2, 0, width);
+    const int y0 = std::clamp(static_cast<int>(std::floor(b.y0)) - 2, 0, height), y1 = std::clamp(static_cast<int>(std::ceil(b.y1)) + 2, 0, height);
+    return Region{x0, y0, std::max(x1 - x0, 0), std::max(y1 - y0, 0)};
+  }
+};
+
+void Renderer::count_parts(const Track& track) {
   const int n = options_.blur_samples;
   const bool sphere = options_.mode == Mode::Sphere;
   const bool head = !sphere && track.head >= 0 && track.head_end >= 0;
@@ -426,70 +242,43 @@ void Renderer::fill_instances(const Track& track, double t) {
     }
     limbs_ = static_cast<int>(track.bones.size());
   }
-  const int balls = big_balls_ + small_balls_;
   // Sized once per track shape.
   if (static_cast<int>(pose_.size()) != track.joints) pose_.resize(track.joints);
-  ball_data_.resize(static_cast<std::size_t>(n) * balls * 8);
+  ball_data_.resize(static_cast<std::size_t>(n) * (big_balls_ + small_balls_) * 8);
   limb_data_.resize(static_cast<std::size_t>(n) * limbs_ * 8);
+}
 
-  // The bounding box, and the screen rectangle (GL pixels) of every part and of its shadow on
-  // the ground (the shadow of a ball of radius r has a radius of at most r / |light.y|, plus
-  // the shadow map's filter).
-  bounds_lo_ = glm::dvec3(1e30);
-  bounds_hi_ = glm::dvec3(-1e30);
-  const glm::dvec3 light = glm::normalize(options_.light_direction);
-  const bool ground_shadow = options_.shadows && light.y < -1e-3;
-  const glm::dmat4 to_clip = projection_ * view_;
-  const double pixels_per_unit = projection_[1][1] * 0.5 * height_;  // at a depth of 1 m
-  struct Box { double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30; } body, shadow;
-  bool whole = false;
-  const auto reach = [&](Box& box, const glm::dvec3& p, double r) {
-    const glm::dvec4 clip = to_clip * glm::dvec4(p, 1.0);
-    if (clip.w < camera_.near_plane + r) {
-      whole = true;
-      return;
-    }
-    const double px = (clip.x / clip.w * 0.5 + 0.5) * width_, py = (clip.y / clip.w * 0.5 + 0.5) * height_;
-    const double rp = r * pixels_per_unit / clip.w;
-    box = {std::min(box.x0, px - rp), std::min(box.y0, py - rp), std::max(box.x1, px + rp), std::max(box.y1, py + rp)};
-  };
-  const auto grow = [&](const glm::dvec3& c, double r) {
-    bounds_lo_ = glm::min(bounds_lo_, c - r);
-    bounds_hi_ = glm::max(bounds_hi_, c + r);
-    reach(body, c, r);
-    if (ground_shadow) reach(shadow, c + (-c.y / light.y) * light, r / -light.y + 0.03);
-  };
-  for (int s = 0; s < n && balls > 0; ++s) {
-    const double ts = n == 1 ? t : t - options_.blur_span * (1.0 - static_cast<double>(s) / (n - 1));
-    glm::dvec3 com;
-    track.pose_at(ts, pose_, com);
-    // Big balls first, then small ones: each a contiguous run per sub-frame.
-    std::size_t big = static_cast<std::size_t>(s) * balls, small = big + big_balls_;
-    if (sphere) {
-      put(ball_data_, big, com, 0, glm::dvec3(options_.sphere_radius, 0, 0), 0);
-      grow(com, options_.sphere_radius);
-      continue;
-    }
-    for (int j = 0; j < track.joints; ++j) {
-      const double r = track.joint_radius[j];
-      if (r <= 0) continue;
-      put(ball_data_, r >= kBigBall ? big++ : small++, pose_[j], 0, glm::dvec3(r, 0, 0), 0);
-      grow(pose_[j], r);
-    }
-    if (head) {
-      const glm::dvec3 a = pose_[track.head], e = pose_[track.head_end];
-      const double r = 0.9 * std::max(0.08, 0.55 * glm::length(e - a));
-      put(ball_data_, big++, 0.5 * (a + e), 0, glm::dvec3(r, 0, 0), 0);
-      grow(0.5 * (a + e), r);
-    }
-    std::size_t l = static_cast<std::size_t>(s) * limbs_;
-    for (const Track::Bone& bone : track.bones) {
-      put(limb_data_, l++, pose_[bone.from], bone.r0, pose_[bone.to], bone.r1);
-      grow(pose_[bone.from], bone.r0);
-      grow(pose_[bone.to], bone.r1);
-    }
+void Renderer::pose_subframe(const Track& track, int s, double ts, Reach& reach) {
+  glm::dvec3 com;
+  track.pose_at(ts, pose_, com);
+  // Big balls first, then small ones: each a contiguous run per sub-frame.
+  std::size_t big = static_cast<std::size_t>(s) * (big_balls_ + small_balls_), small = big + big_balls_;
+  if (options_.mode == Mode::Sphere) {
+    put(ball_data_, big, com, 0, glm::dvec3(options_.sphere_radius, 0, 0), 0);
+    reach.grow(com, options_.sphere_radius);
+    return;
   }
+  for (int j = 0; j < track.joints; ++j) {
+    const double r = track.joint_radius[j];
+    if (r <= 0) continue;
+    put(ball_data_, r >= kBigBall ? big++ : small++, pose_[j], 0, glm::dvec3(r, 0, 0), 0);
+    reach.grow(pose_[j], r);
+  }
+  if (track.head >= 0 && track.head_end >= 0) {
+    const glm::dvec3 a = pose_[track.head], e = pose_[track.head_end];
+    const double r = 0.9 * std::max(0.08, 0.55 * glm::length(e - a));
+    put(ball_data_, big++, 0.5 * (a + e), 0, glm::dvec3(r, 0, 0), 0);
+    reach.grow(0.5 * (a + e), r);
+  }
+  std::size_t l = static_cast<std::size_t>(s) * limbs_;
+  for (const Track::Bone& bone : track.bones) {
+    put(limb_data_, l++, pose_[bone.from], bone.r0, pose_[bone.to], bone.r1);
+    reach.grow(pose_[bone.from], bone.r0);
+    reach.grow(pose_[bone.to], bone.r1);
+  }
+}
 
+void Renderer::upload_instances() {
   Gl& g = *gl_;
   const auto upload = [](GLuint buffer, std::size_t& capacity, const std::vector<float>& data) {
     if (data.empty()) return;
@@ -500,22 +289,29 @@ void Renderer::fill_instances(const Track& track, double t) {
     }
     glBufferSubData(GL_ARRAY_BUFFER, 0, data.size() * sizeof(float), data.data());
   };
-  upload(g.ball_instances, g.ball_capacity, ball_data_);
-  upload(g.limb_instances, g.limb_capacity, limb_data_);
+  upload(g.ball_instances.id(), g.ball_capacity, ball_data_);
+  upload(g.limb_instances.id(), g.limb_capacity, limb_data_);
+}
 
-  // In GL pixels, 2 more round, clipped to the frame.
-  const auto region = [&](const Box& b) {
-    if (b.x1 < b.x0) return Region{};
-    const int x0 = std::clamp(static_cast<int>(std::floor(b.x0)) - 2, 0, width_), x1 = std::clamp(static_cast<int>(std::ceil(b.x1)) + 2, 0, width_);
-    const int y0 = std::clamp(static_cast<int>(std::floor(b.y0)) - 2, 0, height_), y1 = std::clamp(static_cast<int>(std::ceil(b.y1)) + 2, 0, height_);
-    return Region{x0, y0, std::max(x1 - x0, 0), std::max(y1 - y0, 0)};
-  };
-  if (whole) {
-    body_reach_ = shadow_reach_ = {0, 0, width_, height_};
-    return;
-  }
-  body_reach_ = region(body);
-  shadow_reach_ = region(shadow);
+void Renderer::fill_instances(const Track& track, double t) {
+  const int n = options_.blur_samples;
+  count_parts(track);
+  const glm::dvec3 light = glm::normalize(options_.light_direction);
+  Reach reach;
+  reach.to_clip = projection_ * view_;
+  reach.pixels_per_unit = projection_[1][1] * 0.5 * height_;
+  reach.near_plane = camera_.near_plane;
+  reach.width = width_;
+  reach.height = height_;
+  reach.light = light;
+  reach.ground_shadow = options_.shadows && light.y < -1e-3;
+  for (int s = 0; s < n && big_balls_ + small_balls_ > 0; ++s)
+    pose_subframe(track, s, n == 1 ? t : t - options_.blur_span * (1.0 - static_cast<double>(s) / (n - 1)), reach);
+  upload_instances();
+  bounds_lo_ = reach.lo;
+  bounds_hi_ = reach.hi;
+  body_reach_ = reach.region(reach.body);
+  shadow_reach_ = reach.region(reach.shadow);
 }
 
 void Renderer::set_fixed_uniforms() const {
@@ -555,10 +351,10 @@ void Renderer::draw_figure(int subframe, bool shadow_pass) const {
   const Gl& g = *gl_;
   const std::size_t first = static_cast<std::size_t>(subframe) * (big_balls_ + small_balls_);
   glUseProgram((shadow_pass ? g.ball_cover : g.ball).id);
-  (options_.mode == Mode::Sphere ? g.fine_ball : g.big_ball).draw_instances(g.ball_instances, first, big_balls_);
-  g.small_ball.draw_instances(g.ball_instances, first + big_balls_, small_balls_);
+  (options_.mode == Mode::Sphere ? g.fine_ball : g.big_ball).draw_instances(g.ball_instances.id(), first, big_balls_);
+  g.small_ball.draw_instances(g.ball_instances.id(), first + big_balls_, small_balls_);
   glUseProgram((shadow_pass ? g.limb_cover : g.limb).id);
-  g.limb_quad.draw_instances(g.limb_instances, static_cast<std::size_t>(subframe) * limbs_, limbs_);
+  g.limb_quad.draw_instances(g.limb_instances.id(), static_cast<std::size_t>(subframe) * limbs_, limbs_);
 }
 
 void Renderer::draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp) {
@@ -568,7 +364,7 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
   if (options_.shadows)
     for (int s = 0; s < subframes; ++s) weights[s] = 1.0f / subframes;
 
-  glBindFramebuffer(GL_FRAMEBUFFER, g.scene_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.scene.fbo.id());
   glViewport(0, 0, width_, height_);
   glEnable(GL_SCISSOR_TEST);
   glScissor(r.x, r.y, r.w, r.h);
@@ -586,8 +382,8 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
     glUniform4fv(p->cover_weights, 1, glm::value_ptr(weights));
   }
   glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, g.shadow_tex);
-  glBindVertexArray(g.empty_vao);
+  glBindTexture(GL_TEXTURE_2D, g.shadow.tex.id());
+  glBindVertexArray(g.empty_vao.id());
   glUseProgram(g.ground.id);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   // Where the shadow can fall, with the shadow map (its lookup is most of the ground's cost).
@@ -616,7 +412,7 @@ void Renderer::draw(const Track& track, double t) {
 
   // Start from the background, where the last frame drew.
   for (Region& d : dirty_) {
-    copy(d, g.background_fbo, g.frame_fbo);
+    copy(d, g.background.fbo.id(), g.frame.fbo.id());
     d = {};
   }
   if (big_balls_ + small_balls_ + limbs_ == 0) {
@@ -632,7 +428,7 @@ void Renderer::draw(const Track& track, double t) {
   const glm::mat4 light_vp = glm::mat4(glm::ortho(-radius, radius, -radius, radius, 0.5, 1.0 + 2 * radius) *
                                        glm::lookAt(centre - (radius + 1.0) * light, centre, up));
   if (options_.shadows) {
-    glBindFramebuffer(GL_FRAMEBUFFER, g.shadow_fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.shadow.fbo.id());
     glViewport(0, 0, options_.shadow_size, options_.shadow_size);
     glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT);
@@ -649,7 +445,7 @@ void Renderer::draw(const Track& track, double t) {
 
   draw_region(body_reach_, shadow_reach_, n, light_vp);
   dirty_ = {body_reach_, options_.shadows ? shadow_reach_ : Region{}};
-  for (const Region& d : dirty_) copy(d, g.scene_fbo, g.frame_fbo);  // resolving the samples
+  for (const Region& d : dirty_) copy(d, g.scene.fbo.id(), g.frame.fbo.id());  // resolving the samples
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
@@ -663,7 +459,7 @@ void Renderer::copy(const Region& r, unsigned from_fbo, unsigned to_fbo) const {
 void Renderer::finish() const { glFinish(); }
 
 void Renderer::blit_to_screen(int w, int h) const {
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->frame_fbo);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->frame.fbo.id());
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
   glBlitFramebuffer(0, 0, width_, height_, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -671,7 +467,7 @@ void Renderer::blit_to_screen(int w, int h) const {
 
 void Renderer::read_rgb(std::vector<std::uint8_t>& out) const {
   out.resize(static_cast<std::size_t>(width_) * height_ * 3);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->frame_fbo);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->frame.fbo.id());
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, width_, height_, GL_RGB, GL_UNSIGNED_BYTE, out.data());
   glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -1,6 +1,7 @@
 #include "ballistic/display/screens.h"
 
 #include "gl_objects.h"
+#include "text_screen_shaders.h"
 
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
@@ -27,22 +28,12 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
   if (action == GLFW_PRESS) queues()[w].push_back({key, glfwGetTime()});
 }
 
-const char* kVert = R"(#version 330 core
-out vec2 v_uv;
-void main() {
-  vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
-  v_uv = vec2(p.x, 1.0 - p.y);
-  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}
-)";
-const char* kFrag = R"(#version 330 core
-in vec2 v_uv;
-out vec4 o;
-uniform sampler2D u_tex;
-void main() { o = texture(u_tex, v_uv); }
-)";
-
 }  // namespace
+
+// The text screen's GL objects, freed with it.
+struct TextScreen::Gl {
+  detail::GlObject texture, program, vao;
+};
 
 double display_time() { return glfwGetTime(); }
 
@@ -92,30 +83,27 @@ TextScreen::TextScreen(Window& window, const std::vector<std::string>& lines, in
                                     OIIO::ImageBufAlgo::TextAlignY::Center);
   std::vector<float> pixels(static_cast<std::size_t>(width_) * height_ * 4);
   img.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, pixels.data());
-  glGenTextures(1, &texture_);
-  glBindTexture(GL_TEXTURE_2D, texture_);
+  gl_ = std::make_unique<Gl>();
+  gl_->texture = detail::make_texture();
+  glBindTexture(GL_TEXTURE_2D, gl_->texture.id());
   glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width_, height_, 0, GL_RGBA, GL_FLOAT, pixels.data());
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  program_ = detail::link_program(kVert, kFrag);
-  glGenVertexArrays(1, &vao_);
+  gl_->program = detail::link_program(detail::kVert, detail::kFrag);
+  gl_->vao = detail::make_vertex_array();
 }
 
-TextScreen::~TextScreen() {
-  glDeleteTextures(1, &texture_);
-  glDeleteProgram(program_);
-  glDeleteVertexArrays(1, &vao_);
-}
+TextScreen::~TextScreen() = default;
 
 void TextScreen::show() {
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glViewport(0, 0, window_.width(), window_.height());
   glDisable(GL_DEPTH_TEST);
-  glUseProgram(program_);
+  glUseProgram(gl_->program.id());
   glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, texture_);
-  glUniform1i(glGetUniformLocation(program_, "u_tex"), 0);
-  glBindVertexArray(vao_);
+  glBindTexture(GL_TEXTURE_2D, gl_->texture.id());
+  glUniform1i(glGetUniformLocation(gl_->program.id(), "u_tex"), 0);
+  glBindVertexArray(gl_->vao.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);
   window_.swap();
   window_.poll();

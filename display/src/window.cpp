@@ -44,6 +44,8 @@ Window::Window(const WindowOptions& o) {
   glfwSwapInterval(1);
 }
 
+void Window::make_current() { glfwMakeContextCurrent(window_); }
+
 Window::~Window() {
   if (window_) glfwDestroyWindow(window_);
 }

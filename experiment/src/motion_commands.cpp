@@ -36,10 +36,8 @@ auto about(const fs::path& file, F&& f) -> decltype(f()) {
   }
 }
 
-stimulus::SourceJump load_source(const fs::path& file, double clearance) {
+stimulus::SourceJump load_source(const fs::path& file, const stimulus::SourceJumpOptions& options) {
   stimulus::Motion m = stimulus::read_bvh(file);
-  stimulus::SourceJumpOptions options;
-  options.flight.clearance = clearance;
   return about(file, [&] { return stimulus::prepare_source(std::move(m), options); });
 }
 
@@ -96,99 +94,108 @@ void check_output_path(const fs::path& out) {
     throw CommandError(out.string() + ": folder " + parent.string() + " does not exist");
 }
 
+void add_synth_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("synth", "Write the 7 built-in synthetic jumps as BVH (jump01.bvh ... jump07.bvh)");
+  auto out = std::make_shared<std::string>();
+  cmd->add_option("--out", *out, "Folder to write them into (created if missing)")->required();
+  cmd->callback([out] {
+    std::error_code ec;
+    fs::create_directories(*out, ec);
+    if (ec) throw CommandError(*out + ": cannot create folder (" + ec.message() + ")");
+    const int n = static_cast<int>(stimulus::builtin_jump_params().size());
+    for (int i = 1; i <= n; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "jump%02d.bvh", i);
+      core::write_file_atomically(fs::path(*out) / name, stimulus::format_bvh(stimulus::builtin_jump(i)));
+    }
+    std::printf("wrote %d built-in jumps to %s\n", n, out->c_str());
+  });
+}
+
+void add_inspect_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("inspect", "Describe a BVH jump: frames, flight phase, takeoff velocity");
+  struct Args { std::string file; bool json = false; stimulus::SourceJumpOptions options; };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("FILE", a->file, "BVH file")->required();
+  cmd->add_flag("--json", a->json, "Print one JSON object");
+  cmd->add_option("--clearance", a->options.flight.clearance, "Flight threshold above the ground, metres")
+      ->capture_default_str()->check(CLI::Range(0.001, 1.0));
+  cmd->callback([a] {
+    const stimulus::SourceJump s = load_source(a->file, a->options);
+    const json j = describe(a->file, s);
+    if (a->json) std::printf("%s\n", j.dump(2).c_str());
+    else print_summary(j);
+  });
+}
+
+struct PerturbArgs {
+  std::string file, out, error;
+  double magnitude = NAN, vertical = NAN, fps = 0.0;
+};
+
+stimulus::ErrorSpec perturb_spec(const PerturbArgs& a) {
+  const stimulus::ErrorVariety variety = stimulus::parse_variety(a.error);
+  if (variety != stimulus::ErrorVariety::Composite && !std::isnan(a.vertical))
+    throw CommandError("--vertical goes only with --error composite");
+  using stimulus::ErrorSpec;
+  switch (variety) {
+    case stimulus::ErrorVariety::Horizontal: return ErrorSpec::horizontal_error(a.magnitude);
+    case stimulus::ErrorVariety::Vertical: return ErrorSpec::vertical_error(a.magnitude);
+    case stimulus::ErrorVariety::Gravity: return ErrorSpec::gravity_error(a.magnitude);
+    default:
+      if (std::isnan(a.vertical)) throw CommandError("--error composite needs --vertical E2 (m/s)");
+      return ErrorSpec::composite_error(a.magnitude, a.vertical);
+  }
+}
+
+void add_perturb_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("perturb", "Add a physics error to a jump's flight phase (paper appendix)");
+  auto a = std::make_shared<PerturbArgs>();
+  cmd->add_option("FILE", a->file, "Source BVH file")->required();
+  cmd->add_option("--error", a->error, "horizontal, vertical, gravity or composite")
+      ->required()->check(CLI::IsMember({"horizontal", "vertical", "gravity", "composite"}));
+  cmd->add_option("--magnitude", a->magnitude,
+                  "m/s for horizontal and vertical (composite: the horizontal part); for gravity the new "
+                  "constant G' in m/s^2, e.g. -12")->required();
+  cmd->add_option("--vertical", a->vertical, "Composite only: the vertical part, m/s");
+  cmd->add_option("--out", a->out, "Output BVH file")->required();
+  cmd->add_option("--fps", a->fps, "Resample the output to this rate, Hz (default: the capture rate)");
+  cmd->callback([a] {
+    const stimulus::ErrorSpec spec = perturb_spec(*a);
+    if (a->fps < 0.0 || !std::isfinite(a->fps)) throw CommandError("--fps must be a positive rate in Hz");
+    validate(spec);
+    check_output_path(a->out);
+    const stimulus::SourceJump s = load_source(a->file, {});
+    stimulus::Motion out = about(a->file, [&] { return stimulus::apply_error(s, spec); });
+    if (a->fps > 0.0) out = resample(out, a->fps);
+    core::write_file_atomically(a->out, stimulus::format_bvh(out));
+    std::printf("wrote %s: %s error, %d frames at %.1f Hz\n", a->out.c_str(), std::string(stimulus::variety_name(spec.variety)).c_str(),
+                out.frames, out.fps());
+  });
+}
+
+void add_sphere_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("sphere", "Write the centre-of-mass path of a motion as a one-joint sphere BVH");
+  struct Args { std::string file, out; };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("FILE", a->file, "BVH file")->required();
+  cmd->add_option("--out", a->out, "Output BVH file")->required();
+  cmd->callback([a] {
+    check_output_path(a->out);
+    const stimulus::Motion m = stimulus::read_bvh(a->file);
+    const stimulus::Motion s = about(a->file, [&] { return stimulus::sphere_motion(m); });
+    core::write_file_atomically(a->out, stimulus::format_bvh(s));
+    std::printf("wrote %s: sphere on the centre-of-mass path, %d frames\n", a->out.c_str(), s.frames);
+  });
+}
+
 }  // namespace
 
 void add_motion_commands(CLI::App& app) {
-  // synth
-  {
-    auto* cmd = app.add_subcommand("synth", "Write the 7 built-in synthetic jumps as BVH (jump01.bvh ... jump07.bvh)");
-    auto out = std::make_shared<std::string>();
-    cmd->add_option("--out", *out, "Folder to write them into (created if missing)")->required();
-    cmd->callback([out] {
-      std::error_code ec;
-      fs::create_directories(*out, ec);
-      if (ec) throw CommandError(*out + ": cannot create folder (" + ec.message() + ")");
-      const int n = static_cast<int>(stimulus::builtin_jump_params().size());
-      for (int i = 1; i <= n; ++i) {
-        char name[32];
-        std::snprintf(name, sizeof name, "jump%02d.bvh", i);
-        core::write_file_atomically(fs::path(*out) / name, stimulus::format_bvh(stimulus::builtin_jump(i)));
-      }
-      std::printf("wrote %d built-in jumps to %s\n", n, out->c_str());
-    });
-  }
-  // inspect
-  {
-    auto* cmd = app.add_subcommand("inspect", "Describe a BVH jump: frames, flight phase, takeoff velocity");
-    struct Args { std::string file; bool json = false; double clearance = 0.07; };
-    auto a = std::make_shared<Args>();
-    cmd->add_option("FILE", a->file, "BVH file")->required();
-    cmd->add_flag("--json", a->json, "Print one JSON object");
-    cmd->add_option("--clearance", a->clearance, "Flight threshold above the ground, metres")
-        ->capture_default_str()->check(CLI::Range(0.001, 1.0));
-    cmd->callback([a] {
-      const stimulus::SourceJump s = load_source(a->file, a->clearance);
-      const json j = describe(a->file, s);
-      if (a->json) std::printf("%s\n", j.dump(2).c_str());
-      else print_summary(j);
-    });
-  }
-  // perturb
-  {
-    auto* cmd = app.add_subcommand("perturb", "Add a physics error to a jump's flight phase (paper appendix)");
-    struct Args {
-      std::string file, out, error;
-      double magnitude = NAN, vertical = NAN, fps = 0.0;
-    };
-    auto a = std::make_shared<Args>();
-    cmd->add_option("FILE", a->file, "Source BVH file")->required();
-    cmd->add_option("--error", a->error, "horizontal, vertical, gravity or composite")
-        ->required()->check(CLI::IsMember({"horizontal", "vertical", "gravity", "composite"}));
-    cmd->add_option("--magnitude", a->magnitude,
-                    "m/s for horizontal and vertical (composite: the horizontal part); for gravity the new "
-                    "constant G' in m/s^2, e.g. -12")->required();
-    cmd->add_option("--vertical", a->vertical, "Composite only: the vertical part, m/s");
-    cmd->add_option("--out", a->out, "Output BVH file")->required();
-    cmd->add_option("--fps", a->fps, "Resample the output to this rate, Hz (default: the capture rate)");
-    cmd->callback([a] {
-      const stimulus::ErrorVariety variety = stimulus::parse_variety(a->error);
-      stimulus::ErrorSpec spec;
-      switch (variety) {
-        case stimulus::ErrorVariety::Horizontal: spec = stimulus::ErrorSpec::horizontal_error(a->magnitude); break;
-        case stimulus::ErrorVariety::Vertical: spec = stimulus::ErrorSpec::vertical_error(a->magnitude); break;
-        case stimulus::ErrorVariety::Gravity: spec = stimulus::ErrorSpec::gravity_error(a->magnitude); break;
-        default:
-          if (std::isnan(a->vertical)) throw CommandError("--error composite needs --vertical E2 (m/s)");
-          spec = stimulus::ErrorSpec::composite_error(a->magnitude, a->vertical);
-      }
-      if (variety != stimulus::ErrorVariety::Composite && !std::isnan(a->vertical))
-        throw CommandError("--vertical goes only with --error composite");
-      if (a->fps < 0.0 || !std::isfinite(a->fps)) throw CommandError("--fps must be a positive rate in Hz");
-      validate(spec);
-      check_output_path(a->out);
-      const stimulus::SourceJump s = load_source(a->file, 0.07);
-      stimulus::Motion out = about(a->file, [&] { return stimulus::apply_error(s, spec); });
-      if (a->fps > 0.0) out = resample(out, a->fps);
-      core::write_file_atomically(a->out, stimulus::format_bvh(out));
-      std::printf("wrote %s: %s error, %d frames at %.1f Hz\n", a->out.c_str(), std::string(stimulus::variety_name(variety)).c_str(),
-                  out.frames, out.fps());
-    });
-  }
-  // sphere
-  {
-    auto* cmd = app.add_subcommand("sphere", "Write the centre-of-mass path of a motion as a one-joint sphere BVH");
-    struct Args { std::string file, out; };
-    auto a = std::make_shared<Args>();
-    cmd->add_option("FILE", a->file, "BVH file")->required();
-    cmd->add_option("--out", a->out, "Output BVH file")->required();
-    cmd->callback([a] {
-      check_output_path(a->out);
-      const stimulus::Motion m = stimulus::read_bvh(a->file);
-      const stimulus::Motion s = about(a->file, [&] { return stimulus::sphere_motion(m); });
-      core::write_file_atomically(a->out, stimulus::format_bvh(s));
-      std::printf("wrote %s: sphere on the centre-of-mass path, %d frames\n", a->out.c_str(), s.frames);
-    });
-  }
+  add_synth_command(app);
+  add_inspect_command(app);
+  add_perturb_command(app);
+  add_sphere_command(app);
 }
 
 }  // namespace ballistic::experiment

@@ -26,120 +26,139 @@ StudyConfig load(const std::string& path) {
   }
 }
 
+struct SimulateArgs {
+  std::string config, out;
+  int participants = 12;
+  long long seed = -1;
+  bool resume = false, force = false;
+  int threads = 2;
+};
+
+// Runs every simulated participant on a.threads threads, with a progress bar on a terminal;
+// the first failure is rethrown once all threads are done. Returns the trials logged.
+long simulate_participants(const SimulateArgs& a, const StudyConfig& c, const Sources& sources) {
+  std::atomic<int> next{0}, done{0};
+  std::atomic<long> trials{0};
+  std::mutex error_mutex;
+  std::string error;
+  const bool tty = ::isatty(STDERR_FILENO);
+  const auto progress = [&] {
+    if (!tty) return;
+    const int d = done.load();
+    const int width = 30, filled = width * d / a.participants;
+    std::fprintf(stderr, "\r[%.*s%*s] %d/%d participants, %ld trials", filled, "##############################", width - filled, "", d,
+                 a.participants, trials.load());
+  };
+  const auto worker = [&] {
+    for (int p; (p = next++) < a.participants;) {
+      char id[32];
+      std::snprintf(id, sizeof id, "sim-%03d", p + 1);
+      try {
+        auto responder = make_simulated_responder(c, p);
+        SessionOptions o;
+        o.out = a.out;
+        o.participant = id;
+        o.participant_index = p;
+        o.resume = a.resume;
+        o.force = a.force;
+        o.on_trial = [&](int) { if (++trials % 200 == 0) progress(); };
+        const auto r = run_session(c, sources, *responder, o);
+        if (!r.warning.empty()) std::fprintf(stderr, "\nwarning: %s\n", r.warning.c_str());
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error.empty()) error = std::string(id) + ": " + e.what();
+      }
+      ++done;
+      progress();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::min(a.threads, a.participants); ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (tty) std::fprintf(stderr, "\n");
+  if (!error.empty()) throw CommandError(error);
+  return trials.load();
+}
+
+void add_simulate_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("simulate", "Run a whole study headless with simulated participants");
+  auto a = std::make_shared<SimulateArgs>();
+  cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
+  cmd->add_option("--participants", a->participants, "Simulated participants")->capture_default_str()->check(CLI::Range(1, 10000));
+  cmd->add_option("--out", a->out, "Output folder")->required();
+  cmd->add_option("--seed", a->seed, "Replace the config's seed");
+  cmd->add_flag("--resume", a->resume, "Continue each participant's latest session from its log");
+  cmd->add_flag("--force", a->force, "Resume even if the config changed");
+  cmd->add_option("--threads", a->threads, "Worker threads")->capture_default_str()->check(CLI::Range(1, 64));
+  cmd->callback([a] {
+    StudyConfig c = load(a->config);
+    if (a->seed >= 0) c.seed = static_cast<std::uint64_t>(a->seed);
+    const long trials = simulate_participants(*a, c, load_sources(c));
+    std::printf("simulated %d participants of %s into %s (%ld trials)\n", a->participants, c.name.c_str(), a->out.c_str(), trials);
+  });
+}
+
+void add_run_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "Run a study with a participant at the display");
+  struct Args { std::string config, participant, out; bool resume = false, force = false; };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
+  cmd->add_option("--participant", a->participant, "Participant id: letters, digits, '-' and '_'")->required();
+  cmd->add_option("--out", a->out, "Output folder")->required();
+  cmd->add_flag("--resume", a->resume, "Continue the participant's latest session from its log");
+  cmd->add_flag("--force", a->force, "Resume even if the config changed");
+  cmd->callback([a] {
+    if (!logging::valid_participant_id(a->participant))
+      throw CommandError("participant id '" + a->participant + "' may hold only letters, digits, '-' and '_' (1-64 of them)");
+    const StudyConfig c = load(a->config);
+    const Sources sources = load_sources(c);
+    display::WindowOptions wo;
+    wo.width = c.width;
+    wo.height = c.height;
+    wo.fullscreen = c.fullscreen;
+    wo.monitor = c.monitor;
+    wo.title = "ballistic: " + c.name;
+    display::Window window(wo);
+    auto responder = make_human_responder(c, window);
+    SessionOptions o;
+    o.out = a->out;
+    o.participant = a->participant;
+    o.resume = a->resume;
+    o.force = a->force;
+    o.mode = "run";
+    const auto r = run_session(c, sources, *responder, o);
+    if (!r.warning.empty()) std::fprintf(stderr, "warning: %s\n", r.warning.c_str());
+    std::printf("%s: %d trials, %s\n", r.dir.string().c_str(), r.trials, r.aborted ? "stopped by the participant (resume with --resume)" : "complete");
+  });
+}
+
+void add_report_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("report", "Thresholds, tables like the paper's and plots from a study's sessions");
+  struct Args { std::string dir, out; ReportOptions options; };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("DIR", a->dir, "Folder of session logs (simulate's or run's --out)")->required();
+  cmd->add_option("--out", a->out, "Report folder")->required();
+  cmd->add_option("--target-dprime", a->options.target_dprime, "Threshold at this d'")->capture_default_str()->check(CLI::Range(0.01, 5.0));
+  cmd->add_option("--bootstrap", a->options.bootstrap, "Bootstrap samples")->capture_default_str()->check(CLI::Range(20, 100000));
+  cmd->callback([a] {
+    const auto rows = write_report(a->dir, a->out, a->options);
+    std::printf("%-10s %-7s %22s %26s %8s %12s\n", "condition", "render", "threshold", "95% interval", "trials", "paper");
+    for (const auto& c : rows) {
+      char paper[32] = "-";
+      if (c.has_paper) std::snprintf(paper, sizeof paper, "%.3f", c.paper);
+      std::printf("%-10s %-7s %14.3f %-7s [%9.3f, %9.3f] %8d %12s\n", c.id.c_str(), c.render.c_str(), c.threshold, c.unit.c_str(),
+                  c.threshold_ci[0], c.threshold_ci[1], c.n_trials, paper);
+    }
+    std::printf("report written to %s (report.md, report.json, fits.png, staircases.png, trials.csv)\n", a->out.c_str());
+  });
+}
+
 }  // namespace
 
 void add_study_commands(CLI::App& app) {
-  {
-    auto* cmd = app.add_subcommand("simulate", "Run a whole study headless with simulated participants");
-    struct Args { std::string config, out; int participants = 12; long long seed = -1; bool resume = false, force = false; int threads = 2; };
-    auto a = std::make_shared<Args>();
-    cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
-    cmd->add_option("--participants", a->participants, "Simulated participants")->capture_default_str()->check(CLI::Range(1, 10000));
-    cmd->add_option("--out", a->out, "Output folder")->required();
-    cmd->add_option("--seed", a->seed, "Replace the config's seed");
-    cmd->add_flag("--resume", a->resume, "Continue each participant's latest session from its log");
-    cmd->add_flag("--force", a->force, "Resume even if the config changed");
-    cmd->add_option("--threads", a->threads, "Worker threads")->capture_default_str()->check(CLI::Range(1, 64));
-    cmd->callback([a] {
-      StudyConfig c = load(a->config);
-      if (a->seed >= 0) c.seed = static_cast<std::uint64_t>(a->seed);
-      const Sources sources = load_sources(c);
-      std::atomic<int> next{0}, done{0};
-      std::atomic<long> trials{0};
-      std::mutex error_mutex;
-      std::string error;
-      const bool tty = ::isatty(STDERR_FILENO);
-      const auto progress = [&] {
-        if (!tty) return;
-        const int d = done.load();
-        const int width = 30, filled = width * d / a->participants;
-        std::fprintf(stderr, "\r[%.*s%*s] %d/%d participants, %ld trials", filled, "##############################",
-                     width - filled, "", d, a->participants, trials.load());
-      };
-      const auto worker = [&] {
-        for (int p; (p = next++) < a->participants;) {
-          char id[32];
-          std::snprintf(id, sizeof id, "sim-%03d", p + 1);
-          try {
-            auto responder = make_simulated_responder(c, p);
-            SessionOptions o;
-            o.out = a->out;
-            o.participant = id;
-            o.participant_index = p;
-            o.resume = a->resume;
-            o.force = a->force;
-            o.on_trial = [&](int) { if (++trials % 200 == 0) progress(); };
-            const auto r = run_session(c, sources, *responder, o);
-            if (!r.warning.empty()) std::fprintf(stderr, "\nwarning: %s\n", r.warning.c_str());
-          } catch (const std::exception& e) {
-            std::lock_guard<std::mutex> lock(error_mutex);
-            if (error.empty()) error = std::string(id) + ": " + e.what();
-          }
-          ++done;
-          progress();
-        }
-      };
-      std::vector<std::thread> pool;
-      for (int t = 0; t < std::min(a->threads, a->participants); ++t) pool.emplace_back(worker);
-      for (auto& t : pool) t.join();
-      if (tty) std::fprintf(stderr, "\n");
-      if (!error.empty()) throw CommandError(error);
-      std::printf("simulated %d participants of %s into %s (%ld trials)\n", a->participants, c.name.c_str(), a->out.c_str(), trials.load());
-    });
-  }
-  {
-    auto* cmd = app.add_subcommand("run", "Run a study with a participant at the display");
-    struct Args { std::string config, participant, out; bool resume = false, force = false; };
-    auto a = std::make_shared<Args>();
-    cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
-    cmd->add_option("--participant", a->participant, "Participant id: letters, digits, '-' and '_'")->required();
-    cmd->add_option("--out", a->out, "Output folder")->required();
-    cmd->add_flag("--resume", a->resume, "Continue the participant's latest session from its log");
-    cmd->add_flag("--force", a->force, "Resume even if the config changed");
-    cmd->callback([a] {
-      if (!logging::valid_participant_id(a->participant))
-        throw CommandError("participant id '" + a->participant + "' may hold only letters, digits, '-' and '_' (1-64 of them)");
-      const StudyConfig c = load(a->config);
-      const Sources sources = load_sources(c);
-      display::WindowOptions wo;
-      wo.width = c.width;
-      wo.height = c.height;
-      wo.fullscreen = c.fullscreen;
-      wo.monitor = c.monitor;
-      wo.title = "ballistic: " + c.name;
-      display::Window window(wo);
-      auto responder = make_human_responder(c, window);
-      SessionOptions o;
-      o.out = a->out;
-      o.participant = a->participant;
-      o.resume = a->resume;
-      o.force = a->force;
-      o.mode = "run";
-      const auto r = run_session(c, sources, *responder, o);
-      if (!r.warning.empty()) std::fprintf(stderr, "warning: %s\n", r.warning.c_str());
-      std::printf("%s: %d trials, %s\n", r.dir.string().c_str(), r.trials, r.aborted ? "stopped by the participant (resume with --resume)" : "complete");
-    });
-  }
-  {
-    auto* cmd = app.add_subcommand("report", "Thresholds, tables like the paper's and plots from a study's sessions");
-    struct Args { std::string dir, out; ReportOptions options; };
-    auto a = std::make_shared<Args>();
-    cmd->add_option("DIR", a->dir, "Folder of session logs (simulate's or run's --out)")->required();
-    cmd->add_option("--out", a->out, "Report folder")->required();
-    cmd->add_option("--target-dprime", a->options.target_dprime, "Threshold at this d'")->capture_default_str()->check(CLI::Range(0.01, 5.0));
-    cmd->add_option("--bootstrap", a->options.bootstrap, "Bootstrap samples")->capture_default_str()->check(CLI::Range(20, 100000));
-    cmd->callback([a] {
-      const auto rows = write_report(a->dir, a->out, a->options);
-      std::printf("%-10s %-7s %22s %26s %8s %12s\n", "condition", "render", "threshold", "95% interval", "trials", "paper");
-      for (const auto& c : rows) {
-        char paper[32] = "-";
-        if (c.has_paper) std::snprintf(paper, sizeof paper, "%.3f", c.paper);
-        std::printf("%-10s %-7s %14.3f %-7s [%9.3f, %9.3f] %8d %12s\n", c.id.c_str(), c.render.c_str(), c.threshold, c.unit.c_str(),
-                    c.threshold_ci[0], c.threshold_ci[1], c.n_trials, paper);
-      }
-      std::printf("report written to %s (report.md, report.json, fits.png, staircases.png, trials.csv)\n", a->out.c_str());
-    });
-  }
+  add_simulate_command(app);
+  add_run_command(app);
+  add_report_command(app);
 }
 
 }  // namespace ballistic::experiment

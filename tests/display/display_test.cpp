@@ -8,11 +8,14 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include <epoxy/gl.h>
+
 #include "ballistic/display/offscreen.h"
 #include "ballistic/display/presenter.h"
 #include "ballistic/display/renderer.h"
 #include "ballistic/display/window.h"
 #include "ballistic/stimulus/synthetic.h"
+#include "gl_objects.h"  // display/src: the module's own GL helpers
 
 using namespace ballistic::stimulus;
 using namespace ballistic::display;
@@ -258,7 +261,7 @@ TEST(Render, BadSizesAreRefused) {
 // Each frame redraws only where the figure and its shadow can be: what the previous frame drew
 // must be gone, so a reused renderer gives exactly what a fresh one does.
 TEST(Render, AFrameLeavesNoTraceInTheNext) {
-  offscreen();  // a current context
+  offscreen().make_current();
   const Track track = make_track(builtin_jump(1));
   const SceneOptions o;  // shadows, blur and anti-aliasing on
   Renderer reused(kW, kH, o), fresh(kW, kH, o);
@@ -271,4 +274,82 @@ TEST(Render, AFrameLeavesNoTraceInTheNext) {
   fresh.read_rgb(expected);
   EXPECT_NE(before, after);
   EXPECT_EQ(after, expected);
+}
+
+namespace {
+
+// Live GL objects of each kind in this context, found by asking about every name up to 4096.
+struct GlCounts {
+  int buffers = 0, vertex_arrays = 0, textures = 0, framebuffers = 0, renderbuffers = 0, programs = 0, shaders = 0;
+  int total() const { return buffers + vertex_arrays + textures + framebuffers + renderbuffers + programs + shaders; }
+  friend bool operator==(const GlCounts&, const GlCounts&) = default;
+};
+
+GlCounts live_gl_objects() {
+  GlCounts c;
+  for (GLuint n = 1; n < 4096; ++n) {
+    c.buffers += glIsBuffer(n) == GL_TRUE;
+    c.vertex_arrays += glIsVertexArray(n) == GL_TRUE;
+    c.textures += glIsTexture(n) == GL_TRUE;
+    c.framebuffers += glIsFramebuffer(n) == GL_TRUE;
+    c.renderbuffers += glIsRenderbuffer(n) == GL_TRUE;
+    c.programs += glIsProgram(n) == GL_TRUE;
+    c.shaders += glIsShader(n) == GL_TRUE;
+  }
+  return c;
+}
+
+}  // namespace
+
+// The shadow map is made after the programs, meshes and instance buffers: a shadow size the
+// renderer refuses there makes the constructor throw half-way, and what it made must go.
+TEST(GlObjects, ARendererThatThrowsHalfWayLeavesNothingAllocated) {
+  offscreen().make_current();
+  const GlCounts before = live_gl_objects();
+  {
+    const Renderer alive(kW, kH, SceneOptions{});
+    const GlCounts during = live_gl_objects();
+    EXPECT_GE(during.programs - before.programs, 6);
+    EXPECT_GE(during.framebuffers - before.framebuffers, 4);
+    EXPECT_GE(during.textures - before.textures, 3);
+    EXPECT_GE(during.buffers - before.buffers, 10);
+  }
+  EXPECT_EQ(live_gl_objects(), before) << "a destroyed renderer keeps objects";
+  SceneOptions o;
+  o.shadow_size = 32;
+  try {
+    Renderer failing(kW, kH, o);
+    FAIL() << "a shadow size of 32 texels was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("shadow size"), std::string::npos) << e.what();
+  }
+  const GlCounts after = live_gl_objects();
+  EXPECT_EQ(after.total(), before.total()) << "programs " << after.programs - before.programs << ", buffers "
+                                           << after.buffers - before.buffers << ", vertex arrays "
+                                           << after.vertex_arrays - before.vertex_arrays << " left behind";
+}
+
+TEST(GlObjects, ShaderFailuresCarryTheDriversLog) {
+  offscreen().make_current();
+  const GlCounts before = live_gl_objects();
+  const char* vs = "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n";
+  // Compiles, but a program needs a main(): the linker says so.
+  const char* fs_without_main = "#version 330 core\nout vec4 o;\nvoid shade_only() { o = vec4(1.0); }\n";
+  try {
+    ballistic::display::detail::link_program(vs, fs_without_main);
+    FAIL() << "linked";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("does not link"), std::string::npos) << what;
+    EXPECT_NE(what.find("main"), std::string::npos) << "no driver log in: " << what;
+  }
+  try {
+    ballistic::display::detail::link_program(vs, "#version 330 core\nvoid main() { undeclared_thing = 1.0; }\n");
+    FAIL() << "compiled";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("fragment shader does not compile"), std::string::npos) << what;
+    EXPECT_NE(what.find("undeclared_thing"), std::string::npos) << "no driver log in: " << what;
+  }
+  EXPECT_EQ(live_gl_objects(), before);
 }

@@ -24,6 +24,9 @@ class Offscreen {
   Image render(const Track& track, double t, int width, int height, const SceneOptions& options = {});
   // N evenly spaced frames from first to last, tiled into one width x height image.
   Image contact_sheet(const Track& track, int count, int width, int height, const SceneOptions& options = {});
+  // Makes its context current, for drawing with a Renderer of one's own (render and
+  // contact_sheet do it themselves).
+  void make_current() { window_.make_current(); }
 
  private:
   Window window_;

@@ -45,9 +45,15 @@ class Renderer {
   struct Gl;
   struct Region { int x = 0, y = 0, w = 0, h = 0; };  // GL pixels, origin bottom left
 
+  struct Reach;  // where a frame's figure and its shadow can be
   // Poses of every sub-frame into the instance buffers, their bounding box, and the screen
   // rectangle that the figure and its shadow can reach.
   void fill_instances(const Track& track, double t);
+  // How many balls (big, small) and limbs a sub-frame has; the scratch buffers sized for them.
+  void count_parts(const Track& track);
+  // Sub-frame `subframe` at time t (s) into the instance data, and into `reach`.
+  void pose_subframe(const Track& track, int subframe, double t, Reach& reach);
+  void upload_instances();
   // Draws sky and ground into regions `r` and `shadowed` of the multisampled scene (the
   // figure's shadow in `shadowed`) and, with subframes > 0, the figure into `r`.
   void draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp);

@@ -3,6 +3,7 @@
 // once per screen, never per frame.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,8 +41,9 @@ class TextScreen {
   void show();  // draws and flips
 
  private:
+  struct Gl;
   Window& window_;
-  unsigned texture_ = 0, program_ = 0, vao_ = 0;
+  std::unique_ptr<Gl> gl_;
   int width_ = 0, height_ = 0;
 };
 

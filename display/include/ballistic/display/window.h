@@ -36,6 +36,8 @@ class Window {
   // The monitor's refresh rate in Hz; 60 when the display does not say (Xvfb).
   double refresh_rate() const;
   void swap();
+  // Makes this window's context the calling thread's current one (a new window's already is).
+  void make_current();
   void poll();
   bool should_close() const;
 

@@ -1,0 +1,62 @@
+// GLSL of the sky-and-ground program. For the renderer's own use.
+#pragma once
+
+namespace ballistic::display::detail {
+
+// Sky and ground in one pass over the pixels, so no clear is needed: each pixel's camera ray
+// eye + t * ray meets the ground square (half-size u_half_size, m) or the sky at the far plane.
+// The ray, and what is linear in it (light-space x and y, view-space z), interpolate linearly
+// across the screen before the perspective divide, so a pixel only finds t. The ground is a
+// checker with lines, lit by the light unless the shadow map says a sub-frame's figure is in
+// the way: u_cover_weights averages the channels of the sub-frames drawn (all zero: none); the
+// map's border is uncovered.
+inline constexpr const char* kGroundVert = R"(#version 330 core
+uniform mat4 u_inv_vp;
+uniform vec3 u_eye;
+uniform mat4 u_light_vp;
+uniform vec4 u_view_z;
+noperspective out vec3 v_ray;
+noperspective out vec3 v_light_z;  // light x, y and view z per unit of t
+void main() {
+  vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2) * 2.0 - 1.0;
+  vec4 far = u_inv_vp * vec4(p, 1.0, 1.0);
+  v_ray = far.xyz - u_eye * far.w;
+  v_light_z = vec3((mat3(u_light_vp) * v_ray).xy, dot(u_view_z.xyz, v_ray));
+  gl_Position = vec4(p, 0.0, 1.0);
+}
+)";
+
+inline constexpr const char* kGroundFrag = R"(
+noperspective in vec3 v_ray;
+noperspective in vec3 v_light_z;
+uniform vec3 u_eye, u_sky, u_base_light;  // u_base_light: (ambient, lit diffuse) factors
+uniform vec3 u_eye_light_z;               // light x, y and view z of the eye
+uniform vec2 u_depth;
+uniform vec4 u_cover_weights;
+uniform float u_half_size;
+uniform sampler2D u_shadow;
+out vec4 o_colour;
+void main() {
+  float t = -u_eye.y / v_ray.y;
+  vec2 p = u_eye.xz + t * v_ray.xz;
+  if (!(t > 0.0) || max(abs(p.x), abs(p.y)) > u_half_size) {
+    o_colour = vec4(u_sky, 1.0);
+    gl_FragDepth = 1.0;
+    return;
+  }
+  vec2 g = floor(p / 0.5);
+  vec3 base = mix(vec3(0.40, 0.48, 0.36), vec3(0.56, 0.63, 0.50), mod(g.x + g.y, 2.0));
+  vec2 f = abs(fract(p) - 0.5);
+  if (max(f.x, f.y) > 0.488) base *= 0.75;
+  vec3 l = u_eye_light_z + t * v_light_z;
+#ifdef SHADOWED
+  float shadow = dot(texture(u_shadow, l.xy * 0.5 + 0.5), u_cover_weights);
+#else
+  float shadow = 0.0;
+#endif
+  o_colour = vec4(base * (u_base_light.x + u_base_light.y * (1.0 - shadow)), 1.0);
+  gl_FragDepth = clamp(0.5 - 0.5 * (u_depth.x + u_depth.y / l.z), 0.0, 1.0);
+}
+)";
+
+}  // namespace ballistic::display::detail
