@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkgconf git
+  build-essential cmake pkgconf git ccache python3
   libglm-dev libeigen3-dev libceres-dev
   libglfw3-dev libepoxy-dev libopenimageio-dev fonts-dejavu-core
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev

@@ -40,9 +40,16 @@ ballistic_test_suite(staircase_tests LIBS ballistic::staircase SOURCES
   staircase/staircase_test.cpp staircase/convergence_test.cpp staircase/state_test.cpp staircase/observer_test.cpp)
 ballistic_test_suite(analysis_tests LIBS ballistic::analysis SOURCES
   analysis/fit_test.cpp analysis/detection_metric_test.cpp)
+ballistic_test_suite(logging_tests LIBS ballistic::logging nlohmann_json::nlohmann_json SOURCES logging/log_test.cpp)
 # Display tests need a display: scripts/test.sh runs CTest under xvfb-run.
 ballistic_test_suite(display_tests LIBS ballistic::display PkgConfig::EPOXY SOURCES display/display_test.cpp GL SERIAL)
 # The GL-object tests reach the display module's private helpers.
 target_include_directories(display_tests PRIVATE ${PROJECT_SOURCE_DIR}/display/src)
 ballistic_test_suite(cli_tests LIBS nlohmann_json::nlohmann_json SOURCES cli/cli_test.cpp PROGRAM GL)
 ballistic_test_suite(study_tests LIBS nlohmann_json::nlohmann_json SOURCES experiment/study_test.cpp PROGRAM GL SERIAL)
+
+# The module layout of DESIGN.md: who may include whom, umbrella headers, function lengths.
+foreach(check dependencies umbrellas functions)
+  add_test(NAME Layout.${check} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layout/layout_test.py ${PROJECT_SOURCE_DIR} ${check})
+endforeach()
+ballistic_test_suite(umbrella_tests LIBS ballistic::experiment SOURCES layout/umbrella_test.cpp)

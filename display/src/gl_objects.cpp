@@ -7,19 +7,12 @@
 namespace ballistic::display::detail {
 namespace {
 
-std::string shader_log(GLuint s) {
+// The driver's info log of a shader or program (glGetShaderiv/InfoLog or the Program pair).
+std::string info_log(GLuint id, void (*get_iv)(GLuint, GLenum, GLint*), void (*get_log)(GLuint, GLsizei, GLsizei*, GLchar*)) {
   GLint length = 0;
-  glGetShaderiv(s, GL_INFO_LOG_LENGTH, &length);
+  get_iv(id, GL_INFO_LOG_LENGTH, &length);
   std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-  glGetShaderInfoLog(s, length, nullptr, log.data());
-  return log.c_str();
-}
-
-std::string program_log(GLuint p) {
-  GLint length = 0;
-  glGetProgramiv(p, GL_INFO_LOG_LENGTH, &length);
-  std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-  glGetProgramInfoLog(p, length, nullptr, log.data());
+  get_log(id, length, nullptr, log.data());
   return log.c_str();
 }
 
@@ -30,7 +23,7 @@ GlObject compile(GLenum type, const char* src) {
   GLint ok = 0;
   glGetShaderiv(s.id(), GL_COMPILE_STATUS, &ok);
   if (!ok)
-    throw std::runtime_error(std::string(type == GL_VERTEX_SHADER ? "vertex" : "fragment") + " shader does not compile: " + shader_log(s.id()));
+    throw std::runtime_error(std::string(type == GL_VERTEX_SHADER ? "vertex" : "fragment") + " shader does not compile: " + info_log(s.id(), glGetShaderiv, glGetShaderInfoLog));
   return s;
 }
 
@@ -67,35 +60,20 @@ void GlObject::reset() {
   id_ = 0;
 }
 
-GlObject make_buffer() {
+namespace {
+// glGen* all have this shape.
+GlObject generated(GlKind kind, void (*generate)(GLsizei, GLuint*)) {
   GLuint id = 0;
-  glGenBuffers(1, &id);
-  return {GlKind::Buffer, id};
+  generate(1, &id);
+  return {kind, id};
 }
+}  // namespace
 
-GlObject make_vertex_array() {
-  GLuint id = 0;
-  glGenVertexArrays(1, &id);
-  return {GlKind::VertexArray, id};
-}
-
-GlObject make_texture() {
-  GLuint id = 0;
-  glGenTextures(1, &id);
-  return {GlKind::Texture, id};
-}
-
-GlObject make_framebuffer() {
-  GLuint id = 0;
-  glGenFramebuffers(1, &id);
-  return {GlKind::Framebuffer, id};
-}
-
-GlObject make_renderbuffer() {
-  GLuint id = 0;
-  glGenRenderbuffers(1, &id);
-  return {GlKind::Renderbuffer, id};
-}
+GlObject make_buffer() { return generated(GlKind::Buffer, glGenBuffers); }
+GlObject make_vertex_array() { return generated(GlKind::VertexArray, glGenVertexArrays); }
+GlObject make_texture() { return generated(GlKind::Texture, glGenTextures); }
+GlObject make_framebuffer() { return generated(GlKind::Framebuffer, glGenFramebuffers); }
+GlObject make_renderbuffer() { return generated(GlKind::Renderbuffer, glGenRenderbuffers); }
 
 GlObject link_program(const char* vs, const char* fs) {
   const GlObject v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
@@ -107,7 +85,7 @@ GlObject link_program(const char* vs, const char* fs) {
   glDetachShader(p.id(), f.id());
   GLint ok = 0;
   glGetProgramiv(p.id(), GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("shader program does not link: " + program_log(p.id()));
+  if (!ok) throw std::runtime_error("shader program does not link: " + info_log(p.id(), glGetProgramiv, glGetProgramInfoLog));
   return p;
 }
 

@@ -229,6 +229,40 @@ bool settle(const StudyConfig& c, Schedule& schedule, const Plan& p, const loggi
   return true;
 }
 
+// Makes a planned trial's stimulus, asks the responder and returns the trial's record, or
+// nothing when the participant quit. Simulated sessions keep a nominal clock, so their logs are
+// reproducible byte for byte.
+struct Presenter {
+  const StudyConfig& c;
+  const Sources& sources;
+  Responder& responder;
+  std::chrono::steady_clock::time_point session_start;
+  stimulus::Motion modified{};
+  stimulus::StimulusWorkspace workspace{};
+
+  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count(); }
+
+  std::optional<logging::TrialRecord> show(Plan& plan, int index, int test_trials, std::mt19937_64& rng) {
+    Stimulus& s = plan.stimulus;
+    const stimulus::SourceJump& src = sources.jumps[s.source];
+    try {
+      stimulus::apply_error(src, s.spec, modified, workspace);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("condition " + (s.condition ? s.condition->id : std::string("catch")) + " level " +
+                               std::to_string(s.level) + " on " + sources.names[s.source] + ": " + e.what());
+    }
+    s.modified = &modified;
+    s.unchanged = &src.motion;
+    const double t0 = responder.simulated() ? index * 3.0 : now();
+    const Answer a = responder.respond(s, rng);
+    if (a.quit) return std::nullopt;
+    logging::TrialRecord rec = make_record(c, sources, plan, a, index, test_trials);
+    rec.started = t0;
+    rec.ended = responder.simulated() ? t0 + 2.5 : now();
+    return rec;
+  }
+};
+
 }  // namespace
 
 std::vector<StaircaseSlot> staircase_slots(const StudyConfig& c) {
@@ -292,11 +326,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   std::vector<logging::TrialRecord>& logged = session.logged;
 
   Schedule schedule = make_schedule(c, o.participant_index);
-  stimulus::Motion modified;
-  stimulus::StimulusWorkspace workspace;
-  const auto session_start = std::chrono::steady_clock::now();
-  // Simulated sessions keep a nominal clock, so their logs are reproducible byte for byte.
-  const auto now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count(); };
+  Presenter presenter{c, sources, responder, std::chrono::steady_clock::now()};
   int test_trials = 0;
   for (int index = 0; index < c.max_trials; ++index) {
     std::mt19937_64 rng = trial_rng(c.seed, o.participant_index, index);
@@ -306,27 +336,13 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
     if (replay) {
       check_replay(logged[index], *plan, sources, session.dir / "trials.jsonl", index);
     } else {
-      Stimulus& s = plan->stimulus;
-      const stimulus::SourceJump& src = sources.jumps[s.source];
-      try {
-        stimulus::apply_error(src, s.spec, modified, workspace);
-      } catch (const std::exception& e) {
-        throw std::runtime_error("condition " + (s.condition ? s.condition->id : std::string("catch")) + " level " +
-                                 std::to_string(s.level) + " on " + sources.names[s.source] + ": " + e.what());
-      }
-      s.modified = &modified;
-      s.unchanged = &src.motion;
-      const double t0 = responder.simulated() ? index * 3.0 : now();
-      const Answer a = responder.respond(s, rng);
-      if (a.quit) {
+      std::optional<logging::TrialRecord> rec = presenter.show(*plan, index, test_trials, rng);
+      if (!rec) {
         result.aborted = true;
         break;
       }
-      logging::TrialRecord rec = make_record(c, sources, *plan, a, index, test_trials);
-      rec.started = t0;
-      rec.ended = responder.simulated() ? t0 + 2.5 : now();
-      log.append(rec);
-      logged.push_back(rec);
+      log.append(*rec);
+      logged.push_back(std::move(*rec));
       if (o.on_trial) o.on_trial(index);
     }
     if (plan->stimulus.kind != "test" || !settle(c, schedule, *plan, logged[index])) continue;

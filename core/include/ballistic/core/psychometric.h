@@ -23,10 +23,12 @@ enum class Task { TwoInterval, YesNo };
 std::string_view task_name(Task t);       // "2afc", "yesno"
 Task parse_task(std::string_view s);      // throws std::invalid_argument
 
+inline constexpr double kSqrtHalf = 0.70710678118654752440;
+
 template <class T>
 T standard_normal_cdf(const T& z) {
   using std::erfc;
-  return T(0.5) * erfc(-z * T(0.70710678118654752440));
+  return T(0.5) * erfc(-z * T(kSqrtHalf));
 }
 
 // F(x; alpha, beta) of the cumnorm, logistic and weibull families (0 to 1, no guesses or lapses).
@@ -64,7 +66,7 @@ T sdt_dprime(const T& alpha, const P& power, const T& intercept, double x) {
 // `lapse`) answers at random instead.
 template <class T>
 T sdt_probability(Task task, const T& dprime, const T& criterion, const T& lapse) {
-  const T core = task == Task::TwoInterval ? standard_normal_cdf(dprime * T(0.70710678118654752440))
+  const T core = task == Task::TwoInterval ? standard_normal_cdf(dprime * T(kSqrtHalf))
                                            : standard_normal_cdf(dprime - criterion);
   return lapse * T(0.5) + (T(1.0) - lapse) * core;
 }

@@ -1,0 +1,14 @@
+// ballistic::analysis: what the responses say. Maximum-likelihood psychometric fits (Ceres) and
+// their thresholds, parametric bootstrap intervals, the likelihood-ratio comparison of two
+// conditions, d' and rating ROCs, Table 1 and Table 2 regressions, the ballistic error metric
+// (eq. 2-8) and PNG plots. No global state; no I/O but the explicit plot writers. Depends on
+// core and stimulus (Ceres, Eigen and OpenImageIO privately).
+//
+// The namespace scheme, the same in every module, is written once in ballistic/core.h.
+#pragma once
+
+#include "ballistic/analysis/bootstrap.h"
+#include "ballistic/analysis/detection.h"
+#include "ballistic/analysis/fit.h"
+#include "ballistic/analysis/metric.h"
+#include "ballistic/analysis/plot.h"

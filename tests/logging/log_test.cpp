@@ -1,0 +1,103 @@
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "ballistic/logging/log.h"
+
+using namespace ballistic::logging;
+namespace fs = std::filesystem;
+
+namespace {
+
+TrialRecord sample_record() {
+  TrialRecord r;
+  r.index = 41;
+  r.block = 2;
+  r.condition = "H_accel";
+  r.staircase = 3;
+  r.level = 0.1234567890123;
+  r.level_unit = "m/s";
+  r.error = "horizontal";
+  r.error_horizontal = 0.1234567890123;
+  r.error_vertical = 0;
+  r.error_gravity = -9.8;
+  r.source = "clips/jump \"best\", take 2.bvh";
+  r.kind = "test";
+  r.interval_with_error = 0;
+  r.put_back = true;
+  r.response = "no error";
+  r.positive = false;
+  r.rating = 7;
+  r.reaction_time = 0.8125;
+  r.dropped_frames = 1;
+  r.started = 12.5;
+  r.ended = 15.25;
+  return r;
+}
+
+std::string run_python(const std::string& script) {
+  FILE* p = popen(("/usr/bin/python3 -c '" + script + "'").c_str(), "r");
+  if (!p) return "";
+  std::string out;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  pclose(p);
+  return out;
+}
+
+}  // namespace
+
+TEST(TrialRecord, EveryFieldSurvivesAJsonLine) {
+  const TrialRecord r = sample_record();
+  const TrialRecord back = from_json_line(to_json_line(r));
+  EXPECT_EQ(to_json_line(back), to_json_line(r));
+  EXPECT_EQ(back.source, r.source);
+  EXPECT_EQ(back.level, r.level);
+  EXPECT_EQ(back.put_back, true);
+  EXPECT_EQ(back.rating, 7);
+  const nlohmann::json j = nlohmann::json::parse(to_json_line(r));
+  EXPECT_EQ(j.size(), 21u);
+  nlohmann::json missing = j;
+  missing.erase("reaction_time");
+  try {
+    from_json_line(missing.dump());
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "missing field 'reaction_time'");
+  }
+}
+
+// R and pandas read trials.csv with an RFC 4180 reader: Python's csv module gives back every
+// field as written, commas and quotes included.
+TEST(TrialsCsv, PythonsCsvModuleReadsBackTheSameFields) {
+  const fs::path dir = fs::temp_directory_path() / ("ballistic-csv-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path csv = dir / "trials.csv";
+  const TrialRecord r = sample_record();
+  write_trials_csv(csv, {{"study1", "p, \"one\"", "session-001", r}, {"study1", "p2", "session-001", TrialRecord{}}});
+  const std::string out =
+      run_python("import csv, json, sys; rows = list(csv.DictReader(open(\"" + csv.string() + "\", newline=\"\"))); print(json.dumps(rows))");
+  ASSERT_FALSE(out.empty()) << "no output from /usr/bin/python3";
+  const nlohmann::json rows = nlohmann::json::parse(out);
+  ASSERT_EQ(rows.size(), 2u);
+  const nlohmann::json& row = rows[0];
+  EXPECT_EQ(row.size(), 24u);  // study, participant, session and the record's 21 fields
+  EXPECT_EQ(row["participant"], "p, \"one\"");
+  EXPECT_EQ(row["source"], r.source);
+  EXPECT_EQ(row["condition"], "H_accel");
+  EXPECT_EQ(row["response"], "no error");
+  EXPECT_EQ(std::stod(row["level"].get<std::string>()), r.level);
+  EXPECT_EQ(row["put_back"], "1");
+  EXPECT_EQ(row["rating"], "7");
+  EXPECT_EQ(rows[1]["participant"], "p2");
+  EXPECT_EQ(rows[1]["source"], "");
+  fs::remove_all(dir);
+}
