@@ -8,6 +8,7 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 ballistic_add_module(analysis
   SOURCES
     src/fit.cpp
+    src/data_tsv.cpp
     src/bootstrap.cpp
     src/detection.cpp
     src/metric.cpp

@@ -1,4 +1,5 @@
+find_package(ZLIB REQUIRED)
 ballistic_add_module(logging
   SOURCES src/log.cpp
   PUBLIC ballistic::core
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)

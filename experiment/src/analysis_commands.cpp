@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ballistic/analysis/bootstrap.h"
+#include "ballistic/analysis/data_tsv.h"
 #include "ballistic/analysis/metric.h"
 #include "ballistic/analysis/plot.h"
 #include "ballistic/experiment/commands.h"
@@ -31,52 +32,12 @@ std::string read_text(const fs::path& path) {
   return ss.str();
 }
 
-// DATA.tsv: a header naming `level k n` (grouped) or `level response` (trial-level); values
-// separated by tabs or spaces; '#' lines are comments.
 analysis::Data read_data(const fs::path& path) {
-  std::istringstream in(read_text(path));
-  std::string line;
-  int line_no = 0;
-  std::vector<std::string> header;
-  std::vector<double> level, k, n;
-  std::vector<int> response;
-  const auto fail = [&](const std::string& why) { throw CommandError(path.string() + ":" + std::to_string(line_no) + ": " + why); };
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
-    std::istringstream cells(line);
-    std::vector<std::string> v;
-    for (std::string c; cells >> c;) v.push_back(c);
-    if (header.empty()) {
-      header = v;
-      if (header != std::vector<std::string>{"level", "k", "n"} && header != std::vector<std::string>{"level", "response"})
-        fail("the header must be 'level k n' or 'level response'");
-      continue;
-    }
-    if (v.size() != header.size()) fail("expected " + std::to_string(header.size()) + " columns, found " + std::to_string(v.size()));
-    std::vector<double> x;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      std::size_t used = 0;
-      double d = 0;
-      try { d = std::stod(v[i], &used); } catch (const std::exception&) { used = 0; }
-      if (used != v[i].size() || !std::isfinite(d)) fail(header[i] + " '" + v[i] + "' is not a number");
-      x.push_back(d);
-    }
-    level.push_back(x[0]);
-    if (header.size() == 3) {
-      if (x[2] <= 0) fail("n must be positive");
-      if (x[1] < 0 || x[1] > x[2]) fail("k must lie between 0 and n");
-      k.push_back(x[1]);
-      n.push_back(x[2]);
-    } else {
-      if (x[1] != 0 && x[1] != 1) fail("response must be 0 or 1");
-      response.push_back(static_cast<int>(x[1]));
-    }
+  try {
+    return analysis::parse_data_tsv(read_text(path), path.string());
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(e.what());
   }
-  if (header.empty()) throw CommandError(path.string() + ": empty file, expected a header line");
-  if (level.empty()) throw CommandError(path.string() + ": no data rows");
-  return header.size() == 3 ? analysis::Data::grouped(level, k, n) : analysis::Data::trials(level, response);
 }
 
 json interval(const std::array<double, 2>& i) { return json::array({i[0], i[1]}); }

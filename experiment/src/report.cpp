@@ -29,20 +29,26 @@ struct Session {
   std::vector<logging::TrialRecord> trials;
 };
 
-// Every session (a folder with manifest.json) under `dir`.
-std::vector<Session> read_sessions(const fs::path& dir) {
+// Every session (a folder with manifest.json) under `dir`, verified; with force, a session that
+// does not verify gives the records that do, and `left_out` says what it lost.
+std::vector<Session> read_sessions(const fs::path& dir, bool force, std::vector<LeftOut>& left_out) {
   std::vector<Session> sessions;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": no such folder");
-  for (const auto& e : fs::recursive_directory_iterator(dir, ec)) {
-    if (e.path().filename() != "manifest.json") continue;
+  for (const logging::SessionCheck& check : check_sessions(dir)) {
+    if (!check.ok() && !force)
+      throw std::runtime_error(check.problem + "; `ballistic verify " + dir.string() + "` lists every damaged session, " +
+                               "`report --force` uses the records that verify and lists what it leaves out");
     Session s;
-    s.manifest = logging::read_manifest(e.path());
-    s.config = parse_config(s.manifest.config, e.path());
-    s.trials = logging::read_log(e.path().parent_path() / "trials.jsonl").trials;
+    s.manifest = check.manifest;
+    s.config = parse_config(s.manifest.config, check.dir / "manifest.json");
+    s.trials = check.log.trials;
+    if (!check.ok()) {
+      s.trials.insert(s.trials.end(), check.log.salvaged.begin(), check.log.salvaged.end());
+      const int counted = check.manifest.state == "running" ? 0 : check.manifest.trials;
+      const int dropped = std::max(static_cast<int>(check.log.bad_lines.size()), counted - static_cast<int>(s.trials.size()));
+      left_out.push_back({check.dir.string(), check.problem, static_cast<int>(s.trials.size()), dropped});
+    }
     sessions.push_back(std::move(s));
   }
-  if (sessions.empty()) throw std::runtime_error(dir.string() + ": no sessions (manifest.json) found");
   return sessions;
 }
 
@@ -255,10 +261,34 @@ void write_trials(const std::vector<Session>& sessions, const fs::path& path) {
   logging::write_trials_csv(path, rows);
 }
 
+
+std::string left_out_section(const std::vector<LeftOut>& left_out) {
+  if (left_out.empty()) return "";
+  std::string md = "\n## Left out (--force)\n\nThese sessions do not verify; the report used their records that do.\n\n"
+                   "| session | problem | records used | left out |\n|---|---|---|---|\n";
+  for (const LeftOut& l : left_out)
+    md += "| " + l.session + " | " + l.problem + " | " + std::to_string(l.used) + " | " + std::to_string(l.dropped) + " |\n";
+  return md;
+}
+
 }  // namespace
 
-std::vector<ConditionSummary> write_report(const fs::path& dir, const fs::path& out, const ReportOptions& o) {
-  const std::vector<Session> sessions = read_sessions(dir);
+std::vector<logging::SessionCheck> check_sessions(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": no such folder");
+  std::vector<fs::path> found;
+  for (const auto& e : fs::recursive_directory_iterator(dir, ec))
+    if (e.path().filename() == "manifest.json") found.push_back(e.path().parent_path());
+  if (found.empty()) throw std::runtime_error(dir.string() + ": no sessions (manifest.json) found");
+  std::sort(found.begin(), found.end());
+  std::vector<logging::SessionCheck> checks;
+  for (const fs::path& d : found) checks.push_back(logging::check_session(d));
+  return checks;
+}
+
+Report write_report(const fs::path& dir, const fs::path& out, const ReportOptions& o) {
+  Report result;
+  const std::vector<Session> sessions = read_sessions(dir, o.force, result.left_out);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw std::runtime_error(out.string() + ": cannot create (" + ec.message() + ")");
@@ -272,7 +302,7 @@ std::vector<ConditionSummary> write_report(const fs::path& dir, const fs::path& 
   f.bootstrap.samples = o.bootstrap;
   f.bootstrap.seed = o.seed;
   f.bootstrap.target = analysis::Target::dprime(o.target_dprime);
-  std::vector<ConditionSummary> rows;
+  std::vector<ConditionSummary>& rows = result.conditions;
   std::vector<analysis::Panel> fit_panels;
   json conditions = json::array();
   for (const Condition& k : config.conditions) {
@@ -284,20 +314,24 @@ std::vector<ConditionSummary> write_report(const fs::path& dir, const fs::path& 
   if (!tracks.empty()) analysis::write_png(tracks, out / "staircases.png", 900, 320);
 
   const std::set<std::string> people = participants_of(sessions);
+  json left = json::array();
+  for (const LeftOut& l : result.left_out)
+    left.push_back({{"session", l.session}, {"problem", l.problem}, {"records_used", l.used}, {"left_out", l.dropped}});
   const json report{{"study", config.name},
                     {"task", core::task_name(config.task)},
                     {"target_dprime", o.target_dprime},
                     {"participants", people.size()},
                     {"sessions", sessions.size()},
-                    {"conditions", conditions}};
+                    {"conditions", conditions},
+                    {"left_out", left}};
   core::write_file_atomically(out / "report.json", report.dump(2) + "\n");
   std::ostringstream md;
   md << "# " << config.name << ": thresholds at d' = " << o.target_dprime << "\n\n";
   md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
-  md << thresholds_table(rows) << sensitivity_table(rows, config) << participants_table(rows, people);
+  md << thresholds_table(rows) << sensitivity_table(rows, config) << participants_table(rows, people) << left_out_section(result.left_out);
   md << "\n![fits](fits.png)\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";
   core::write_file_atomically(out / "report.md", md.str());
-  return rows;
+  return result;
 }
 
 }  // namespace ballistic::experiment

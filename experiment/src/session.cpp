@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 
@@ -18,31 +19,53 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The session's folder, its manifest and the trials its log already holds.
+// The session's folder (locked against a second writer), its manifest and the trials its log
+// already holds.
 struct OpenSession {
   fs::path dir;
+  std::unique_ptr<logging::SessionLock> lock;
   logging::Manifest manifest;
   std::vector<logging::TrialRecord> logged;
+  std::uint32_t last_crc = 0;
   bool fresh = true;     // no manifest yet: a new manifest is written
   bool complete = false; // the log is of a finished session: nothing to run
   std::string warning;
 };
 
+// A damaged log, with --force: the original is kept beside it, the log is cut back to the
+// records that verify, and the manifest says so; the session then runs the rest again.
+void repair(OpenSession& s, const logging::SessionCheck& check) {
+  const fs::path log = s.dir / "trials.jsonl";
+  fs::path kept = log;
+  kept += ".damaged-" + std::to_string(s.manifest.repairs.size() + 1);
+  std::error_code ec;
+  fs::copy_file(log, kept, fs::copy_options::overwrite_existing, ec);
+  if (ec) throw std::runtime_error(kept.string() + ": cannot keep the damaged log (" + ec.message() + ")");
+  logging::truncate_log(log, check.log.valid_bytes);
+  s.manifest.repairs.push_back(check.problem + " (forced resume: kept the first " + std::to_string(check.log.trials.size()) +
+                               " records, the damaged log is " + kept.filename().string() + ")");
+  s.manifest.state = "running";
+  s.warning = "repaired " + check.problem;
+}
+
 // A new session folder, or with o.resume the newest one (checked against the config's seed
-// and hash, its torn tail cut off).
+// and hash and verified, its torn tail cut off).
 OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
   OpenSession s;
   if (!o.resume) {
     s.dir = logging::create_session(o.out, c.name, o.participant);
+    s.lock = std::make_unique<logging::SessionLock>(s.dir);
     return s;
   }
   auto dir = logging::latest_session(o.out, c.name, o.participant);
   s.dir = dir ? *dir : logging::create_session(o.out, c.name, o.participant);  // nothing yet: start it
+  s.lock = std::make_unique<logging::SessionLock>(s.dir);
   const fs::path manifest = s.dir / "manifest.json";
   std::error_code ec;
   if (!fs::exists(manifest, ec)) return s;  // killed before its manifest (and so before any trial): start in place
   s.fresh = false;
-  s.manifest = logging::read_manifest(manifest);
+  const logging::SessionCheck check = logging::check_session(s.dir);
+  s.manifest = check.manifest;
   const std::string hash = logging::fnv1a_hex(c.text);
   if (s.manifest.seed != c.seed && !o.force)
     throw std::runtime_error(manifest.string() + ": the session was run with seed " + std::to_string(s.manifest.seed) + ", not " +
@@ -50,12 +73,16 @@ OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
   if (s.manifest.config_hash != hash && !o.force)
     throw std::runtime_error(manifest.string() + ": the session was run with another config (hash " + s.manifest.config_hash +
                              ", now " + hash + "); use --force to resume anyway");
-  logging::RecoveredLog rec = logging::read_log(s.dir / "trials.jsonl");
-  if (rec.torn) {
-    logging::truncate_log(s.dir / "trials.jsonl", rec.valid_bytes);
-    s.warning = rec.warning;
+  if (!check.ok() && !o.force)
+    throw std::runtime_error(check.problem + "; nothing was changed. `ballistic verify` checks every session of a folder; "
+                             "--resume --force keeps the records that verify and runs the rest again");
+  if (!check.ok()) repair(s, check);
+  else if (check.log.torn) {
+    logging::truncate_log(s.dir / "trials.jsonl", check.log.valid_bytes);
+    s.warning = check.log.warning;
   }
-  s.logged = std::move(rec.trials);
+  s.logged = check.log.trials;
+  s.last_crc = check.log.last_crc;
   s.complete = s.manifest.state == "complete";
   return s;
 }
@@ -322,7 +349,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   if (session.fresh) manifest = new_manifest(c, o, responder, session.dir);
   manifest.state = "running";
   logging::write_manifest(session.dir / "manifest.json", manifest);
-  logging::TrialLog log(session.dir / "trials.jsonl");
+  logging::TrialLog log(session.dir / "trials.jsonl", session.last_crc);
   std::vector<logging::TrialRecord>& logged = session.logged;
 
   Schedule schedule = make_schedule(c, o.participant_index);
@@ -356,6 +383,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   manifest.state = result.aborted ? "aborted" : "complete";
   manifest.ended = logging::utc_now();
   manifest.trials = result.trials;
+  manifest.log_crc = logging::crc_hex(log.last_crc());
   logging::write_manifest(session.dir / "manifest.json", manifest);
   if (result.complete) responder.on_end();
   return result;

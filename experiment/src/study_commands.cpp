@@ -140,8 +140,10 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Report folder")->required();
   cmd->add_option("--target-dprime", a->options.target_dprime, "Threshold at this d'")->capture_default_str()->check(CLI::Range(0.01, 5.0));
   cmd->add_option("--bootstrap", a->options.bootstrap, "Bootstrap samples")->capture_default_str()->check(CLI::Range(20, 100000));
+  cmd->add_flag("--force", a->options.force, "Use the records that verify of a damaged session (the report lists what it left out)");
   cmd->callback([a] {
-    const auto rows = write_report(a->dir, a->out, a->options);
+    const Report report = write_report(a->dir, a->out, a->options);
+    const auto& rows = report.conditions;
     std::printf("%-10s %-7s %22s %26s %8s %12s\n", "condition", "render", "threshold", "95% interval", "trials", "paper");
     for (const auto& c : rows) {
       char paper[32] = "-";
@@ -149,7 +151,32 @@ void add_report_command(CLI::App& app) {
       std::printf("%-10s %-7s %14.3f %-7s [%9.3f, %9.3f] %8d %12s\n", c.id.c_str(), c.render.c_str(), c.threshold, c.unit.c_str(),
                   c.threshold_ci[0], c.threshold_ci[1], c.n_trials, paper);
     }
+    for (const LeftOut& l : report.left_out)
+      std::fprintf(stderr, "warning: %s: used %d records, left out %d (%s)\n", l.session.c_str(), l.used, l.dropped, l.problem.c_str());
     std::printf("report written to %s (report.md, report.json, fits.png, staircases.png, trials.csv)\n", a->out.c_str());
+  });
+}
+
+void add_verify_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("verify", "Check every session of a folder: the log's checksums, the manifest's count");
+  auto dir = std::make_shared<std::string>();
+  cmd->add_option("DIR", *dir, "Folder of session logs")->required();
+  cmd->callback([dir] {
+    int damaged = 0, trials = 0;
+    const std::vector<logging::SessionCheck> checks = check_sessions(*dir);
+    for (const logging::SessionCheck& c : checks) {
+      const int n = static_cast<int>(c.log.trials.size());
+      trials += n;
+      if (c.ok()) {
+        std::printf("ok       %s: %d trials, %s%s\n", c.dir.string().c_str(), n, c.manifest.state.c_str(),
+                    c.manifest.repairs.empty() ? "" : " (resumed past a damaged log)");
+      } else {
+        ++damaged;
+        std::printf("DAMAGED  %s: %s\n", c.dir.string().c_str(), c.problem.c_str());
+      }
+    }
+    std::printf("%zu sessions: %zu verify (%d trials), %d damaged\n", checks.size(), checks.size() - damaged, trials, damaged);
+    if (damaged) throw CommandError(std::to_string(damaged) + " of " + std::to_string(checks.size()) + " sessions do not verify");
   });
 }
 
@@ -159,6 +186,7 @@ void add_study_commands(CLI::App& app) {
   add_simulate_command(app);
   add_run_command(app);
   add_report_command(app);
+  add_verify_command(app);
 }
 
 }  // namespace ballistic::experiment

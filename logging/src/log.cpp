@@ -1,10 +1,14 @@
 #include "ballistic/logging/log.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <limits>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -12,6 +16,7 @@
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
+#include <zlib.h>
 
 #include "ballistic/core/atomic_file.h"
 
@@ -65,6 +70,8 @@ void for_each_field_of_manifest(M& m, Visit&& visit) {
   visit("ended", m.ended);
   visit("state", m.state);
   visit("trials", m.trials);
+  visit("log_crc", m.log_crc);
+  visit("repairs", m.repairs);
 }
 
 // One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break, with quotes
@@ -97,6 +104,79 @@ std::string to_json_line(const TrialRecord& r) {
   return j.dump();
 }
 
+namespace {
+
+// JSON values into fields, type and range checked first: nlohmann-json's own conversion of a
+// float such as 1e300 to an integer is undefined behaviour.
+bool read_value(const json& v, std::string& out) {
+  if (!v.is_string()) return false;
+  out = v.get<std::string>();
+  return true;
+}
+bool read_value(const json& v, bool& out) {
+  if (!v.is_boolean()) return false;
+  out = v.get<bool>();
+  return true;
+}
+bool read_value(const json& v, double& out) {
+  if (!v.is_number()) return false;
+  out = v.get<double>();
+  return std::isfinite(out);
+}
+bool read_value(const json& v, int& out) {
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) return false;
+    out = static_cast<int>(u);
+    return true;
+  }
+  if (!v.is_number_integer()) return false;
+  const auto i = v.get<std::int64_t>();
+  if (i < std::numeric_limits<int>::min() || i > std::numeric_limits<int>::max()) return false;
+  out = static_cast<int>(i);
+  return true;
+}
+bool read_value(const json& v, std::uint64_t& out) {
+  if (!v.is_number_unsigned()) return false;  // negative and fractional numbers are not seeds
+  out = v.get<std::uint64_t>();
+  return true;
+}
+bool read_value(const json& v, std::vector<std::string>& out) {
+  if (!v.is_array()) return false;
+  out.clear();
+  for (const json& e : v) {
+    if (!e.is_string()) return false;
+    out.push_back(e.get<std::string>());
+  }
+  return true;
+}
+
+// Every field of `schema`'s visitor from object `j`; throws std::invalid_argument naming the
+// first that is missing or of the wrong type or range.
+template <class Record, class Schema>
+void read_fields(const json& j, Record& r, Schema&& schema) {
+  if (!j.is_object()) throw std::invalid_argument("not a JSON object");
+  schema(r, [&](const char* key, auto& field) {
+    const auto it = j.find(key);
+    if (it == j.end()) throw std::invalid_argument(std::string("missing field '") + key + "'");
+    if (!read_value(*it, field)) throw std::invalid_argument(std::string("field '") + key + "' has the wrong type or range");
+  });
+}
+
+constexpr std::string_view kCrcKey = ",\"crc\":\"";
+constexpr std::size_t kCrcSuffix = kCrcKey.size() + 8 + 2;  // ,"crc":"xxxxxxxx"}
+
+std::uint32_t chain(std::uint32_t previous, std::string_view body) {
+  const unsigned char prev[4] = {static_cast<unsigned char>(previous >> 24), static_cast<unsigned char>(previous >> 16),
+                                 static_cast<unsigned char>(previous >> 8), static_cast<unsigned char>(previous)};
+  uLong c = ::crc32(0L, Z_NULL, 0);
+  c = ::crc32(c, prev, 4);
+  c = ::crc32(c, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()));
+  return static_cast<std::uint32_t>(c);
+}
+
+}  // namespace
+
 TrialRecord from_json_line(std::string_view line) {
   json j;
   try {
@@ -104,20 +184,43 @@ TrialRecord from_json_line(std::string_view line) {
   } catch (const json::exception&) {
     throw std::invalid_argument("not a JSON object");
   }
-  if (!j.is_object()) throw std::invalid_argument("not a JSON object");
   TrialRecord r;
-  for_each_field(r, [&](const char* key, auto& field) {
-    if (!j.contains(key)) throw std::invalid_argument(std::string("missing field '") + key + "'");
-    try {
-      j.at(key).get_to(field);
-    } catch (const json::exception&) {
-      throw std::invalid_argument(std::string("field '") + key + "' has the wrong type");
-    }
-  });
+  read_fields(j, r, [](TrialRecord& rec, auto&& visit) { for_each_field(rec, visit); });
   return r;
 }
 
-TrialLog::TrialLog(const std::filesystem::path& path) : path_(path) {
+std::string crc_hex(std::uint32_t crc) {
+  char buf[9];
+  std::snprintf(buf, sizeof buf, "%08x", crc);
+  return buf;
+}
+
+std::string seal_line(const TrialRecord& r, std::uint32_t previous, std::uint32_t& crc) {
+  const std::string body = to_json_line(r);
+  crc = chain(previous, body);
+  return body.substr(0, body.size() - 1) + std::string(kCrcKey) + crc_hex(crc) + "\"}";
+}
+
+TrialRecord unseal_line(std::string_view line, std::uint32_t previous, std::uint32_t& crc) {
+  if (line.size() < kCrcSuffix + 2 || line.substr(line.size() - kCrcSuffix, kCrcKey.size()) != kCrcKey || line.back() != '}' ||
+      line[line.size() - 2] != '"')
+    throw std::invalid_argument("no checksum (\"crc\" last)");
+  const std::string_view hex = line.substr(line.size() - 10, 8);
+  std::uint32_t stored = 0;
+  const auto [end, ec] = std::from_chars(hex.data(), hex.data() + hex.size(), stored, 16);
+  if (ec != std::errc() || end != hex.data() + hex.size()) throw std::invalid_argument("the checksum is not 8 hex digits");
+  std::string body(line.substr(0, line.size() - kCrcSuffix));
+  body += '}';
+  TrialRecord r = from_json_line(body);
+  if (chain(previous, body) != stored) {
+    crc = stored;
+    throw std::invalid_argument("the checksum does not match: the record was changed, or a record before it is missing or moved");
+  }
+  crc = stored;
+  return r;
+}
+
+TrialLog::TrialLog(const std::filesystem::path& path, std::uint32_t last_crc) : path_(path), crc_(last_crc) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(path.string() + ": cannot be opened for appending (" + std::strerror(errno) + ")");
 }
@@ -127,7 +230,8 @@ TrialLog::~TrialLog() {
 }
 
 void TrialLog::append(const TrialRecord& r) {
-  std::string line = to_json_line(r);
+  std::uint32_t crc = 0;
+  std::string line = seal_line(r, crc_, crc);
   line += '\n';
   std::size_t done = 0;
   while (done < line.size()) {
@@ -139,6 +243,7 @@ void TrialLog::append(const TrialRecord& r) {
     done += static_cast<std::size_t>(n);
   }
   if (::fsync(fd_) != 0) throw std::runtime_error(path_.string() + ": fsync failed (" + std::strerror(errno) + ")");
+  crc_ = crc;
 }
 
 RecoveredLog read_log(const std::filesystem::path& path) {
@@ -150,22 +255,30 @@ RecoveredLog read_log(const std::filesystem::path& path) {
   const std::string text = ss.str();
   std::size_t pos = 0;
   int line_no = 0;
+  std::uint32_t previous = 0;  // the stored checksum of the line before
   while (pos < text.size()) {
     const std::size_t nl = text.find('\n', pos);
     ++line_no;
-    const bool last = nl == std::string::npos || nl + 1 >= text.size();
     const std::string_view line(text.data() + pos, (nl == std::string::npos ? text.size() : nl) - pos);
-    try {
-      if (nl == std::string::npos) throw std::invalid_argument("no newline at the end");
-      out.trials.push_back(from_json_line(line));
-      out.valid_bytes = nl + 1;
-    } catch (const std::invalid_argument& e) {
-      if (!last) throw std::runtime_error(path.string() + ":" + std::to_string(line_no) + ": " + e.what());
+    const std::string where = path.string() + ":" + std::to_string(line_no) + ": ";
+    if (nl == std::string::npos) {  // a write cut short: the trial will run again
       out.torn = true;
-      out.warning = path.string() + ":" + std::to_string(line_no) + ": the last record was cut short (" + e.what() +
-                    ") and is dropped; that trial will be run again";
+      out.warning = where + "the last record was cut short (no newline at the end) and is dropped; that trial will be run again";
       break;
     }
+    std::uint32_t crc = previous;
+    try {
+      TrialRecord r = unseal_line(line, previous, crc);
+      (out.damage.empty() ? out.trials : out.salvaged).push_back(std::move(r));
+      if (out.damage.empty()) {
+        out.valid_bytes = nl + 1;
+        out.last_crc = crc;
+      }
+    } catch (const std::invalid_argument& e) {
+      if (out.damage.empty()) out.damage = where + e.what();
+      out.bad_lines.push_back(line_no);
+    }
+    previous = crc;
     pos = nl + 1;
   }
   return out;
@@ -199,17 +312,78 @@ void write_manifest(const std::filesystem::path& path, const Manifest& m) {
   core::write_file_atomically(path, j.dump(2) + "\n");
 }
 
-Manifest read_manifest(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path.string() + ": no manifest");
+Manifest parse_manifest(std::string_view text) {
+  json j;
   try {
-    const json j = json::parse(in);
-    Manifest m;
-    for_each_field_of_manifest(m, [&](const char* key, auto& field) { j.at(key).get_to(field); });
-    return m;
-  } catch (const json::exception& e) {
+    j = json::parse(text);
+  } catch (const json::exception&) {
+    throw std::invalid_argument("not JSON");
+  }
+  Manifest m;
+  read_fields(j, m, [](Manifest& man, auto&& visit) { for_each_field_of_manifest(man, visit); });
+  if (m.trials < 0) throw std::invalid_argument("field 'trials' has the wrong type or range");
+  return m;
+}
+
+Manifest read_manifest(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": no manifest");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return parse_manifest(ss.str());
+  } catch (const std::invalid_argument& e) {
     throw std::runtime_error(path.string() + ": not a session manifest (" + e.what() + ")");
   }
+}
+
+SessionCheck check_session(const std::filesystem::path& dir) {
+  SessionCheck c;
+  c.dir = dir;
+  c.manifest = read_manifest(dir / "manifest.json");
+  const std::filesystem::path log = dir / "trials.jsonl";
+  c.log = read_log(log);
+  if (!c.log.damage.empty()) {
+    c.problem = c.log.damage;
+    return c;
+  }
+  if (c.manifest.state == "running") return c;  // still being written, or killed: resume carries on
+  const int n = static_cast<int>(c.log.trials.size());
+  if (c.log.torn || c.manifest.trials != n)
+    c.problem = log.string() + ":" + std::to_string(n + 1) + ": the manifest counts " + std::to_string(c.manifest.trials) +
+                " trials of this " + c.manifest.state + " session, the log holds " + std::to_string(n) + " that verify" +
+                (c.log.torn ? " and a torn line" : "");
+  else if (c.manifest.log_crc != crc_hex(c.log.last_crc))
+    c.problem = log.string() + ":" + std::to_string(n) + ": the last checksum is " + crc_hex(c.log.last_crc) + ", the manifest says " +
+                c.manifest.log_crc;
+  return c;
+}
+
+SessionLock::SessionLock(const std::filesystem::path& dir) : path_(dir / "lock") {
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(path_.string() + ": cannot be opened (" + std::strerror(errno) + ")");
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    if (err != EWOULDBLOCK) throw std::runtime_error(path_.string() + ": cannot be locked (" + std::strerror(err) + ")");
+    const std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("unknown");
+    throw std::runtime_error(dir.string() + ": the session is in use by process " + holder.substr(0, holder.find('\n')) +
+                             "; wait for it to finish, or stop it first");
+  }
+  // The lock is ours (a lock left by a killed process went with it): say who holds it.
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(path_.string() + ": cannot be written (" + std::strerror(errno) + ")");
+  }
+}
+
+SessionLock::~SessionLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the lock
 }
 
 bool valid_participant_id(std::string_view id) {

@@ -1,5 +1,6 @@
 #include "ballistic/stimulus/bvh.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -19,6 +20,7 @@ class Reader {
     throw BvhError(std::string(name_) + ":" + std::to_string(line) + ": " + what);
   }
   int line() const { return line_; }
+  std::size_t remaining() const { return text_.size() - pos_; }
 
   // Next whitespace-separated token; empty at end of input.
   std::string_view token() {
@@ -168,7 +170,11 @@ Motion parse_bvh(std::string_view text, std::string_view name, const BvhReadOpti
     for (std::size_t k = 0; k < j.channels.size(); ++k)
       is_translation[j.first_channel + k] = !is_rotation(j.channels[k]);
 
-  m.values.resize(static_cast<std::size_t>(frames) * cc);
+  // Frames grow as they are read: a value takes at least two bytes (a digit and a separator),
+  // so a Frames count that the file cannot hold reserves no more than the file's size allows.
+  const std::size_t claimed = static_cast<std::size_t>(frames) * cc;
+  m.values.clear();
+  m.values.reserve(std::min(claimed, r.remaining() / 2 + 1));
   int f = 0;
   while (f < frames) {
     if (r.at_end_raw()) r.fail("truncated: Frames says " + std::to_string(frames) + " but only " +
@@ -186,7 +192,7 @@ Motion parse_bvh(std::string_view text, std::string_view name, const BvhReadOpti
       if (k >= cc)
         r.fail_at(line, "frame " + std::to_string(f) + " has more than " + std::to_string(cc) + " values");
       double v = r.parse_number(row.substr(p, e - p), "a channel value", line);
-      m.values[static_cast<std::size_t>(f) * cc + k] = is_translation[k] ? v * options.metres_per_unit : v;
+      m.values.push_back(is_translation[k] ? v * options.metres_per_unit : v);
       ++k;
       p = e;
     }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "ballistic/analysis/bootstrap.h"
+#include "ballistic/analysis/data_tsv.h"
 #include "ballistic/analysis/detection.h"
 #include "ballistic/analysis/fit.h"
 #include "ballistic/analysis/metric.h"

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ballistic/core/constants.h"
+#include "ballistic/logging/log.h"
 
 namespace ballistic::experiment {
 
@@ -17,6 +18,16 @@ struct ReportOptions {
   double target_dprime = core::kPaperTargetDprime;
   int bootstrap = 500;
   std::uint64_t seed = 1;
+  // A session that does not verify (logging::check_session) stops the report, unless forced:
+  // then its records that verify are used and the report lists what it left out.
+  bool force = false;
+};
+
+// A session the report used only in part (with force), and why.
+struct LeftOut {
+  std::string session;  // its folder
+  std::string problem;  // "FILE:LINE: what is wrong"
+  int used = 0, dropped = 0;  // records used, and log lines or manifest-counted trials left out
 };
 
 struct ConditionSummary {
@@ -32,10 +43,20 @@ struct ConditionSummary {
   std::vector<std::pair<std::string, double>> participants;  // per-participant thresholds
 };
 
+// Every session under `dir`, verified (in folder order). Throws std::runtime_error when there
+// are none.
+std::vector<logging::SessionCheck> check_sessions(const std::filesystem::path& dir);
+
+struct Report {
+  std::vector<ConditionSummary> conditions;
+  std::vector<LeftOut> left_out;  // with force: what was not used
+};
+
 // Reads every session under `dir` (DIR/<study>/<participant>/<session>/), writes report.md,
 // report.json, trials.csv and PNGs into `out`, and returns the summaries. Throws
-// std::runtime_error when there are no sessions.
-std::vector<ConditionSummary> write_report(const std::filesystem::path& dir, const std::filesystem::path& out,
+// std::runtime_error when there are no sessions, or (unless forced) naming the file and line of
+// the first session that does not verify.
+Report write_report(const std::filesystem::path& dir, const std::filesystem::path& out,
                                            const ReportOptions& options = {});
 
 }  // namespace ballistic::experiment

@@ -3,6 +3,11 @@
 //
 //   OUT/<study>/<participant>/<session>/manifest.json
 //   OUT/<study>/<participant>/<session>/trials.jsonl   one JSON object per line, fsync'd
+//   OUT/<study>/<participant>/<session>/lock           the pid of the process writing it
+//
+// Every log line ends with a checksum that chains it to the line before, and the manifest of a
+// finished session holds the trial count and the last checksum: a changed, missing, reordered or
+// cut record is found, and named by file and line.
 #pragma once
 
 #include <cstdint>
@@ -37,35 +42,52 @@ struct TrialRecord {
   double started = 0, ended = 0;  // s since the session began
 };
 
-std::string to_json_line(const TrialRecord& r);  // no newline
-// Throws std::invalid_argument naming the field for a line that is not a trial record.
+std::string to_json_line(const TrialRecord& r);  // no newline, no checksum
+// Throws std::invalid_argument naming the field for a line that is not a trial record (missing
+// fields, wrong types, integers out of range).
 TrialRecord from_json_line(std::string_view line);
 
-// Appends records, each written and fsync'd before append() returns.
+// A log line: the record's JSON with a last field "crc", the CRC-32 (zlib's) of the previous
+// line's checksum (4 bytes, big-endian; 0 before the first line) and the JSON without it.
+// `crc` receives this line's checksum.
+std::string seal_line(const TrialRecord& r, std::uint32_t previous, std::uint32_t& crc);
+// The record of a sealed line whose predecessor's checksum is `previous`; `crc` receives the
+// line's stored checksum (also when it does not match). Throws std::invalid_argument saying
+// what is wrong.
+TrialRecord unseal_line(std::string_view line, std::uint32_t previous, std::uint32_t& crc);
+std::string crc_hex(std::uint32_t crc);  // 8 lower-case hex digits
+
+// Appends sealed records, each written and fsync'd before append() returns.
 class TrialLog {
  public:
-  explicit TrialLog(const std::filesystem::path& path);  // creates or opens for appending
+  // Creates or opens for appending; `last_crc` is the checksum of the log's last line (0: empty).
+  explicit TrialLog(const std::filesystem::path& path, std::uint32_t last_crc = 0);
   ~TrialLog();
   TrialLog(const TrialLog&) = delete;
   TrialLog& operator=(const TrialLog&) = delete;
   void append(const TrialRecord& r);  // throws std::runtime_error if the disk refuses
+  std::uint32_t last_crc() const { return crc_; }
 
  private:
   int fd_ = -1;
   std::filesystem::path path_;
+  std::uint32_t crc_ = 0;
 };
 
 struct RecoveredLog {
-  std::vector<TrialRecord> trials;
-  bool torn = false;          // the last line was cut short and dropped
-  std::size_t valid_bytes = 0;
-  std::string warning;        // what was dropped, for the user
+  std::vector<TrialRecord> trials;  // the records up to the first that does not verify
+  bool torn = false;                // the last line was cut short (no newline) and dropped
+  std::size_t valid_bytes = 0;      // bytes of `trials`
+  std::uint32_t last_crc = 0;       // checksum of the last of `trials` (0: none)
+  std::string warning;              // the torn line, for the user
+  std::string damage;               // "FILE:LINE: what is wrong" of the first line that does not verify; empty: none
+  std::vector<TrialRecord> salvaged;  // records after that line that verify against the line before them
+  std::vector<int> bad_lines;         // every line that does not verify
 };
 
-// Reads a log; a last line without its newline or not parseable is torn and dropped. A bad line
-// anywhere else throws std::runtime_error naming the file and line. Missing file: no trials.
+// Reads and verifies a log. Missing file: no trials. Never throws for what the file holds.
 RecoveredLog read_log(const std::filesystem::path& path);
-// Cuts the file back to its valid records (after read_log found a torn tail).
+// Cuts the file back to its valid records (after read_log found a torn tail or damage).
 void truncate_log(const std::filesystem::path& path, std::size_t valid_bytes);
 
 struct Manifest {
@@ -78,11 +100,42 @@ struct Manifest {
   std::string display;         // e.g. "1280x720 @ 60 Hz", or "none"
   std::string started, ended;  // ISO 8601, UTC
   std::string state = "running";  // running, complete, aborted
-  int trials = 0;
+  int trials = 0;                 // complete or aborted: the log's records
+  std::string log_crc;            // complete or aborted: the log's last checksum (crc_hex)
+  std::vector<std::string> repairs;  // what a forced resume cut from a damaged log, and why
 };
 
 void write_manifest(const std::filesystem::path& path, const Manifest& m);  // atomic
 Manifest read_manifest(const std::filesystem::path& path);                // throws std::runtime_error
+// Throws std::invalid_argument naming the field for text that is not a manifest.
+Manifest parse_manifest(std::string_view text);
+
+// A session's files checked against each other: the log's chain, and for a finished session the
+// manifest's count and last checksum.
+struct SessionCheck {
+  std::filesystem::path dir;
+  Manifest manifest;
+  RecoveredLog log;
+  std::string problem;  // "FILE:LINE: what is wrong"; empty when the session verifies
+  bool ok() const { return problem.empty(); }
+};
+// Throws std::runtime_error for a missing or unreadable manifest.
+SessionCheck check_session(const std::filesystem::path& dir);
+
+// One writer per session: an advisory lock (flock) on DIR/lock for the object's lifetime. A second
+// process is refused with std::runtime_error naming the holder's pid; a lock left by a killed
+// process is free (the kernel dropped it with the process).
+class SessionLock {
+ public:
+  explicit SessionLock(const std::filesystem::path& dir);
+  ~SessionLock();
+  SessionLock(const SessionLock&) = delete;
+  SessionLock& operator=(const SessionLock&) = delete;
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+};
 
 std::string fnv1a_hex(std::string_view text);
 std::string utc_now();  // ISO 8601
