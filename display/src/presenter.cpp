@@ -17,8 +17,10 @@ PresentationReport present(Window& window, Renderer& renderer, const Track& trac
   const int frames = static_cast<int>(std::floor(track.duration() * o.content_rate + 1e-9)) + 1;
   rep.flip_times.reserve(frames);
   const int w = window.width(), h = window.height();
-  const auto sleep_until = [](double t) {
-    const double wait = t - glfwGetTime();
+  const auto now = [&o] { return o.clock.now ? o.clock.now() : glfwGetTime(); };
+  const auto sleep_until = [&](double t) {
+    if (o.clock.wait_until) return o.clock.wait_until(t);
+    const double wait = t - now();
     if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
   };
   // Warm up: the driver compiles its shader variants on the first draws; do that before the
@@ -36,7 +38,7 @@ PresentationReport present(Window& window, Renderer& renderer, const Track& trac
     const double deadline = origin + slot * ri;
     if (f > 0) sleep_until(deadline);
     window.swap();
-    const double flip = glfwGetTime();
+    const double flip = now();
     if (f == 0) {
       origin = first = flip;
     } else if (flip - deadline > 0.5 * ri) {
@@ -50,7 +52,7 @@ PresentationReport present(Window& window, Renderer& renderer, const Track& trac
   sleep_until(origin + slot * ri);  // the last frame is held too
   rep.content_frames = frames;
   rep.refreshes = frames * hold;
-  rep.duration = glfwGetTime() - first;
+  rep.duration = now() - first;
   return rep;
 }
 

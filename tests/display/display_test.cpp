@@ -232,18 +232,32 @@ TEST(Present, FramesAndDurationFollowTheContent) {
   const Track track = make_track(moving_ball(1.0, 0.5));  // 0.5 s: 16 frames at 30 Hz
   PresentOptions p;
   p.refresh_rate = 60.0;
+  // On the real clock only what does not depend on the machine's load is checked.
+  const PresentationReport real = present(window, renderer, track, p);
+  EXPECT_EQ(real.content_frames, 16);
+  EXPECT_EQ(real.refreshes, 32);
+  ASSERT_EQ(real.flip_times.size(), 16u);
+  // On a simulated clock where drawing a frame takes 3 ms, the timing is exact.
+  double t = 100.0;
+  p.clock.now = [&t] { return t; };
+  p.clock.wait_until = [&t](double until) { t = std::max(t, until); };
+  p.before_flip = [&t](int) { t += 0.003; };
   const PresentationReport r = present(window, renderer, track, p);
   EXPECT_EQ(r.content_frames, 16);
   EXPECT_EQ(r.refreshes, 32);
   EXPECT_EQ(r.late_frames, 0);
-  EXPECT_NEAR(r.duration, 16 / 30.0, 1 / 60.0);
+  EXPECT_NEAR(r.duration, 16 / 30.0, 1e-9);
   ASSERT_EQ(r.flip_times.size(), 16u);
-  for (std::size_t i = 1; i < r.flip_times.size(); ++i) EXPECT_NEAR(r.flip_times[i] - r.flip_times[i - 1], 1 / 30.0, 1 / 120.0);
-  // Delayed frames are counted late.
-  p.before_flip = [](int f) { if (f == 5 || f == 11) std::this_thread::sleep_for(std::chrono::milliseconds(70)); };
+  for (std::size_t i = 1; i < r.flip_times.size(); ++i) EXPECT_NEAR(r.flip_times[i] - r.flip_times[i - 1], 1 / 30.0, 1e-9);
+  // Frames delayed by 70 ms are counted late, shown late, and the later frames keep their holds.
+  p.before_flip = [&t](int f) { t += f == 5 || f == 11 ? 0.070 : 0.003; };
   const PresentationReport late = present(window, renderer, track, p);
   EXPECT_EQ(late.late_frames, 2);
   EXPECT_EQ(late.content_frames, 16);
+  EXPECT_NEAR(late.flip_times[5] - late.flip_times[4], 0.070, 1e-9);
+  // Frame 5 came 36.7 ms past its deadline: the grid moves on by two whole refreshes, so frame 6
+  // flips 2 + 2 refreshes (0.1 s) after frame 4.
+  EXPECT_NEAR(late.flip_times[6] - late.flip_times[4], 0.1, 1e-9);
 }
 
 TEST(Render, BadSizesAreRefused) {

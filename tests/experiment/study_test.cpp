@@ -1,11 +1,14 @@
 // Whole studies through the ballistic program: configs, simulated studies, crash safety, a
 // human session driven by synthetic key presses.
 #include <fcntl.h>
+#include <sys/file.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -103,33 +106,197 @@ TEST(Study, SimulatedStudy1RecoversThePlantedThresholds) {
   EXPECT_TRUE(fs::exists(dir / "report" / "trials.csv"));
 }
 
+// Each kill lands after the log has trials and before the session ends: the killed log is a
+// strict, non-empty part of the uninterrupted one, and resuming completes it to the same bytes.
 TEST(Study, KillNineAtRandomMomentsThenResumeGivesTheUninterruptedLog) {
   const fs::path dir = scratch("kill");
   const fs::path cfg = kConfigs / "good.toml";
   ASSERT_EQ(run("simulate " + quoted(cfg) + " --participants 1 --out " + quoted(dir / "ref")).status, 0);
   const std::string reference = read_file(session_log(dir / "ref", "tiny", "sim-001"));
-  ASSERT_GT(std::count(reference.begin(), reference.end(), '\n'), 100);
+  const auto lines = [](const std::string& text) { return std::count(text.begin(), text.end(), '\n'); };
+  ASSERT_GT(lines(reference), 100);
+  const fs::path log = session_log(dir / "killed", "tiny", "sim-001");
   std::mt19937 rng(20261213);
-  int kills = 0, attempts = 0;
-  while (kills < 20 && attempts < 200) {
-    ++attempts;
+  int partial_kills = 0;
+  for (int attempt = 0; attempt < 200 && partial_kills < 8; ++attempt) {
+    const auto before = lines(read_file(log));
     const pid_t pid = spawn({"simulate", cfg.string(), "--participants", "1", "--out", (dir / "killed").string(), "--resume"});
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(2, 80)(rng)));
+    // Wait until this run has logged a trial of its own, then kill it a moment later.
     int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      ++kills;
-    } else {
-      break;  // it finished before this kill
+    bool exited = false;
+    for (int i = 0; i < 20000 && lines(read_file(log)) <= before; ++i) {
+      if (waitpid(pid, &status, WNOHANG) == pid) { exited = true; break; }
+      std::this_thread::sleep_for(std::chrono::microseconds(250));
     }
+    if (exited) break;  // it finished before this kill: the log is complete
+    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(0, 1500)(rng)));
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    const std::string killed = read_file(log);
+    if (lines(killed) >= lines(reference)) break;  // the kill came after the last trial
+    ASSERT_GT(lines(killed), before) << "the kill came before this run logged a trial";
+    const std::size_t whole = killed.rfind('\n') + 1;  // up to a torn last line
+    ASSERT_EQ(reference.compare(0, whole, killed, 0, whole), 0) << "the killed log is not a part of the uninterrupted one";
+    ++partial_kills;
   }
-  EXPECT_GE(kills, 5) << "the session finished too quickly to be killed";
+  EXPECT_GE(partial_kills, 3) << "too few kills landed inside the session";
+  std::printf("%d kills landed inside the session\n", partial_kills);
   const Outcome done = run("simulate " + quoted(cfg) + " --participants 1 --out " + quoted(dir / "killed") + " --resume");
   ASSERT_EQ(done.status, 0) << done.err;
-  EXPECT_EQ(read_file(session_log(dir / "killed", "tiny", "sim-001")), reference) << "after " << kills << " kills";
+  EXPECT_EQ(read_file(log), reference) << "after " << partial_kills << " kills";
   const auto manifest = nlohmann::json::parse(read_file(dir / "killed" / "tiny" / "sim-001" / "session-001" / "manifest.json"));
   EXPECT_EQ(manifest["state"], "complete");
+}
+
+namespace {
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+std::string join_lines(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
+}
+
+// A complete one-participant session of good.toml under DIR, and its session folder.
+fs::path complete_session(const fs::path& dir) {
+  EXPECT_EQ(run("simulate " + quoted(kConfigs / "good.toml") + " --participants 1 --out " + quoted(dir)).status, 0);
+  return dir / "tiny" / "sim-001" / "session-001";
+}
+
+}  // namespace
+
+// A log changed after the session: cut, a record altered, removed or swapped, or a manifest
+// whose count disagrees. report, --resume and verify each name the file and the line; nothing is
+// changed; report --force uses what verifies and says what it left out.
+TEST(Study, DamagedSessionsAreRefusedNamingFileAndLine) {
+  struct Case {
+    const char* name;
+    std::function<void(std::vector<std::string>&, nlohmann::json&)> damage;
+    int line;  // the line the messages name
+  };
+  const std::vector<Case> cases = {
+      {"cut", [](std::vector<std::string>& lines, nlohmann::json&) { lines.resize(lines.size() / 2); }, -1},
+      {"changed", [](std::vector<std::string>& lines, nlohmann::json&) {
+         std::string& l = lines[40];
+         const std::size_t at = l.find("\"level\":") + 8;
+         const std::size_t end = l.find(',', at);
+         l.replace(at, end - at, std::to_string(std::stod(l.substr(at, end - at)) + 0.01));
+       }, 41},
+      {"removed", [](std::vector<std::string>& lines, nlohmann::json&) { lines.erase(lines.begin() + 30); }, 31},
+      {"swapped", [](std::vector<std::string>& lines, nlohmann::json&) { std::swap(lines[20], lines[21]); }, 21},
+      {"manifest", [](std::vector<std::string>&, nlohmann::json& manifest) { manifest["trials"] = manifest["trials"].get<int>() + 1; }, -2},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path dir = scratch(std::string("damaged-") + c.name);
+    const fs::path session = complete_session(dir / "logs");
+    std::vector<std::string> lines = split_lines(read_file(session / "trials.jsonl"));
+    const int total = static_cast<int>(lines.size());
+    auto manifest = nlohmann::json::parse(read_file(session / "manifest.json"));
+    c.damage(lines, manifest);
+    std::ofstream(session / "trials.jsonl", std::ios::binary) << join_lines(lines);
+    std::ofstream(session / "manifest.json") << manifest.dump(2);
+    const int line = c.line == -1 ? total / 2 + 1 : c.line == -2 ? total + 1 : c.line;
+    const std::string where = (session / "trials.jsonl").string() + ":" + std::to_string(line) + ":";
+    const std::string damaged_log = read_file(session / "trials.jsonl");
+
+    const Outcome report = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report") + " --bootstrap 20");
+    EXPECT_EQ(report.status, 1);
+    EXPECT_NE(report.err.find(where), std::string::npos) << report.err;
+    EXPECT_NE(report.err.find("--force"), std::string::npos) << report.err;
+    EXPECT_FALSE(fs::exists(dir / "report" / "report.md"));
+    const Outcome resume = run("simulate " + quoted(kConfigs / "good.toml") + " --participants 1 --out " + quoted(dir / "logs") + " --resume");
+    EXPECT_EQ(resume.status, 1);
+    EXPECT_NE(resume.err.find(where), std::string::npos) << resume.err;
+    EXPECT_EQ(read_file(session / "trials.jsonl"), damaged_log) << "a refused resume changed the log";
+    const Outcome verify = run("verify " + quoted(dir / "logs"));
+    EXPECT_EQ(verify.status, 1);
+    EXPECT_NE(verify.out.find("DAMAGED"), std::string::npos) << verify.out;
+    EXPECT_NE(verify.out.find(where), std::string::npos) << verify.out;
+
+    const Outcome forced = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report") + " --bootstrap 20 --force");
+    ASSERT_EQ(forced.status, 0) << forced.err;
+    const std::string md = read_file(dir / "report" / "report.md");
+    EXPECT_NE(md.find("Left out"), std::string::npos);
+    EXPECT_NE(md.find(where), std::string::npos);
+    const auto json = nlohmann::json::parse(read_file(dir / "report" / "report.json"));
+    ASSERT_EQ(json["left_out"].size(), 1u);
+    EXPECT_GE(json["left_out"][0]["left_out"].get<int>(), 1);
+  }
+}
+
+// A forced resume keeps what verifies, saves the damaged log beside it, and completes the
+// session to the uninterrupted log.
+TEST(Study, AForcedResumeRepairsADamagedLog) {
+  const fs::path dir = scratch("repair");
+  const fs::path session = complete_session(dir);
+  const std::string reference = read_file(session / "trials.jsonl");
+  std::vector<std::string> lines = split_lines(reference);
+  lines.erase(lines.begin() + 50);
+  std::ofstream(session / "trials.jsonl", std::ios::binary) << join_lines(lines);
+  const Outcome r = run("simulate " + quoted(kConfigs / "good.toml") + " --participants 1 --out " + quoted(dir) + " --resume --force");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(read_file(session / "trials.jsonl"), reference);
+  EXPECT_TRUE(fs::exists(session / "trials.jsonl.damaged-1"));
+  const auto manifest = nlohmann::json::parse(read_file(session / "manifest.json"));
+  ASSERT_EQ(manifest["repairs"].size(), 1u);
+  EXPECT_NE(manifest["repairs"][0].get<std::string>().find(":51:"), std::string::npos) << manifest["repairs"][0];
+  EXPECT_EQ(run("verify " + quoted(dir)).status, 0);
+}
+
+// One writer per session: while another process holds the session's lock, --resume is refused
+// naming it; a lock left by a dead process is no obstacle; two resumes started at once never
+// both write, and the log ends as the uninterrupted run's.
+TEST(Study, OneWriterPerSession) {
+  const fs::path dir = scratch("lock");
+  const fs::path ref = complete_session(dir / "ref");
+  const std::string reference = read_file(ref / "trials.jsonl");
+  auto manifest = nlohmann::json::parse(read_file(ref / "manifest.json"));
+  manifest["state"] = "running";
+  const std::vector<std::string> lines = split_lines(reference);
+  const auto interrupted = [&](const fs::path& out) {
+    const fs::path session = out / "tiny" / "sim-001" / "session-001";
+    fs::create_directories(session);
+    std::ofstream(session / "manifest.json") << manifest.dump(2);
+    std::ofstream(session / "trials.jsonl", std::ios::binary)
+        << join_lines(std::vector<std::string>(lines.begin(), lines.begin() + lines.size() / 3));
+    return session;
+  };
+  const std::string resume = "simulate " + quoted(kConfigs / "good.toml") + " --participants 1 --resume --out ";
+
+  const fs::path held = interrupted(dir / "held");
+  {
+    const int fd = ::open((held / "lock").c_str(), O_RDWR | O_CREAT, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(flock(fd, LOCK_EX | LOCK_NB), 0);
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    ASSERT_EQ(::write(fd, pid.data(), pid.size()), static_cast<ssize_t>(pid.size()));
+    const Outcome refused = run(resume + quoted(dir / "held"));
+    EXPECT_EQ(refused.status, 1);
+    EXPECT_NE(refused.err.find("in use by process " + std::to_string(::getpid())), std::string::npos) << refused.err;
+    ::close(fd);
+  }
+  // The lock file stays, naming a process that holds nothing: the next run takes it over.
+  const Outcome after = run(resume + quoted(dir / "held"));
+  ASSERT_EQ(after.status, 0) << after.err;
+  EXPECT_EQ(read_file(held / "trials.jsonl"), reference);
+
+  const fs::path raced = interrupted(dir / "raced");
+  const pid_t a = spawn({"simulate", (kConfigs / "good.toml").string(), "--participants", "1", "--resume", "--out", (dir / "raced").string()});
+  const pid_t b = spawn({"simulate", (kConfigs / "good.toml").string(), "--participants", "1", "--resume", "--out", (dir / "raced").string()});
+  int sa = 0, sb = 0;
+  waitpid(a, &sa, 0);
+  waitpid(b, &sb, 0);
+  EXPECT_TRUE(WIFEXITED(sa) && WIFEXITED(sb));
+  EXPECT_TRUE(WEXITSTATUS(sa) == 0 || WEXITSTATUS(sb) == 0) << "neither resume finished the session";
+  EXPECT_EQ(read_file(raced / "trials.jsonl"), reference);
+  EXPECT_EQ(run("verify " + quoted(dir / "raced")).status, 0);
 }
 
 TEST(Study, ALogCutAtAnyByteResumesToTheSameLog) {

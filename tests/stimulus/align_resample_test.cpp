@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -48,9 +50,31 @@ void check_alignment(const Motion& m) {
 
 TEST(Align, BuiltinJump) { check_alignment(builtin_jump(3)); }
 
+// The CMU clips jump in several directions; each is turned onto +X. A built-in jump turned
+// by a quarter, a half and minus a quarter turn comes back onto +X too.
 TEST(Align, CmuClipsTowardsBothDirections) {
   BALLISTIC_REQUIRE_SHARED();
-  for (const auto& clip : cmu_clips()) check_alignment(read_bvh(clip));
+  const auto clips = cmu_clips();
+  ASSERT_GE(clips.size(), 7u) << "the shared CMU clips are missing";
+  std::vector<glm::dvec3> directions;
+  for (const auto& clip : clips) {
+    const Motion m = read_bvh(clip);
+    directions.push_back(prepare_source(m).com_fit.direction());
+    check_alignment(m);
+  }
+  double widest = 0;  // the largest angle between two clips' jump directions, degrees
+  for (const auto& a : directions)
+    for (const auto& b : directions) widest = std::max(widest, std::acos(std::clamp(glm::dot(a, b), -1.0, 1.0)) * 180 / M_PI);
+  EXPECT_GT(widest, 90.0) << "the clips do not jump in opposite directions";
+  const glm::dvec3 original = prepare_source(builtin_jump(3)).com_fit.direction();
+  for (double yaw : {90.0, 180.0, -90.0}) {
+    Alignment turn;
+    turn.yaw_degrees = yaw;
+    const Motion turned = align(builtin_jump(3), turn);
+    const glm::dvec3 d = prepare_source(turned).com_fit.direction();
+    EXPECT_NEAR(glm::dot(d, original), std::cos(yaw * M_PI / 180), 1e-6) << "yaw " << yaw << ": the jump was not turned";
+    check_alignment(turned);
+  }
 }
 
 TEST(Resample, From120To30HzKeepsEveryFourthFrame) {

@@ -11,11 +11,19 @@
 
 namespace ballistic::display {
 
+// The display clock (s) and a wait until a time on it. Empty: GLFW's clock and a real sleep;
+// tests give a simulated pair, so that what they measure does not depend on the machine's load.
+struct PresentClock {
+  std::function<double()> now;
+  std::function<void(double)> wait_until;
+};
+
 struct PresentOptions {
   double content_rate = 30.0;   // Hz
   double refresh_rate = 0.0;    // Hz; 0: the window's
   // Called before each content frame's flip with its index: tests delay frames here.
   std::function<void(int)> before_flip;
+  PresentClock clock;
 };
 
 struct PresentationReport {
