@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test: set up, build, run the suite with CTest under a virtual X display (xvfb-run, Mesa's
 # software OpenGL), then build and run it again with AddressSanitizer and
-# UndefinedBehaviorSanitizer.
+# UndefinedBehaviorSanitizer, then fuzz every reader for FUZZ_SECONDS (default 20) each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -15,3 +15,5 @@ bash scripts/build.sh build-asan -DBALLISTIC_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelW
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS=print_stacktrace=1
 (cd build-asan && xvfb-run -a -s "-screen 0 1280x720x24" ctest --output-on-failure -j "$jobs")
+
+bash scripts/fuzz.sh "${FUZZ_SECONDS:-20}"

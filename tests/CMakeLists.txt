@@ -41,6 +41,7 @@ ballistic_test_suite(staircase_tests LIBS ballistic::staircase SOURCES
 ballistic_test_suite(analysis_tests LIBS ballistic::analysis SOURCES
   analysis/fit_test.cpp analysis/detection_metric_test.cpp)
 ballistic_test_suite(logging_tests LIBS ballistic::logging nlohmann_json::nlohmann_json SOURCES logging/log_test.cpp)
+ballistic_test_suite(reader_tests LIBS ballistic::experiment SOURCES readers/reader_regression_test.cpp)
 # Display tests need a display: scripts/test.sh runs CTest under xvfb-run.
 ballistic_test_suite(display_tests LIBS ballistic::display PkgConfig::EPOXY SOURCES display/display_test.cpp GL SERIAL)
 # The GL-object tests reach the display module's private helpers.
