@@ -317,30 +317,18 @@ void read_simulation_and_analysis(const Reader& r, const toml::table& root, Stud
 
 // toml++ up to 3.3.0 (Debian 12's) reaches undefined behaviour (an "unreachable" switch default
 // in is_non_ascii_horizontal_whitespace) on the code points U+00A1 to U+0499 and U+FB26 to
-// U+FEFE wherever it asks
-// whether a character is whitespace: outside strings, and inside multi-line strings after a
-// line-ending backslash (upstream issue #295, fixed after 3.3.0). Such text is refused before it
-// is parsed, except in comments, which the parser never asks about; in a string, write such a
-// character as a \u escape.
+// U+FEFE wherever it asks whether a character is whitespace: outside strings, after a backslash
+// in a string, after a line-ending backslash in a multi-line string (upstream issue #295, fixed
+// after 3.3.0). Fuzzing found each of these, so such characters are refused anywhere, before the
+// text is parsed; in a string, write one as a \u escape.
 void refuse_toml_hazards(const std::string& text, const std::string& file) {
 #if TOML_LIB_MAJOR < 3 || (TOML_LIB_MAJOR == 3 && TOML_LIB_MINOR <= 3)
-  bool comment = false;
-  char quote = 0;  // the opening quote of the string we are in, or 0
   int line = 1;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c == '\n') { ++line; comment = false; }
-    if (comment) continue;
-    if (quote == 0 && c == '#') { comment = true; continue; }
-    if (quote == 0 && (c == '"' || c == '\'')) { quote = static_cast<char>(c); continue; }
-    if (quote != 0 && c == static_cast<unsigned char>(quote)) { quote = 0; continue; }
-    if (quote == '"' && c == '\\') {  // an escape: the next byte is not a quote
-      if (++i < text.size() && text[i] == '\n') ++line;
-      continue;
-    }
-    if (c < 0xC2 || c > 0xEF) continue;  // ASCII, or not the lead byte of a 2- or 3-byte character
+    if (c == '\n') ++line;
+    if (c < 0xC2 || c > 0xEF || i + (c < 0xE0 ? 2 : 3) > text.size()) continue;  // not the lead byte of a 2- or 3-byte character
     const std::size_t n = c < 0xE0 ? 2 : 3;
-    if (i + n > text.size()) continue;
     unsigned cp = c & (n == 2 ? 0x1Fu : 0x0Fu);
     for (std::size_t k = 1; k < n; ++k) cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3Fu);
     // The code points whose table cell the switch lacks (cells 0 and 63 of 0x3FA each from U+00A0).
@@ -348,7 +336,7 @@ void refuse_toml_hazards(const std::string& text, const std::string& file) {
       char u[8];
       std::snprintf(u, sizeof u, "U+%04X", cp);
       throw ConfigError(file + ":" + std::to_string(line) + ": the character " + u +
-                        " is refused here (Debian's TOML library misreads it); in a string, write it as \\u" + std::string(u + 2));
+                        " is refused (Debian's TOML library misreads it); in a string, write it as \\u" + std::string(u + 2));
     }
   }
 #else

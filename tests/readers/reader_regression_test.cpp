@@ -90,17 +90,16 @@ TEST(Readers, ABvhClaimingAHundredMillionFramesAllocatesLittle) {
 }
 
 TEST(Readers, ConfigsThatReachTomlsUndefinedBehaviourAreRefused) {
-  for (const auto& [file, line] : {std::pair<const char*, int>{"u02a2_reaches_unreachable.toml", 1}, {"u02a2_in_multiline_string.toml", 4}}) {
+  struct Case { const char* file; int line; const char* character; };
+  for (const auto& [file, line, character] : {Case{"u02a2_reaches_unreachable.toml", 1, "U+02A2"},
+                                              Case{"u02a2_in_multiline_string.toml", 4, "U+02A2"},
+                                              Case{"ufeea_reaches_unreachable.toml", 1, "U+FEEA"},
+                                              Case{"u02a4_after_a_backslash.toml", 1, "U+02A4"}}) {
     const auto path = kRegressions / "config" / file;
     const std::string what = message_of<ballistic::experiment::ConfigError>(
         [&] { ballistic::experiment::parse_config(read_file(path), path); });
-    EXPECT_NE(what.find(path.string() + ":" + std::to_string(line) + ": the character U+02A2"), std::string::npos) << what;
+    EXPECT_NE(what.find(path.string() + ":" + std::to_string(line) + ": the character " + character), std::string::npos) << what;
   }
-  // In a comment the character is harmless, and kept.
-  EXPECT_NE(message_of<ballistic::experiment::ConfigError>(
-                [] { ballistic::experiment::parse_config("# \xca\xa2 in a comment\n[study]\nname = \"x\"\n", "c.toml"); })
-                .find("[[condition]]"),
-            std::string::npos);
 }
 
 TEST(Readers, OutOfRangeNumbersNeverBecomeIntegers) {
