@@ -94,7 +94,8 @@ TEST(Readers, ConfigsThatReachTomlsUndefinedBehaviourAreRefused) {
   for (const auto& [file, line, character] : {Case{"u02a2_reaches_unreachable.toml", 1, "U+02A2"},
                                               Case{"u02a2_in_multiline_string.toml", 4, "U+02A2"},
                                               Case{"ufeea_reaches_unreachable.toml", 1, "U+FEEA"},
-                                              Case{"u02a4_after_a_backslash.toml", 1, "U+02A4"}}) {
+                                              Case{"u02a4_after_a_backslash.toml", 1, "U+02A4"},
+                                              Case{"u2d82_reaches_unreachable.toml", 1, "U+2D82"}}) {
     const auto path = kRegressions / "config" / file;
     const std::string what = message_of<ballistic::experiment::ConfigError>(
         [&] { ballistic::experiment::parse_config(read_file(path), path); });
