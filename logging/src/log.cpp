@@ -175,18 +175,24 @@ std::uint32_t chain(std::uint32_t previous, std::string_view body) {
   return static_cast<std::uint32_t>(c);
 }
 
-}  // namespace
-
-TrialRecord from_json_line(std::string_view line) {
+// Parses text into a record through its schema; throws std::invalid_argument.
+template <class Record, class Schema>
+Record parse_record(std::string_view text, Schema&& schema) {
   json j;
   try {
-    j = json::parse(line);
+    j = json::parse(text);
   } catch (const json::exception&) {
     throw std::invalid_argument("not a JSON object");
   }
-  TrialRecord r;
-  read_fields(j, r, [](TrialRecord& rec, auto&& visit) { for_each_field(rec, visit); });
+  Record r;
+  read_fields(j, r, schema);
   return r;
+}
+
+}  // namespace
+
+TrialRecord from_json_line(std::string_view line) {
+  return parse_record<TrialRecord>(line, [](TrialRecord& rec, auto&& visit) { for_each_field(rec, visit); });
 }
 
 std::string crc_hex(std::uint32_t crc) {
@@ -313,14 +319,7 @@ void write_manifest(const std::filesystem::path& path, const Manifest& m) {
 }
 
 Manifest parse_manifest(std::string_view text) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception&) {
-    throw std::invalid_argument("not JSON");
-  }
-  Manifest m;
-  read_fields(j, m, [](Manifest& man, auto&& visit) { for_each_field_of_manifest(man, visit); });
+  const Manifest m = parse_record<Manifest>(text, [](Manifest& man, auto&& visit) { for_each_field_of_manifest(man, visit); });
   if (m.trials < 0) throw std::invalid_argument("field 'trials' has the wrong type or range");
   return m;
 }

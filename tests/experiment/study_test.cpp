@@ -251,8 +251,8 @@ TEST(Study, AForcedResumeRepairsADamagedLog) {
 }
 
 // One writer per session: while another process holds the session's lock, --resume is refused
-// naming it; a lock left by a dead process is no obstacle; two resumes started at once never
-// both write, and the log ends as the uninterrupted run's.
+// naming it; a lock left by a dead process is no obstacle; of two resumes at once one is
+// refused, and the log ends as the uninterrupted run's.
 TEST(Study, OneWriterPerSession) {
   const fs::path dir = scratch("lock");
   const fs::path ref = complete_session(dir / "ref");
@@ -287,14 +287,37 @@ TEST(Study, OneWriterPerSession) {
   ASSERT_EQ(after.status, 0) << after.err;
   EXPECT_EQ(read_file(held / "trials.jsonl"), reference);
 
+  // Two resumes of one session at once: the first is held still (SIGSTOP) once it has logged a
+  // trial of its own, so it holds the lock while the second starts; the second is refused naming
+  // it, and the first, let go, finishes the session.
   const fs::path raced = interrupted(dir / "raced");
-  const pid_t a = spawn({"simulate", (kConfigs / "good.toml").string(), "--participants", "1", "--resume", "--out", (dir / "raced").string()});
-  const pid_t b = spawn({"simulate", (kConfigs / "good.toml").string(), "--participants", "1", "--resume", "--out", (dir / "raced").string()});
-  int sa = 0, sb = 0;
-  waitpid(a, &sa, 0);
-  waitpid(b, &sb, 0);
-  EXPECT_TRUE(WIFEXITED(sa) && WIFEXITED(sb));
-  EXPECT_TRUE(WEXITSTATUS(sa) == 0 || WEXITSTATUS(sb) == 0) << "neither resume finished the session";
+  const auto lines_of = [](const std::string& text) { return std::count(text.begin(), text.end(), '\n'); };
+  const auto before = lines_of(read_file(raced / "trials.jsonl"));
+  const pid_t first = spawn({"simulate", (kConfigs / "good.toml").string(), "--participants", "1", "--resume", "--out", (dir / "raced").string()});
+  struct Reaper {  // a failed assertion must not leave a stopped process behind
+    pid_t pid;
+    ~Reaper() {
+      if (pid > 0) { kill(pid, SIGKILL); waitpid(pid, nullptr, 0); }
+    }
+  } reaper{first};
+  for (int i = 0; i < 40000 && lines_of(read_file(raced / "trials.jsonl")) <= before; ++i)
+    std::this_thread::sleep_for(std::chrono::microseconds(250));
+  kill(first, SIGSTOP);
+  int stopped = 0;
+  ASSERT_EQ(waitpid(first, &stopped, WUNTRACED), first);  // stopped (or, too quick, exited)
+  ASSERT_TRUE(WIFSTOPPED(stopped)) << "the first resume finished before it could be held";
+  const auto held_at = lines_of(read_file(raced / "trials.jsonl"));
+  ASSERT_GT(held_at, before) << "the first resume logged nothing";
+  ASSERT_LT(held_at, static_cast<long>(lines.size())) << "the first resume finished before it could be held";
+  const Outcome second = run(resume + quoted(dir / "raced"));
+  EXPECT_EQ(second.status, 1);
+  EXPECT_NE(second.err.find("in use by process " + std::to_string(first)), std::string::npos) << second.err;
+  EXPECT_EQ(lines_of(read_file(raced / "trials.jsonl")), held_at) << "the refused resume wrote to the log";
+  kill(first, SIGCONT);
+  int status = 0;
+  waitpid(first, &status, 0);
+  reaper.pid = -1;
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   EXPECT_EQ(read_file(raced / "trials.jsonl"), reference);
   EXPECT_EQ(run("verify " + quoted(dir / "raced")).status, 0);
 }
