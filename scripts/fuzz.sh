@@ -4,6 +4,7 @@
 # inputs) with its dictionary. Prints one line per harness: runs, coverage, corpus, crashes.
 # What a harness finds is written to build-fuzz/findings/NAME/; the exit status is 1 if anything
 # was found. Run scripts/setup.sh first (it installs clang).
+# FUZZ_SEED=N fixes libFuzzer's seed (scripts/test.sh uses 1).
 # Usage: scripts/fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,7 +26,7 @@ for name in bvh config log_line manifest fit_tsv metric_tsv; do
   set +e
   "build-fuzz/fuzz_$name" "$corpus" "${seeds[@]}" -dict="fuzz/dict/$name.dict" -max_total_time="$seconds" \
     -max_len=4096 -malloc_limit_mb=64 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
-    -artifact_prefix="$findings/" >"$log" 2>&1
+    ${FUZZ_SEED:+-seed=$FUZZ_SEED} -artifact_prefix="$findings/" >"$log" 2>&1
   status=$?
   set -e
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)

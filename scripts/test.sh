@@ -16,4 +16,5 @@ export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS=print_stacktrace=1
 (cd build-asan && xvfb-run -a -s "-screen 0 1280x720x24" ctest --output-on-failure -j "$jobs")
 
-bash scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
+# A fixed seed, so that what CI fuzzes is the same from run to run (FUZZ_SEED= for a random one).
+FUZZ_SEED=${FUZZ_SEED-1} bash scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
