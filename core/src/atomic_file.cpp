@@ -36,18 +36,9 @@ void sync(const fs::path& file, const fs::path& target) {
   if (rc != 0) fail(target, std::string("fsync: ") + std::strerror(err));
 }
 
-}  // namespace
-
-void replace_file_atomically(const fs::path& path, const std::function<void(const fs::path&)>& write) {
-  const fs::path tmp = temporary_for(path);
+// Renames a written, flushed temporary onto `path`; removes it if that fails.
+void install(const fs::path& tmp, const fs::path& path) {
   std::error_code ec;
-  try {
-    write(tmp);
-    sync(tmp, path);
-  } catch (...) {
-    fs::remove(tmp, ec);
-    throw;
-  }
   fs::rename(tmp, path, ec);
   if (ec) {
     std::error_code ignored;
@@ -56,8 +47,32 @@ void replace_file_atomically(const fs::path& path, const std::function<void(cons
   }
 }
 
+// Runs `write` on the temporary; on any failure removes it and rethrows.
+template <class Write>
+void write_temporary(const fs::path& tmp, Write&& write) {
+  try {
+    write();
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
+}  // namespace
+
+void replace_file_atomically(const fs::path& path, const std::function<void(const fs::path&)>& write) {
+  const fs::path tmp = temporary_for(path);
+  write_temporary(tmp, [&] {
+    write(tmp);
+    sync(tmp, path);  // another writer made it: reopen to flush it
+  });
+  install(tmp, path);
+}
+
 void write_file_atomically(const fs::path& path, std::string_view contents) {
-  replace_file_atomically(path, [&](const fs::path& tmp) {
+  const fs::path tmp = temporary_for(path);
+  write_temporary(tmp, [&] {
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) fail(path, std::strerror(errno));
     std::size_t done = 0;
@@ -71,8 +86,10 @@ void write_file_atomically(const fs::path& path, std::string_view contents) {
       }
       done += static_cast<std::size_t>(n);
     }
-    if (::close(fd) != 0) fail(path, std::strerror(errno));
+    const int synced = ::fsync(fd), err = errno;
+    if (::close(fd) != 0 || synced != 0) fail(path, std::string("fsync: ") + std::strerror(synced != 0 ? err : errno));
   });
+  install(tmp, path);
 }
 
 }  // namespace ballistic::core

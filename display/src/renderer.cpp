@@ -54,13 +54,13 @@ void put(std::vector<float>& out, std::size_t i, const glm::dvec3& a, double aw,
 // A linked program and the locations of the uniforms the shaders above use (-1: not in it).
 struct Program {
   detail::GlObject object;
-  GLuint id = 0;
   GLint vp = -1, eye = -1, view_z = -1, depth = -1, towards_light = -1, colour = -1;  // figure
   GLint inv_vp = -1, light_vp = -1, eye_light_z = -1, base_light = -1, sky = -1, half_size = -1, cover_weights = -1, shadow = -1;  // ground
   Program() = default;
+  GLuint id() const { return object.id(); }
   Program(const std::string& vertex, const std::string& fragment)
-      : object(detail::link_program(vertex.c_str(), fragment.c_str())), id(object.id()) {
-    const auto at = [this](const char* name) { return glGetUniformLocation(id, name); };
+      : object(detail::link_program(vertex.c_str(), fragment.c_str())) {
+    const auto at = [this](const char* name) { return glGetUniformLocation(id(), name); };
     vp = at("u_vp"); eye = at("u_eye"); view_z = at("u_view_z"); depth = at("u_depth");
     towards_light = at("u_towards_light"); colour = at("u_colour");
     inv_vp = at("u_inv_vp"); light_vp = at("u_light_vp"); eye_light_z = at("u_eye_light_z"); base_light = at("u_base_light");
@@ -322,7 +322,7 @@ void Renderer::set_fixed_uniforms() const {
   const glm::vec4 view_z(view_[0][2], view_[1][2], view_[2][2], view_[3][2]);
   const glm::vec2 depth(projection_[2][2], projection_[3][2]);
   for (const Program* p : {&g.ball, &g.limb}) {
-    glUseProgram(p->id);
+    glUseProgram(p->id());
     glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(vp));
     glUniform4f(p->eye, eye.x, eye.y, eye.z, 1.0f);
     glUniform4fv(p->view_z, 1, glm::value_ptr(view_z));
@@ -331,11 +331,11 @@ void Renderer::set_fixed_uniforms() const {
     glUniform3fv(p->colour, 1, glm::value_ptr(options_.mode == Mode::Sphere ? kBall : kFigure));
   }
   for (const Program* p : {&g.ball_cover, &g.limb_cover}) {  // seen from the light
-    glUseProgram(p->id);
+    glUseProgram(p->id());
     glUniform4f(p->eye, towards_light.x, towards_light.y, towards_light.z, 0.0f);
   }
   for (const Program* p : {&g.ground, &g.shadowed_ground}) {
-    glUseProgram(p->id);
+    glUseProgram(p->id());
     glUniformMatrix4fv(p->inv_vp, 1, GL_FALSE, glm::value_ptr(inv_vp));
     glUniform4fv(p->view_z, 1, glm::value_ptr(view_z));
     glUniform3fv(p->eye, 1, glm::value_ptr(eye));
@@ -350,10 +350,10 @@ void Renderer::set_fixed_uniforms() const {
 void Renderer::draw_figure(int subframe, bool shadow_pass) const {
   const Gl& g = *gl_;
   const std::size_t first = static_cast<std::size_t>(subframe) * (big_balls_ + small_balls_);
-  glUseProgram((shadow_pass ? g.ball_cover : g.ball).id);
+  glUseProgram((shadow_pass ? g.ball_cover : g.ball).id());
   (options_.mode == Mode::Sphere ? g.fine_ball : g.big_ball).draw_instances(g.ball_instances.id(), first, big_balls_);
   g.small_ball.draw_instances(g.ball_instances.id(), first + big_balls_, small_balls_);
-  glUseProgram((shadow_pass ? g.limb_cover : g.limb).id);
+  glUseProgram((shadow_pass ? g.limb_cover : g.limb).id());
   g.limb_quad.draw_instances(g.limb_instances.id(), static_cast<std::size_t>(subframe) * limbs_, limbs_);
 }
 
@@ -376,7 +376,7 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
   const glm::vec4 eye_light = light_vp * glm::vec4(eye, 1.0f);
   const float eye_z = static_cast<float>(glm::dot(glm::dvec3(view_[0][2], view_[1][2], view_[2][2]), camera_.eye) + view_[3][2]);
   for (const Program* p : {&g.ground, &g.shadowed_ground}) {
-    glUseProgram(p->id);
+    glUseProgram(p->id());
     glUniformMatrix4fv(p->light_vp, 1, GL_FALSE, glm::value_ptr(light_vp));
     glUniform3f(p->eye_light_z, eye_light.x, eye_light.y, eye_z);
     glUniform4fv(p->cover_weights, 1, glm::value_ptr(weights));
@@ -384,12 +384,12 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, g.shadow.tex.id());
   glBindVertexArray(g.empty_vao.id());
-  glUseProgram(g.ground.id);
+  glUseProgram(g.ground.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);
   // Where the shadow can fall, with the shadow map (its lookup is most of the ground's cost).
   if (options_.shadows && subframes > 0 && shadowed.w > 0 && shadowed.h > 0) {
     glScissor(shadowed.x, shadowed.y, shadowed.w, shadowed.h);
-    glUseProgram(g.shadowed_ground.id);
+    glUseProgram(g.shadowed_ground.id());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glScissor(r.x, r.y, r.w, r.h);
   }
@@ -433,7 +433,7 @@ void Renderer::draw(const Track& track, double t) {
     glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT);
     for (const Program* p : {&g.ball_cover, &g.limb_cover}) {
-      glUseProgram(p->id);
+      glUseProgram(p->id());
       glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(light_vp));
     }
     for (int s = 0; s < n; ++s) {

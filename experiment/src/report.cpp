@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <map>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -52,18 +51,22 @@ std::vector<Session> read_sessions(const fs::path& dir, bool force, std::vector<
   return sessions;
 }
 
-Trials trials_of(const std::vector<Session>& sessions, const std::string& participant = "") {
-  Trials out;
-  for (const Session& s : sessions)
-    if (participant.empty() || s.manifest.participant == participant)
-      for (const auto& t : s.trials) out.push_back(&t);
-  return out;
-}
+// Every session's trials, all together and per participant (in id order), gathered once.
+struct StudyTrials {
+  Trials all;
+  std::map<std::string, Trials> by_participant;
+};
 
-std::set<std::string> participants_of(const std::vector<Session>& sessions) {
-  std::set<std::string> people;
-  for (const Session& s : sessions) people.insert(s.manifest.participant);
-  return people;
+StudyTrials gather(const std::vector<Session>& sessions) {
+  StudyTrials t;
+  for (const Session& s : sessions) {
+    Trials& mine = t.by_participant[s.manifest.participant];
+    for (const auto& r : s.trials) {
+      t.all.push_back(&r);
+      mine.push_back(&r);
+    }
+  }
+  return t;
 }
 
 // The Table 2 value of a paper condition, from Table 1's lines solved at the target.
@@ -139,7 +142,7 @@ std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition
   }
 }
 
-ConditionSummary summarise(const std::vector<Session>& sessions, const StudyConfig& config, const Condition& k, const Fitting& f,
+ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config, const Condition& k, const Fitting& f,
                            std::vector<analysis::Panel>& panels) {
   ConditionSummary c;
   c.id = k.id;
@@ -148,13 +151,13 @@ ConditionSummary summarise(const std::vector<Session>& sessions, const StudyConf
                                                              : (k.sign > 0 ? "acceleration" : "deceleration");
   c.render = k.render == Render::Sphere ? "sphere" : "human";
   c.unit = k.unit();
-  if (auto panel = add_pooled_fit(trials_of(sessions), k, f, c)) panels.push_back(std::move(*panel));
+  if (auto panel = add_pooled_fit(trials.all, k, f, c)) panels.push_back(std::move(*panel));
   if (const auto p = paper_threshold(k, f.bootstrap.target.value)) { c.paper = *p; c.has_paper = true; }
   const std::string observer = k.observer.empty() ? config.observer : k.observer;
   if (observer == "paper" && c.has_paper) { c.planted = c.paper; c.has_planted = true; }
-  for (const std::string& person : participants_of(sessions)) {
+  for (const auto& [person, mine] : trials.by_participant) {
     try {
-      const analysis::FitResult fit = analysis::fit(data_for(trials_of(sessions, person), k.id, f.yes_no), f.fit);
+      const analysis::FitResult fit = analysis::fit(data_for(mine, k.id, f.yes_no), f.fit);
       c.participants.push_back({person, k.signed_value(analysis::threshold(fit, f.bootstrap.target))});
     } catch (const std::exception&) {
       c.participants.push_back({person, NAN});
@@ -240,9 +243,9 @@ std::string sensitivity_table(const std::vector<ConditionSummary>& rows, const S
   return md;
 }
 
-std::string participants_table(const std::vector<ConditionSummary>& rows, const std::set<std::string>& people) {
+std::string participants_table(const std::vector<ConditionSummary>& rows, const std::map<std::string, Trials>& people) {
   std::string md = "\n## Per participant\n\n| condition |";
-  for (const auto& p : people) md += " " + p + " |";
+  for (const auto& [p, trials] : people) md += " " + p + " |";
   md += "\n|---|";
   for (std::size_t i = 0; i < people.size(); ++i) md += "---|";
   md += "\n";
@@ -305,15 +308,16 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   std::vector<ConditionSummary>& rows = result.conditions;
   std::vector<analysis::Panel> fit_panels;
   json conditions = json::array();
+  const StudyTrials trials = gather(sessions);
   for (const Condition& k : config.conditions) {
-    rows.push_back(summarise(sessions, config, k, f, fit_panels));
+    rows.push_back(summarise(trials, config, k, f, fit_panels));
     conditions.push_back(condition_json(rows.back()));
   }
   const std::vector<analysis::Panel> tracks = track_panels(sessions.front());
   if (!fit_panels.empty()) analysis::write_png(fit_panels, out / "fits.png", 900, 420);
   if (!tracks.empty()) analysis::write_png(tracks, out / "staircases.png", 900, 320);
 
-  const std::set<std::string> people = participants_of(sessions);
+  const auto& people = trials.by_participant;
   json left = json::array();
   for (const LeftOut& l : result.left_out)
     left.push_back({{"session", l.session}, {"problem", l.problem}, {"records_used", l.used}, {"left_out", l.dropped}});
