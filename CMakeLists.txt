@@ -9,6 +9,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 # The program lands at build/ballistic, as the README promises.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# The static libraries go into the drawing library (experiment/) too, a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(BALLISTIC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BALLISTIC_BENCH "Build the Google Benchmark programs in bench/" ON)

@@ -14,4 +14,9 @@ ballistic_add_module(analysis
     src/metric.cpp
     src/plot.cpp
   PUBLIC ballistic::core ballistic::stimulus
-  PRIVATE Ceres::ceres Eigen3::Eigen PkgConfig::OIIO Threads::Threads)
+  PRIVATE Ceres::ceres Eigen3::Eigen Threads::Threads)
+
+# The PNG writer of plots, a library of its own: only what draws links OpenImageIO.
+add_library(ballistic_analysis_png src/plot_png.cpp)
+add_library(ballistic::analysis_png ALIAS ballistic_analysis_png)
+target_link_libraries(ballistic_analysis_png PUBLIC ballistic::analysis PRIVATE PkgConfig::OIIO)

@@ -53,4 +53,8 @@ ballistic_test_suite(study_tests LIBS nlohmann_json::nlohmann_json SOURCES exper
 foreach(check dependencies umbrellas functions)
   add_test(NAME Layout.${check} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layout/layout_test.py ${PROJECT_SOURCE_DIR} ${check})
 endforeach()
-ballistic_test_suite(umbrella_tests LIBS ballistic::experiment SOURCES layout/umbrella_test.cpp)
+ballistic_test_suite(umbrella_tests LIBS ballistic::experiment ballistic::display ballistic::analysis_png SOURCES layout/umbrella_test.cpp)
+
+# The program starts without its drawing library (OpenImageIO, GLFW, OpenGL are loaded on use).
+add_test(NAME Startup.CommandsThatDrawNothingRunWithoutTheDrawingLibrary
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/without_drawing_test.sh $<TARGET_FILE:ballistic>)

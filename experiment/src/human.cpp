@@ -7,7 +7,8 @@
 
 #include "ballistic/display/presenter.h"
 #include "ballistic/display/screens.h"
-#include "ballistic/experiment/human.h"
+#include "ballistic/display/window.h"
+#include "human.h"
 
 namespace ballistic::experiment {
 namespace {
@@ -16,13 +17,23 @@ using namespace ballistic::display;
 
 void pause_for(double seconds) { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
 
+WindowOptions window_options(const StudyConfig& c) {
+  WindowOptions wo;
+  wo.width = c.width;
+  wo.height = c.height;
+  wo.fullscreen = c.fullscreen;
+  wo.monitor = c.monitor;
+  wo.title = "ballistic: " + c.name;
+  return wo;
+}
+
 class HumanResponder : public Responder {
  public:
-  HumanResponder(const StudyConfig& c, Window& w)
-      : c_(c), window_(w), keyboard_(w), fixation_(w, fixation_screen(), 64),
-        prompt_(w, c.task == core::Task::TwoInterval ? two_interval_prompt() : yes_no_prompt(false)),
-        rating_(w, {"How sure are you?", "0 = sure there was an error  ...  9 = sure there was none"}),
-        pause_(w, pause_prompt()) {
+  explicit HumanResponder(const StudyConfig& c)
+      : c_(c), window_(window_options(c)), keyboard_(window_), fixation_(window_, fixation_screen(), 64),
+        prompt_(window_, c.task == core::Task::TwoInterval ? two_interval_prompt() : yes_no_prompt(false)),
+        rating_(window_, {"How sure are you?", "0 = sure there was an error  ...  9 = sure there was none"}),
+        pause_(window_, pause_prompt()) {
     SceneOptions human;
     human.mode = Mode::Human;
     human.blur_samples = c.blur_samples;
@@ -31,9 +42,9 @@ class HumanResponder : public Responder {
     SceneOptions sphere = human;
     sphere.mode = Mode::Sphere;
     sphere.sphere_radius = c.sphere_radius;
-    human_ = std::make_unique<Renderer>(w.width(), w.height(), human);
-    sphere_ = std::make_unique<Renderer>(w.width(), w.height(), sphere);
-    TextScreen intro(w, {"You will see animated jumps made from motion capture.",
+    human_ = std::make_unique<Renderer>(window_.width(), window_.height(), human);
+    sphere_ = std::make_unique<Renderer>(window_.width(), window_.height(), sphere);
+    TextScreen intro(window_, {"You will see animated jumps made from motion capture.",
                          c.task == core::Task::TwoInterval ? "Each trial shows two jumps; one of them has an error." :
                                                        "Some of them have errors in their flight.",
                          "Press any key to begin."});
@@ -121,7 +132,7 @@ class HumanResponder : public Responder {
   }
 
   const StudyConfig& c_;
-  Window& window_;
+  Window window_;
   Keyboard keyboard_;
   TextScreen fixation_, prompt_, rating_, pause_;
   std::unique_ptr<Renderer> human_, sphere_;
@@ -129,8 +140,6 @@ class HumanResponder : public Responder {
 
 }  // namespace
 
-std::unique_ptr<Responder> make_human_responder(const StudyConfig& c, display::Window& window) {
-  return std::make_unique<HumanResponder>(c, window);
-}
+std::unique_ptr<Responder> make_human_responder(const StudyConfig& c) { return std::make_unique<HumanResponder>(c); }
 
 }  // namespace ballistic::experiment

@@ -10,6 +10,7 @@
 #include "ballistic/analysis/bootstrap.h"
 #include "ballistic/analysis/detection.h"
 #include "ballistic/analysis/plot.h"
+#include "drawing.h"
 #include "ballistic/core/atomic_file.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/session.h"
@@ -314,8 +315,8 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
     conditions.push_back(condition_json(rows.back()));
   }
   const std::vector<analysis::Panel> tracks = track_panels(sessions.front());
-  if (!fit_panels.empty()) analysis::write_png(fit_panels, out / "fits.png", 900, 420);
-  if (!tracks.empty()) analysis::write_png(tracks, out / "staircases.png", 900, 320);
+  if (!fit_panels.empty()) drawing().write_plot(fit_panels, out / "fits.png", 900, 420);
+  if (!tracks.empty()) drawing().write_plot(tracks, out / "staircases.png", 900, 320);
 
   const auto& people = trials.by_participant;
   json left = json::array();

@@ -8,12 +8,11 @@
 #include <mutex>
 #include <thread>
 
-#include "ballistic/display/window.h"
 #include "ballistic/experiment/commands.h"
 #include "ballistic/experiment/config.h"
-#include "ballistic/experiment/human.h"
 #include "ballistic/experiment/report.h"
 #include "ballistic/experiment/session.h"
+#include "drawing.h"
 
 namespace ballistic::experiment {
 namespace {
@@ -112,14 +111,7 @@ void add_run_command(CLI::App& app) {
       throw CommandError("participant id '" + a->participant + "' may hold only letters, digits, '-' and '_' (1-64 of them)");
     const StudyConfig c = load(a->config);
     const Sources sources = load_sources(c);
-    display::WindowOptions wo;
-    wo.width = c.width;
-    wo.height = c.height;
-    wo.fullscreen = c.fullscreen;
-    wo.monitor = c.monitor;
-    wo.title = "ballistic: " + c.name;
-    display::Window window(wo);
-    auto responder = make_human_responder(c, window);
+    auto responder = drawing().human_responder(c);
     SessionOptions o;
     o.out = a->out;
     o.participant = a->participant;

@@ -1,8 +1,9 @@
 // ballistic::analysis: what the responses say. Maximum-likelihood psychometric fits (Ceres) and
 // their thresholds, parametric bootstrap intervals, the likelihood-ratio comparison of two
 // conditions, d' and rating ROCs, Table 1 and Table 2 regressions, the ballistic error metric
-// (eq. 2-8) and PNG plots. No global state; no I/O but the explicit plot writers. Depends on
-// core and stimulus (Ceres, Eigen and OpenImageIO privately).
+// (eq. 2-8) and plots. No global state; no I/O but the explicit plot writer. Depends on core and
+// stimulus (Ceres and Eigen privately); the PNG writer of plots is the library
+// ballistic::analysis_png, the only part that links OpenImageIO.
 //
 // The namespace scheme, the same in every module, is written once in ballistic/core.h.
 #pragma once
@@ -13,3 +14,4 @@
 #include "ballistic/analysis/fit.h"
 #include "ballistic/analysis/metric.h"
 #include "ballistic/analysis/plot.h"
+#include "ballistic/analysis/plot_png.h"

@@ -7,6 +7,5 @@
 
 #include "ballistic/experiment/commands.h"
 #include "ballistic/experiment/config.h"
-#include "ballistic/experiment/human.h"
 #include "ballistic/experiment/report.h"
 #include "ballistic/experiment/session.h"

@@ -1,9 +1,8 @@
-// Plots as PNG images through OpenImageIO: panels of lines, points, reference lines and
-// intervals, with ticked axes, labels and units. Text uses the DejaVu Sans font.
+// Plots as data: panels of lines, points, reference lines and intervals, with their titles and
+// axis labels (units included). ballistic/analysis/plot_png.h draws them.
 #pragma once
 
 #include <array>
-#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -40,11 +39,6 @@ struct Panel {
   std::vector<Marker> markers;
   bool y_from_zero = false;
 };
-
-// Draws the panels stacked top to bottom and writes them, atomically, as a PNG. Throws
-// std::runtime_error naming the path if it cannot be written.
-void write_png(const std::vector<Panel>& panels, const std::filesystem::path& path, int width = 900,
-               int panel_height = 520);
 
 // A fitted psychometric function over its data (point area proportional to n) with the
 // threshold and its interval.

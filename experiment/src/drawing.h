@@ -1,0 +1,47 @@
+// The commands' drawing, loaded on first use. OpenImageIO, GLFW and OpenGL, with the 270-odd
+// shared libraries they bring, live in libballistic_drawing.so beside the program (or in
+// ../lib/ballistic/ from it, installed), so that the commands that draw nothing start at once.
+// The library is built from the same sources as the program, so the two share these types.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ballistic/analysis/plot.h"
+#include "ballistic/experiment/config.h"
+#include "ballistic/experiment/session.h"
+#include "ballistic/stimulus/motion.h"
+
+namespace ballistic::experiment {
+
+// render: one frame (default the middle one) or a contact sheet of N frames, as a PNG.
+struct RenderRequest {
+  std::string out;
+  bool sphere = false;
+  int frame = -1, sheet = 0, width = 1280, height = 720;
+};
+
+// What the drawing library offers: one table of entry points, `ballistic_drawing()` in it.
+struct Drawing {
+  int abi = 0;  // kDrawingAbi of the build that made it; a library of another build is refused
+  // analysis::write_png: the panels stacked top to bottom, written atomically as a PNG.
+  void (*write_plot)(const std::vector<analysis::Panel>& panels, const std::filesystem::path& path, int width,
+                     int panel_height) = nullptr;
+  // The render command's work: writes the PNG and says so on stdout.
+  void (*render)(const stimulus::Motion& motion, const RenderRequest& request) = nullptr;
+  // The play command's work: the motion in a window at 30 Hz, once or until the window closes.
+  void (*play)(const stimulus::Motion& motion, bool sphere, bool loop) = nullptr;
+  // A person at the display: opens the study's window, shows the instructions and waits for a
+  // key; each respond() then shows fixation, the jump (or the two intervals) and the prompt.
+  std::unique_ptr<Responder> (*human_responder)(const StudyConfig& config) = nullptr;
+};
+
+inline constexpr int kDrawingAbi = 1;
+
+// The drawing library, loaded on the first call. Throws CommandError naming where it looked
+// and why it could not be loaded.
+const Drawing& drawing();
+
+}  // namespace ballistic::experiment
