@@ -349,7 +349,9 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   if (session.fresh) manifest = new_manifest(c, o, responder, session.dir);
   manifest.state = "running";
   logging::write_manifest(session.dir / "manifest.json", manifest);
-  logging::TrialLog log(session.dir / "trials.jsonl", session.last_crc);
+  // People's answers are fsync'd one by one; a simulation's log once, at the end (README).
+  logging::TrialLog log(session.dir / "trials.jsonl", session.last_crc,
+                        responder.simulated() ? logging::Durability::OnClose : logging::Durability::EveryRecord);
   std::vector<logging::TrialRecord>& logged = session.logged;
 
   Schedule schedule = make_schedule(c, o.participant_index);
@@ -384,6 +386,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   manifest.ended = logging::utc_now();
   manifest.trials = result.trials;
   manifest.log_crc = logging::crc_hex(log.last_crc());
+  log.close();  // on disk before the manifest that vouches for it
   logging::write_manifest(session.dir / "manifest.json", manifest);
   if (result.complete) responder.on_end();
   return result;

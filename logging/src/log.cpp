@@ -226,13 +226,26 @@ TrialRecord unseal_line(std::string_view line, std::uint32_t previous, std::uint
   return r;
 }
 
-TrialLog::TrialLog(const std::filesystem::path& path, std::uint32_t last_crc) : path_(path), crc_(last_crc) {
+TrialLog::TrialLog(const std::filesystem::path& path, std::uint32_t last_crc, Durability durability)
+    : path_(path), crc_(last_crc), durability_(durability) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(path.string() + ": cannot be opened for appending (" + std::strerror(errno) + ")");
 }
 
 TrialLog::~TrialLog() {
-  if (fd_ >= 0) ::close(fd_);
+  if (fd_ < 0) return;
+  ::fsync(fd_);
+  ::close(fd_);
+}
+
+void TrialLog::close() {
+  if (fd_ < 0) return;
+  const int fd = fd_;
+  fd_ = -1;
+  const bool synced = ::fsync(fd) == 0;
+  const int error = errno;
+  if (::close(fd) != 0 || !synced)
+    throw std::runtime_error(path_.string() + ": fsync failed (" + std::strerror(synced ? errno : error) + ")");
 }
 
 void TrialLog::append(const TrialRecord& r) {
@@ -248,7 +261,8 @@ void TrialLog::append(const TrialRecord& r) {
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd_) != 0) throw std::runtime_error(path_.string() + ": fsync failed (" + std::strerror(errno) + ")");
+  if (durability_ == Durability::EveryRecord && ::fsync(fd_) != 0)
+    throw std::runtime_error(path_.string() + ": fsync failed (" + std::strerror(errno) + ")");
   crc_ = crc;
 }
 

@@ -101,3 +101,36 @@ TEST(TrialsCsv, PythonsCsvModuleReadsBackTheSameFields) {
   EXPECT_EQ(rows[1]["source"], "");
   fs::remove_all(dir);
 }
+
+// A simulation's log (fsync'd once, at close) still writes each record at once: a program that
+// dies between two trials leaves every record before it readable, and a second log resuming it
+// chains on.
+TEST(TrialLog, RecordsWrittenOnCloseDurabilityAreReadableAtOnce) {
+  const fs::path dir = fs::temp_directory_path() / ("ballistic_log_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path path = dir / "trials.jsonl";
+  TrialRecord r = sample_record();
+  std::uint32_t crc = 0;
+  {
+    TrialLog log(path, 0, Durability::OnClose);
+    for (int i = 0; i < 3; ++i) {
+      r.index = i;
+      log.append(r);
+      EXPECT_EQ(read_log(path).trials.size(), static_cast<std::size_t>(i + 1));  // before any fsync or close
+    }
+    crc = log.last_crc();
+  }  // destroyed without close(), as when a session throws
+  {
+    TrialLog log(path, crc, Durability::EveryRecord);
+    r.index = 3;
+    log.append(r);
+    log.close();
+    log.close();  // a second close does nothing
+  }
+  const RecoveredLog back = read_log(path);
+  ASSERT_EQ(back.trials.size(), 4u);
+  EXPECT_TRUE(back.damage.empty()) << back.damage;
+  EXPECT_EQ(back.trials[3].index, 3);
+  fs::remove_all(dir);
+}

@@ -57,21 +57,31 @@ std::string seal_line(const TrialRecord& r, std::uint32_t previous, std::uint32_
 TrialRecord unseal_line(std::string_view line, std::uint32_t previous, std::uint32_t& crc);
 std::string crc_hex(std::uint32_t crc);  // 8 lower-case hex digits
 
-// Appends sealed records, each written and fsync'd before append() returns.
+// When a log's records reach the disk.
+enum class Durability {
+  EveryRecord,  // fsync'd before append() returns: a power cut loses no answered trial (people)
+  OnClose,      // written at once (a crash or kill of the program loses nothing), fsync'd by
+                // close(): a power cut may lose the tail, which the next resume runs again
+};
+
+// Appends sealed records.
 class TrialLog {
  public:
   // Creates or opens for appending; `last_crc` is the checksum of the log's last line (0: empty).
-  explicit TrialLog(const std::filesystem::path& path, std::uint32_t last_crc = 0);
-  ~TrialLog();
+  explicit TrialLog(const std::filesystem::path& path, std::uint32_t last_crc = 0,
+                    Durability durability = Durability::EveryRecord);
+  ~TrialLog();  // closes; a close() that was not called is made without its fsync's error
   TrialLog(const TrialLog&) = delete;
   TrialLog& operator=(const TrialLog&) = delete;
   void append(const TrialRecord& r);  // throws std::runtime_error if the disk refuses
+  void close();                       // fsyncs and closes; throws std::runtime_error if the disk refuses
   std::uint32_t last_crc() const { return crc_; }
 
  private:
   int fd_ = -1;
   std::filesystem::path path_;
   std::uint32_t crc_ = 0;
+  Durability durability_;
 };
 
 struct RecoveredLog {
