@@ -3,10 +3,12 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <random>
@@ -110,26 +112,32 @@ TEST(Study, SimulatedStudy1RecoversThePlantedThresholds) {
 // strict, non-empty part of the uninterrupted one, and resuming completes it to the same bytes.
 TEST(Study, KillNineAtRandomMomentsThenResumeGivesTheUninterruptedLog) {
   const fs::path dir = scratch("kill");
-  const fs::path cfg = kConfigs / "good.toml";
+  // The small study made five times longer (about 850 trials), so that kills land inside it.
+  std::string text = read_file(kConfigs / "good.toml");
+  for (std::size_t at; (at = text.find("trials = 60")) != std::string::npos;) text.replace(at, 11, "trials = 300");
+  const fs::path cfg = dir / "long.toml";
+  fs::create_directories(dir);
+  std::ofstream(cfg) << text;
   ASSERT_EQ(run("simulate " + quoted(cfg) + " --participants 1 --out " + quoted(dir / "ref")).status, 0);
   const std::string reference = read_file(session_log(dir / "ref", "tiny", "sim-001"));
   const auto lines = [](const std::string& text) { return std::count(text.begin(), text.end(), '\n'); };
-  ASSERT_GT(lines(reference), 100);
+  ASSERT_GT(lines(reference), 500);
   const fs::path log = session_log(dir / "killed", "tiny", "sim-001");
   std::mt19937 rng(20261213);
   int partial_kills = 0;
   for (int attempt = 0; attempt < 200 && partial_kills < 8; ++attempt) {
     const auto before = lines(read_file(log));
     const pid_t pid = spawn({"simulate", cfg.string(), "--participants", "1", "--out", (dir / "killed").string(), "--resume"});
-    // Wait until this run has logged a trial of its own, then kill it a moment later.
+    // Wait until this run has logged a random number (1-40) of trials of its own, then kill it:
+    // kill points follow the log, not the clock.
+    const auto target = before + std::uniform_int_distribution<int>(1, 40)(rng);
     int status = 0;
     bool exited = false;
-    for (int i = 0; i < 20000 && lines(read_file(log)) <= before; ++i) {
+    for (int i = 0; i < 40000 && lines(read_file(log)) < target; ++i) {
       if (waitpid(pid, &status, WNOHANG) == pid) { exited = true; break; }
-      std::this_thread::sleep_for(std::chrono::microseconds(250));
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
     }
     if (exited) break;  // it finished before this kill: the log is complete
-    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(0, 1500)(rng)));
     kill(pid, SIGKILL);
     waitpid(pid, &status, 0);
     const std::string killed = read_file(log);
@@ -287,33 +295,46 @@ TEST(Study, OneWriterPerSession) {
   ASSERT_EQ(after.status, 0) << after.err;
   EXPECT_EQ(read_file(held / "trials.jsonl"), reference);
 
-  // Two resumes of one session at once: the first is held still (SIGSTOP) once it has logged a
-  // trial of its own, so it holds the lock while the second starts; the second is refused naming
-  // it, and the first, let go, finishes the session.
+  // Two resumes of one session at once. The first is held at a known point while it holds the
+  // lock: its manifest is a FIFO, which it waits to read until the test writes into it. The
+  // second is refused naming it and writes nothing; the first, given its manifest, finishes.
   const fs::path raced = interrupted(dir / "raced");
   const auto lines_of = [](const std::string& text) { return std::count(text.begin(), text.end(), '\n'); };
   const auto before = lines_of(read_file(raced / "trials.jsonl"));
+  fs::remove(raced / "manifest.json");
+  ASSERT_EQ(::mkfifo((raced / "manifest.json").c_str(), 0644), 0);
   const pid_t first = spawn({"simulate", (kConfigs / "good.toml").string(), "--participants", "1", "--resume", "--out", (dir / "raced").string()});
-  struct Reaper {  // a failed assertion must not leave a stopped process behind
+  struct Reaper {  // a failed assertion must not leave a waiting process behind
     pid_t pid;
     ~Reaper() {
       if (pid > 0) { kill(pid, SIGKILL); waitpid(pid, nullptr, 0); }
     }
   } reaper{first};
-  for (int i = 0; i < 40000 && lines_of(read_file(raced / "trials.jsonl")) <= before; ++i)
-    std::this_thread::sleep_for(std::chrono::microseconds(250));
-  kill(first, SIGSTOP);
-  int stopped = 0;
-  ASSERT_EQ(waitpid(first, &stopped, WUNTRACED), first);  // stopped (or, too quick, exited)
-  ASSERT_TRUE(WIFSTOPPED(stopped)) << "the first resume finished before it could be held";
-  const auto held_at = lines_of(read_file(raced / "trials.jsonl"));
-  ASSERT_GT(held_at, before) << "the first resume logged nothing";
-  ASSERT_LT(held_at, static_cast<long>(lines.size())) << "the first resume finished before it could be held";
+  // Should a broken lock let the second resume through to the FIFO too, this feeds it after 30 s,
+  // so that the test fails instead of hanging.
+  struct Watchdog {
+    std::atomic<bool> done{false};
+    std::thread thread;
+    ~Watchdog() { done = true; thread.join(); }
+  } watchdog;
+  const std::string fifo = (raced / "manifest.json").string(), text = manifest.dump(2);
+  watchdog.thread = std::thread([&watchdog, fifo, text] {
+    for (int i = 0; i < 300 && !watchdog.done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    struct stat st{};
+    while (!watchdog.done && ::stat(fifo.c_str(), &st) == 0 && S_ISFIFO(st.st_mode)) {
+      const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+      if (fd >= 0) { (void)!::write(fd, text.data(), text.size()); ::close(fd); }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  const std::string holder = std::to_string(first) + "\n";
+  for (int i = 0; i < 40000 && read_file(raced / "lock") != holder; ++i) std::this_thread::sleep_for(std::chrono::microseconds(250));
+  ASSERT_EQ(read_file(raced / "lock"), holder) << "the first resume never took the lock";
   const Outcome second = run(resume + quoted(dir / "raced"));
   EXPECT_EQ(second.status, 1);
   EXPECT_NE(second.err.find("in use by process " + std::to_string(first)), std::string::npos) << second.err;
-  EXPECT_EQ(lines_of(read_file(raced / "trials.jsonl")), held_at) << "the refused resume wrote to the log";
-  kill(first, SIGCONT);
+  EXPECT_EQ(lines_of(read_file(raced / "trials.jsonl")), before) << "the refused resume wrote to the log";
+  std::ofstream(raced / "manifest.json") << manifest.dump(2);  // opens when the first reads: it goes on
   int status = 0;
   waitpid(first, &status, 0);
   reaper.pid = -1;
