@@ -34,8 +34,19 @@ Data Data::grouped(std::vector<double> level, std::vector<double> k, std::vector
     kk += k[i];
     nn += n[i];
   }
+  // Levels a staircase reaches by different paths differ in their last bits (0.4 - 0.12 + 0.08
+  // is not 0.36): within 1e-9 (relative) they are one level, the first of them.
   Data d;
-  for (const auto& [x, kn] : by_level) { d.level.push_back(x); d.k.push_back(kn.first); d.n.push_back(kn.second); }
+  for (const auto& [x, kn] : by_level) {
+    if (!d.level.empty() && x - d.level.back() <= 1e-9 * std::max(1.0, std::abs(d.level.back()))) {
+      d.k.back() += kn.first;
+      d.n.back() += kn.second;
+      continue;
+    }
+    d.level.push_back(x);
+    d.k.push_back(kn.first);
+    d.n.push_back(kn.second);
+  }
   return d;
 }
 

@@ -227,3 +227,14 @@ TEST(Fit, AgreesWithPsignifit) {
   EXPECT_NEAR(psignifit, 1.9013, 1e-3);  // what psignifit printed
   EXPECT_LE(r.deviance, psignifit + 1e-9);
 }
+
+TEST(Data, LevelsThatDifferInTheirLastBitsAreOneLevel) {
+  const double by_steps = 0.4 - 0.12 + 0.08;  // a staircase's way to 0.36
+  ASSERT_NE(by_steps, 0.36);
+  const Data d = Data::grouped({0.36, by_steps, 0.36 + 1e-6, 0.5}, {1, 2, 3, 4}, {5, 5, 5, 5});
+  ASSERT_EQ(d.level.size(), 3u);
+  EXPECT_EQ(d.k[0], 3);
+  EXPECT_EQ(d.n[0], 10);
+  EXPECT_DOUBLE_EQ(d.level[1], 0.36 + 1e-6);  // a real difference stays
+  EXPECT_EQ(d.total(), 20);
+}

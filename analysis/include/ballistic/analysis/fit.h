@@ -24,7 +24,7 @@ struct Parameters {
 struct Data {
   std::vector<double> level, k, n;
   // Throws std::invalid_argument naming the row for negative or non-finite counts, k > n,
-  // n = 0 rows, or mismatched lengths; merges repeated levels.
+  // n = 0 rows, or mismatched lengths; merges repeated levels (equal within 1e-9, relative).
   static Data grouped(std::vector<double> level, std::vector<double> k, std::vector<double> n);
   // Trial-level data: one (level, response) per trial, response 0 or 1.
   static Data trials(const std::vector<double>& level, const std::vector<int>& response);
