@@ -1,6 +1,7 @@
 #include "ballistic/experiment/session.h"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <deque>
 #include <memory>
@@ -48,11 +49,36 @@ void repair(OpenSession& s, const logging::SessionCheck& check) {
   s.warning = "repaired " + check.problem;
 }
 
+}  // namespace
+
+void check_new_participant(const StudyConfig& c, const SessionOptions& o) {
+  if (o.resume || o.new_session) return;
+  const std::vector<fs::path> existing = logging::sessions(o.out, c.name, o.participant);
+  if (existing.empty()) return;
+  std::string listed;
+  for (const fs::path& dir : existing) {
+    std::string state = "no manifest";
+    try {
+      state = logging::read_manifest(dir / "manifest.json").state;
+    } catch (const std::exception&) {
+    }
+    listed += (listed.empty() ? "" : ", ") + dir.filename().string() + " (" + state + ")";
+  }
+  char next[32];
+  std::snprintf(next, sizeof next, "session-%03zu", existing.size() + 1);
+  throw std::runtime_error("participant " + o.participant + " of study " + c.name + " already has sessions in " +
+                           existing.front().parent_path().string() + ": " + listed + "; --resume continues the latest, --new-session starts " +
+                           next);
+}
+
+namespace {
+
 // A new session folder, or with o.resume the newest one (checked against the config's seed
 // and hash and verified, its torn tail cut off).
 OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
   OpenSession s;
   if (!o.resume) {
+    check_new_participant(c, o);
     s.dir = logging::create_session(o.out, c.name, o.participant);
     s.lock = std::make_unique<logging::SessionLock>(s.dir);
     return s;

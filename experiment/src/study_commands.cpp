@@ -29,7 +29,7 @@ struct SimulateArgs {
   std::string config, out;
   int participants = 12;
   long long seed = -1;
-  bool resume = false, force = false;
+  bool resume = false, new_session = false, force = false;
   int threads = 2;
 };
 
@@ -59,6 +59,7 @@ long simulate_participants(const SimulateArgs& a, const StudyConfig& c, const So
         o.participant = id;
         o.participant_index = p;
         o.resume = a.resume;
+        o.new_session = a.new_session;
         o.force = a.force;
         o.on_trial = [&](int) { if (++trials % 200 == 0) progress(); };
         const auto r = run_session(c, sources, *responder, o);
@@ -86,7 +87,8 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--participants", a->participants, "Simulated participants")->capture_default_str()->check(CLI::Range(1, 10000));
   cmd->add_option("--out", a->out, "Output folder")->required();
   cmd->add_option("--seed", a->seed, "Replace the config's seed");
-  cmd->add_flag("--resume", a->resume, "Continue each participant's latest session from its log");
+  auto* resume = cmd->add_flag("--resume", a->resume, "Continue each participant's latest session from its log");
+  cmd->add_flag("--new-session", a->new_session, "Start a further session for participants who have one")->excludes(resume);
   cmd->add_flag("--force", a->force, "Resume even if the config changed");
   cmd->add_option("--threads", a->threads, "Worker threads")->capture_default_str()->check(CLI::Range(1, 64));
   cmd->callback([a] {
@@ -99,25 +101,28 @@ void add_simulate_command(CLI::App& app) {
 
 void add_run_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "Run a study with a participant at the display");
-  struct Args { std::string config, participant, out; bool resume = false, force = false; };
+  struct Args { std::string config, participant, out; bool resume = false, new_session = false, force = false; };
   auto a = std::make_shared<Args>();
   cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
   cmd->add_option("--participant", a->participant, "Participant id: letters, digits, '-' and '_'")->required();
   cmd->add_option("--out", a->out, "Output folder")->required();
-  cmd->add_flag("--resume", a->resume, "Continue the participant's latest session from its log");
+  auto* resume = cmd->add_flag("--resume", a->resume, "Continue the participant's latest session from its log");
+  cmd->add_flag("--new-session", a->new_session, "Start a further session for a participant who has one")->excludes(resume);
   cmd->add_flag("--force", a->force, "Resume even if the config changed");
   cmd->callback([a] {
     if (!logging::valid_participant_id(a->participant))
       throw CommandError("participant id '" + a->participant + "' may hold only letters, digits, '-' and '_' (1-64 of them)");
     const StudyConfig c = load(a->config);
     const Sources sources = load_sources(c);
-    auto responder = drawing().human_responder(c);
     SessionOptions o;
     o.out = a->out;
     o.participant = a->participant;
     o.resume = a->resume;
+    o.new_session = a->new_session;
     o.force = a->force;
     o.mode = "run";
+    check_new_participant(c, o);  // before the window opens
+    auto responder = drawing().human_responder(c);
     const auto r = run_session(c, sources, *responder, o);
     if (!r.warning.empty()) std::fprintf(stderr, "warning: %s\n", r.warning.c_str());
     std::printf("%s: %d trials, %s\n", r.dir.string().c_str(), r.trials, r.aborted ? "stopped by the participant (resume with --resume)" : "complete");

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -424,16 +425,23 @@ std::filesystem::path create_session(const std::filesystem::path& out, const std
   throw std::runtime_error(base.string() + ": too many sessions");
 }
 
+std::vector<std::filesystem::path> sessions(const std::filesystem::path& out, const std::string& study,
+                                            const std::string& participant) {
+  const std::filesystem::path base = out / study / participant;
+  std::vector<std::filesystem::path> found;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(base, ec)) return found;
+  for (const auto& e : std::filesystem::directory_iterator(base, ec))
+    if (e.is_directory() && e.path().filename().string().rfind("session-", 0) == 0) found.push_back(e.path());
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
 std::optional<std::filesystem::path> latest_session(const std::filesystem::path& out, const std::string& study,
                                                     const std::string& participant) {
-  const std::filesystem::path base = out / study / participant;
-  std::error_code ec;
-  if (!std::filesystem::is_directory(base, ec)) return std::nullopt;
-  std::optional<std::filesystem::path> best;
-  for (const auto& e : std::filesystem::directory_iterator(base, ec))
-    if (e.is_directory() && e.path().filename().string().rfind("session-", 0) == 0)
-      if (!best || e.path().filename() > best->filename()) best = e.path();
-  return best;
+  const std::vector<std::filesystem::path> all = sessions(out, study, participant);
+  if (all.empty()) return std::nullopt;
+  return all.back();
 }
 
 void write_trials_csv(const std::filesystem::path& path, const std::vector<CsvRow>& rows) {

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <map>
 #include <chrono>
 #include <functional>
 #include <random>
@@ -414,4 +415,46 @@ TEST(Study, HumanSessionDrivenBySyntheticKeys) {
     ++trials;
   }
   EXPECT_GE(trials, 3);
+}
+
+namespace {
+// Every file under a folder with its contents: what a refused command must leave as it was.
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    files[fs::relative(e.path(), dir).string()] = e.is_regular_file() ? read_file(e.path()) : std::string("<dir>");
+  return files;
+}
+}  // namespace
+
+TEST(Study, AnExistingParticipantIsRefusedWithoutResumeAndNothingIsWritten) {
+  const fs::path dir = scratch("again");
+  const std::string cfg = quoted(kConfigs / "good.toml");
+  ASSERT_EQ(run("simulate " + cfg + " --participants 1 --out " + quoted(dir)).status, 0);
+  const auto before = snapshot(dir);
+
+  const Outcome again = run("simulate " + cfg + " --participants 1 --out " + quoted(dir));
+  EXPECT_EQ(again.status, 1);
+  EXPECT_NE(again.err.find("participant sim-001 of study tiny already has sessions in"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("session-001 (complete)"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("--resume continues the latest, --new-session starts session-002"), std::string::npos) << again.err;
+  EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 1) << again.err;
+  EXPECT_EQ(snapshot(dir), before);
+
+  // A person's session is refused the same way, before any window opens: without a display.
+  const char* display = std::getenv("DISPLAY");
+  const std::string saved = display ? display : "";
+  ::unsetenv("DISPLAY");
+  const Outcome person = run("run " + cfg + " --participant sim-001 --out " + quoted(dir));
+  if (!saved.empty()) ::setenv("DISPLAY", saved.c_str(), 1);
+  EXPECT_EQ(person.status, 1);
+  EXPECT_NE(person.err.find("already has sessions"), std::string::npos) << person.err;
+  EXPECT_EQ(snapshot(dir), before);
+
+  EXPECT_NE(run("simulate " + cfg + " --participants 1 --resume --new-session --out " + quoted(dir)).status, 0);  // one or the other
+  EXPECT_EQ(snapshot(dir), before);
+  ASSERT_EQ(run("simulate " + cfg + " --participants 1 --new-session --out " + quoted(dir)).status, 0);
+  EXPECT_TRUE(fs::exists(dir / "tiny" / "sim-001" / "session-002" / "manifest.json"));
+  EXPECT_EQ(read_file(dir / "tiny" / "sim-001" / "session-002" / "trials.jsonl"),
+            read_file(dir / "tiny" / "sim-001" / "session-001" / "trials.jsonl"));  // the same participant, the same draws
 }

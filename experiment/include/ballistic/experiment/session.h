@@ -62,6 +62,7 @@ struct SessionOptions {
   std::string participant;
   int participant_index = 0;   // seeds the participant's draws
   bool resume = false;
+  bool new_session = false;    // a further session for a participant who has one (else refused)
   bool force = false;          // resume even if the config changed
   std::string mode = "simulate";
   std::function<void(int)> on_trial;  // called after every logged trial with its index
@@ -74,6 +75,11 @@ struct SessionResult {
   bool complete = false, aborted = false;
   std::string warning;         // e.g. a torn last line that was dropped
 };
+
+// Without resume or new_session, a participant who already has a session is refused: throws
+// std::runtime_error naming the sessions (with their states) and the two ways on. Nothing is
+// written. run_session checks it too; `run` calls it before it opens the window.
+void check_new_participant(const StudyConfig& config, const SessionOptions& options);
 
 // Runs (or resumes) a session. Throws std::runtime_error for a log that does not belong to
 // this config (hash) or does not replay, std::invalid_argument for a bad participant id.
