@@ -72,7 +72,6 @@ class Canvas {
     OIIO::ImageBufAlgo::render_text(buf_, int(x), int(y), s, size, kFont, col, ax, ay);  // no font: no text
   }
   void vertical_text(double x, double y, const std::string& s, int size, Colour c) {
-    OIIO::ImageBuf t;
     const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(s, size, kFont);
     if (!box.defined()) return;
     OIIO::ImageBuf label(OIIO::ImageSpec(box.width() + 4, box.height() + 4, 3, OIIO::TypeDesc::FLOAT));

@@ -13,9 +13,9 @@
 #include "ballistic/analysis/data_tsv.h"
 #include "ballistic/analysis/metric.h"
 #include "ballistic/analysis/plot.h"
-#include "drawing.h"
 #include "ballistic/experiment/commands.h"
 #include "ballistic/stimulus/bvh.h"
+#include "drawing.h"
 
 namespace ballistic::experiment {
 namespace {

@@ -43,11 +43,7 @@ void play(const stimulus::Motion& m, bool sphere, bool loop) {
   } while (loop && !window.should_close());
 }
 
-void write_plot(const std::vector<analysis::Panel>& panels, const std::filesystem::path& path, int width, int panel_height) {
-  analysis::write_png(panels, path, width, panel_height);
-}
-
-const Drawing kDrawing{kDrawingAbi, write_plot, render, play, make_human_responder};
+const Drawing kDrawing{kDrawingAbi, analysis::write_png, render, play, make_human_responder};
 
 }  // namespace
 }  // namespace ballistic::experiment

@@ -10,11 +10,11 @@
 #include "ballistic/analysis/bootstrap.h"
 #include "ballistic/analysis/detection.h"
 #include "ballistic/analysis/plot.h"
-#include "drawing.h"
 #include "ballistic/core/atomic_file.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
+#include "drawing.h"
 
 namespace ballistic::experiment {
 namespace {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <utility>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -235,18 +236,19 @@ TrialLog::TrialLog(const std::filesystem::path& path, std::uint32_t last_crc, Du
 
 TrialLog::~TrialLog() {
   if (fd_ < 0) return;
-  ::fsync(fd_);
+  if (durability_ == Durability::OnClose) ::fsync(fd_);  // EveryRecord: each append was
   ::close(fd_);
 }
 
 void TrialLog::close() {
   if (fd_ < 0) return;
-  const int fd = fd_;
-  fd_ = -1;
-  const bool synced = ::fsync(fd) == 0;
-  const int error = errno;
-  if (::close(fd) != 0 || !synced)
-    throw std::runtime_error(path_.string() + ": fsync failed (" + std::strerror(synced ? errno : error) + ")");
+  const int fd = std::exchange(fd_, -1);
+  if (::fsync(fd) != 0) {
+    const int error = errno;
+    ::close(fd);
+    throw std::runtime_error(path_.string() + ": fsync failed (" + std::strerror(error) + ")");
+  }
+  if (::close(fd) != 0) throw std::runtime_error(path_.string() + ": close failed (" + std::strerror(errno) + ")");
 }
 
 void TrialLog::append(const TrialRecord& r) {

@@ -10,8 +10,9 @@ cp "$program" "$dir/ballistic"   # alone: no libballistic_drawing.so beside it
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 needed=$(readelf -d "$dir/ballistic" | grep NEEDED || true)
-if grep -Eq 'libOpenImageIO|libglfw|libepoxy|libGL[.X]|libOpenGL|libX11|libopencv' <<<"$needed"; then
-  fail "the program links a drawing library: $(grep -E 'libOpenImageIO|libglfw|libepoxy|libGL[.X]|libOpenGL|libX11|libopencv' <<<"$needed" | tr -s ' ')"
+drawing_libraries='libOpenImageIO|libglfw|libepoxy|libGL[.X]|libOpenGL|libX11|libopencv'
+if grep -Eq "$drawing_libraries" <<<"$needed"; then
+  fail "the program links a drawing library: $(grep -E "$drawing_libraries" <<<"$needed" | tr -s ' ')"
 fi
 
 [ "$("$dir/ballistic" --version)" != "" ] || fail "--version printed nothing"
