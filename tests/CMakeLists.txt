@@ -37,7 +37,8 @@ ballistic_test_suite(stimulus_tests LIBS ballistic::stimulus SOURCES
   stimulus/bvh_test.cpp stimulus/kinematics_test.cpp stimulus/flight_test.cpp stimulus/appendix_test.cpp
   stimulus/perturb_test.cpp stimulus/synthetic_test.cpp stimulus/align_resample_test.cpp)
 ballistic_test_suite(staircase_tests LIBS ballistic::staircase SOURCES
-  staircase/staircase_test.cpp staircase/convergence_test.cpp staircase/state_test.cpp staircase/observer_test.cpp)
+  staircase/staircase_test.cpp staircase/convergence_test.cpp staircase/state_test.cpp staircase/observer_test.cpp
+  staircase/quest_plus_test.cpp)
 ballistic_test_suite(analysis_tests LIBS ballistic::analysis SOURCES
   analysis/fit_test.cpp analysis/detection_metric_test.cpp)
 ballistic_test_suite(logging_tests LIBS ballistic::logging nlohmann_json::nlohmann_json SOURCES logging/log_test.cpp)

@@ -154,8 +154,8 @@ Schedule make_schedule(const StudyConfig& c, int participant_index) {
   std::mt19937_64 shuffle(core::derive_seed(c.seed, {static_cast<std::uint64_t>(participant_index) + 99}));
   for (std::size_t i = fixed.size(); i > 1; --i) std::swap(fixed[i - 1], fixed[core::uniform_below(shuffle, i)]);
   s.queue.assign(fixed.begin(), fixed.end());
-  std::vector<staircase::Staircase> stairs;
-  for (const StaircaseSlot& slot : s.slots) stairs.emplace_back(slot.config);
+  std::vector<staircase::Controller> stairs;
+  for (const StaircaseSlot& slot : s.slots) stairs.emplace_back(staircase::Staircase(slot.config));
   if (!stairs.empty()) s.interleaver.emplace(stairs, c.order, core::mix_seed(c.seed + 7 * participant_index + 1));
   return s;
 }

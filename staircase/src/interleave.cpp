@@ -15,25 +15,25 @@ constexpr core::NameTable<Order, 3> kOrderNames{
 std::string_view order_name(Order o) { return core::name_of(kOrderNames, o); }
 Order parse_order(std::string_view s) { return core::parse_name(kOrderNames, s, "order"); }
 
-Interleaver::Interleaver(std::vector<Staircase> staircases, Order order, std::uint64_t seed)
-    : staircases_(std::move(staircases)), order_(order), rng_(seed) {
-  if (staircases_.empty()) throw std::invalid_argument("interleaver: no staircases");
-  retired_.assign(staircases_.size(), false);
+Interleaver::Interleaver(std::vector<Controller> controllers, Order order, std::uint64_t seed)
+    : controllers_(std::move(controllers)), order_(order), rng_(seed) {
+  if (controllers_.empty()) throw std::invalid_argument("interleaver: no controllers");
+  retired_.assign(controllers_.size(), false);
 }
 
 void Interleaver::retire(int i) {
-  if (i < 0 || i >= static_cast<int>(staircases_.size())) throw std::invalid_argument("interleaver: no such staircase");
+  if (i < 0 || i >= static_cast<int>(controllers_.size())) throw std::invalid_argument("interleaver: no such controller");
   retired_[i] = true;
 }
 
 bool Interleaver::finished() const {
-  for (std::size_t i = 0; i < staircases_.size(); ++i)
+  for (std::size_t i = 0; i < controllers_.size(); ++i)
     if (open(static_cast<int>(i))) return false;
   return true;
 }
 
 void Interleaver::refill() {
-  const int n = static_cast<int>(staircases_.size());
+  const int n = static_cast<int>(controllers_.size());
   round_.clear();
   if (order_ == Order::FullyRandom) {
     std::vector<int> candidates;
@@ -49,20 +49,25 @@ void Interleaver::refill() {
 
 std::optional<Interleaver::Pick> Interleaver::next() {
   if (!pending_) {
-    // Drop staircases that finished since the round was drawn.
+    // Drop controllers that finished since the round was drawn.
     while (!round_.empty() && !open(round_.front())) round_.erase(round_.begin());
     if (round_.empty()) refill();
     if (round_.empty()) return std::nullopt;
     pending_ = round_.front();
     round_.erase(round_.begin());
   }
-  return Pick{*pending_, staircases_[*pending_].level()};
+  return Pick{*pending_, controllers_[*pending_].level()};
 }
 
 void Interleaver::respond(bool positive) {
   if (!pending_) throw std::logic_error("interleaver: respond() without a pending trial");
-  staircases_[*pending_].update(positive);
+  controllers_[*pending_].update(positive);
   pending_.reset();
+}
+
+void Interleaver::observe(double level, bool positive) {
+  if (pending_) throw std::logic_error("interleaver: observe() while a pick is pending");
+  for (Controller& c : controllers_) c.observe(level, positive);
 }
 
 void Interleaver::put_back() {

@@ -1,4 +1,4 @@
-// JSON form of staircase and interleaver state (nlohmann-json; shortest round-trip numbers, so
+// JSON form of staircase, QUEST+, controller and interleaver state (nlohmann-json; shortest round-trip numbers, so
 // a restored state is bit-identical).
 #include <cmath>
 #include <sstream>
@@ -6,7 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ballistic/staircase/controller.h"
 #include "ballistic/staircase/interleave.h"
+#include "ballistic/staircase/quest_plus.h"
 #include "ballistic/staircase/staircase.h"
 
 namespace ballistic::staircase {
@@ -50,6 +52,53 @@ StaircaseConfig config_from(const json& j) {
   c.termination = parse_termination(j.at("termination").get<std::string>());
   c.discard_reversals = j.at("discard_reversals").get<int>();
   c.estimate_reversals = j.at("estimate_reversals").get<int>();
+  return c;
+}
+
+json grid_json(const ParameterGrid& g) { return json{{"values", g.values}, {"prior", g.prior}}; }
+ParameterGrid grid_from(const json& j) {
+  return {j.at("values").get<std::vector<double>>(), j.at("prior").get<std::vector<double>>()};
+}
+
+json quest_config_json(const QuestPlusConfig& c) {
+  return json{{"model", quest_model_name(c.model)},
+              {"scale", weibull_scale_name(c.scale)},
+              {"stimuli", c.stimuli},
+              {"threshold", grid_json(c.threshold)},
+              {"slope", grid_json(c.slope)},
+              {"guess", grid_json(c.guess)},
+              {"lapse", grid_json(c.lapse)},
+              {"target_probability", c.target_probability},
+              {"target_dprime", c.target_dprime},
+              {"selection", quest_selection_name(c.selection)},
+              {"best_n", c.best_n},
+              {"max_repeats", c.max_repeats},
+              {"seed", c.seed},
+              {"max_trials", c.max_trials},
+              {"stop_sd", c.stop_sd},
+              {"min_trials", c.min_trials},
+              {"threads", c.threads}};
+}
+
+QuestPlusConfig quest_config_from(const json& j) {
+  QuestPlusConfig c;
+  c.model = parse_quest_model(j.at("model").get<std::string>());
+  c.scale = parse_weibull_scale(j.at("scale").get<std::string>());
+  c.stimuli = j.at("stimuli").get<std::vector<double>>();
+  c.threshold = grid_from(j.at("threshold"));
+  c.slope = grid_from(j.at("slope"));
+  c.guess = grid_from(j.at("guess"));
+  c.lapse = grid_from(j.at("lapse"));
+  c.target_probability = j.at("target_probability").get<double>();
+  c.target_dprime = j.at("target_dprime").get<double>();
+  c.selection = parse_quest_selection(j.at("selection").get<std::string>());
+  c.best_n = j.at("best_n").get<int>();
+  c.max_repeats = j.at("max_repeats").get<int>();
+  c.seed = j.at("seed").get<std::uint64_t>();
+  c.max_trials = j.at("max_trials").get<int>();
+  c.stop_sd = j.at("stop_sd").get<double>();
+  c.min_trials = j.at("min_trials").get<int>();
+  c.threads = j.at("threads").get<int>();
   return c;
 }
 
@@ -98,17 +147,49 @@ Staircase Staircase::from_json(std::string_view text) {
   });
 }
 
+std::string QuestPlus::to_json() const {
+  json history = json::array();
+  for (const QuestObservation& o : history_) history.push_back({o.level, o.positive, o.presented});
+  return json{{"config", quest_config_json(config_)}, {"history", history}}.dump();
+}
+
+// The posterior is not stored: replaying the history rebuilds it, and the generator, exactly.
+QuestPlus QuestPlus::from_json(std::string_view text) {
+  return parsing("quest+", [&] {
+    const json j = json::parse(text);
+    std::vector<QuestObservation> history;
+    for (const json& o : j.at("history")) history.push_back({o.at(0).get<double>(), o.at(1).get<bool>(), o.at(2).get<bool>()});
+    return replay(quest_config_from(j.at("config")), history);
+  });
+}
+
+std::string Controller::to_json() const {
+  const std::string state = std::visit([](const auto& c) { return c.to_json(); }, c_);
+  return json{{"method", staircase() ? "levitt" : "quest+"}, {"state", json::parse(state)}}.dump();
+}
+
+Controller Controller::from_json(std::string_view text) {
+  return parsing("controller", [&]() -> Controller {
+    const json j = json::parse(text);
+    const std::string method = j.at("method").get<std::string>();
+    const std::string state = j.at("state").dump();
+    if (method == "levitt") return Staircase::from_json(state);
+    if (method == "quest+") return QuestPlus::from_json(state);
+    throw std::invalid_argument("controller state: method '" + method + "' is not levitt or quest+");
+  });
+}
+
 std::string Interleaver::to_json() const {
   std::ostringstream rng;
   rng << rng_;
-  json stairs = json::array();
-  for (const Staircase& s : staircases_) stairs.push_back(json::parse(s.to_json()));
+  json controllers = json::array();
+  for (const Controller& c : controllers_) controllers.push_back(json::parse(c.to_json()));
   return json{{"order", order_name(order_)},
               {"rng", rng.str()},
               {"round", round_},
               {"pending", pending_ ? json(*pending_) : json(nullptr)},
               {"retired", retired_},
-              {"staircases", stairs}}
+              {"controllers", controllers}}
       .dump();
 }
 
@@ -122,11 +203,11 @@ Interleaver Interleaver::from_json(std::string_view text) {
     if (!rng) throw std::invalid_argument("interleaver state: bad generator state");
     it.round_ = j.at("round").get<std::vector<int>>();
     if (!j.at("pending").is_null()) it.pending_ = j.at("pending").get<int>();
-    for (const json& s : j.at("staircases")) it.staircases_.push_back(Staircase::from_json(s.dump()));
+    for (const json& c : j.at("controllers")) it.controllers_.push_back(Controller::from_json(c.dump()));
     it.retired_ = j.at("retired").get<std::vector<bool>>();
-    if (it.retired_.size() != it.staircases_.size()) throw std::invalid_argument("interleaver state: bad retired list");
-    const int n = static_cast<int>(it.staircases_.size());
-    for (int i : it.round_) if (i < 0 || i >= n) throw std::invalid_argument("interleaver state: bad staircase index");
+    if (it.retired_.size() != it.controllers_.size()) throw std::invalid_argument("interleaver state: bad retired list");
+    const int n = static_cast<int>(it.controllers_.size());
+    for (int i : it.round_) if (i < 0 || i >= n) throw std::invalid_argument("interleaver state: bad controller index");
     if (it.pending_ && (*it.pending_ < 0 || *it.pending_ >= n)) throw std::invalid_argument("interleaver state: bad pending index");
     return it;
   });

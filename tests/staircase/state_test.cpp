@@ -66,14 +66,14 @@ TEST(State, ReplayRebuildsTheSameState) {
 }
 
 namespace {
-std::vector<Staircase> two_per_condition() {
-  std::vector<Staircase> v;
+std::vector<Controller> two_per_condition() {
+  std::vector<Controller> v;
   for (double start : {0.1, 0.6, 0.15, 0.7}) {
     StaircaseConfig c = config();
     c.start = start;
     c.initial_one_up_one_down = false;
     c.max_reversals = 6;
-    v.emplace_back(c);
+    v.emplace_back(Staircase(c));
   }
   return v;
 }
@@ -101,7 +101,7 @@ TEST(Interleave, SameSeedSameScheduleForEveryOrder) {
       EXPECT_NE(sa, sc) << order_name(o);
     }
     EXPECT_TRUE(a.finished());
-    for (const Staircase& s : a.staircases()) EXPECT_TRUE(s.finished());
+    for (const Controller& s : a.controllers()) EXPECT_TRUE(s.finished());
   }
 }
 
@@ -117,9 +117,9 @@ TEST(Interleave, PutBackChangesNoStaircase) {
   Interleaver it(two_per_condition(), Order::Random, 8);
   const auto pick = it.next();
   ASSERT_TRUE(pick);
-  const std::vector<Staircase> stairs = it.staircases();
+  const std::vector<Controller> stairs = it.controllers();
   it.put_back();
-  for (std::size_t i = 0; i < stairs.size(); ++i) EXPECT_TRUE(stairs[i] == it.staircases()[i]);
+  for (std::size_t i = 0; i < stairs.size(); ++i) EXPECT_TRUE(stairs[i] == it.controllers()[i]);
   // The same staircase comes back, at the same level, before the round ends.
   bool back = false;
   for (int i = 0; i < 4 && !back; ++i) {

@@ -1,5 +1,6 @@
-// Several staircases run side by side in one session (one per condition, or two per condition
-// starting high and low), in an order drawn from the session's seeded generator.
+// Several controllers (staircases or QUEST+) run side by side in one session (one per condition,
+// or two per condition starting high and low), in an order drawn from the session's seeded
+// generator.
 #pragma once
 
 #include <cstdint>
@@ -8,37 +9,40 @@
 #include <string>
 #include <vector>
 
-#include "ballistic/staircase/staircase.h"
+#include "ballistic/staircase/controller.h"
 
 namespace ballistic::staircase {
 
-// Sequential: each unfinished staircase in turn. Random: every unfinished staircase once per
-// round, rounds shuffled. FullyRandom: each trial picks any unfinished staircase.
+// Sequential: each unfinished controller in turn. Random: every unfinished controller once per
+// round, rounds shuffled. FullyRandom: each trial picks any unfinished controller.
 enum class Order { Sequential, Random, FullyRandom };
 std::string_view order_name(Order o);   // "sequential", "random", "fully-random"
 Order parse_order(std::string_view s);  // throws std::invalid_argument
 
 class Interleaver {
  public:
-  Interleaver(std::vector<Staircase> staircases, Order order, std::uint64_t seed);
+  Interleaver(std::vector<Controller> controllers, Order order, std::uint64_t seed);
 
   struct Pick {
-    int staircase;  // index
+    int staircase;  // the controller's index
     double level;
   };
-  // The next trial, or nothing once every staircase has finished. Calling next() again before
+  // The next trial, or nothing once every controller has finished. Calling next() again before
   // respond() or put_back() returns the same pick.
   std::optional<Pick> next();
-  // The response to the pending pick: updates that staircase.
+  // The response to the pending pick: updates that controller.
   void respond(bool positive);
-  // The pending pick is not used (dropped frames, say): no staircase changes; the same
-  // staircase comes back at the end of the current round.
+  // The pending pick is not used (dropped frames, say): no controller changes; the same
+  // controller comes back at the end of the current round.
   void put_back();
+  // A response no controller asked for (a yes/no catch trial at level 0), handed to every
+  // controller (Controller::observe). Throws std::logic_error while a pick is pending.
+  void observe(double level, bool positive);
 
-  // Takes a staircase out of the schedule for good (its condition has converged, say).
-  void retire(int staircase);
+  // Takes a controller out of the schedule for good (its condition has converged, say).
+  void retire(int controller);
   bool finished() const;
-  const std::vector<Staircase>& staircases() const { return staircases_; }
+  const std::vector<Controller>& controllers() const { return controllers_; }
 
   std::string to_json() const;                           // whole state, generator included
   static Interleaver from_json(std::string_view json);  // throws std::invalid_argument
@@ -46,13 +50,13 @@ class Interleaver {
  private:
   Interleaver() = default;
   void refill();
-  std::vector<Staircase> staircases_;
+  std::vector<Controller> controllers_;
   Order order_ = Order::Random;
   std::mt19937_64 rng_;
   std::vector<int> round_;       // staircases still to come in this round, front first
   std::optional<int> pending_;
   std::vector<bool> retired_;
-  bool open(int i) const { return !staircases_[i].finished() && !retired_[i]; }
+  bool open(int i) const { return !controllers_[i].finished() && !retired_[i]; }
 };
 
 }  // namespace ballistic::staircase
