@@ -38,7 +38,8 @@ ballistic_test_suite(stimulus_tests LIBS ballistic::stimulus SOURCES
   stimulus/perturb_test.cpp stimulus/synthetic_test.cpp stimulus/align_resample_test.cpp)
 ballistic_test_suite(staircase_tests LIBS ballistic::staircase SOURCES
   staircase/staircase_test.cpp staircase/convergence_test.cpp staircase/state_test.cpp staircase/observer_test.cpp
-  staircase/quest_plus_test.cpp)
+  staircase/quest_plus_test.cpp staircase/quest_plus_convergence_test.cpp)
+target_include_directories(staircase_tests PRIVATE ../bench)  # adaptive_scenarios.h, shared with bench/quest_vs_levitt
 ballistic_test_suite(analysis_tests LIBS ballistic::analysis SOURCES
   analysis/fit_test.cpp analysis/detection_metric_test.cpp)
 ballistic_test_suite(logging_tests LIBS ballistic::logging nlohmann_json::nlohmann_json SOURCES logging/log_test.cpp)

@@ -165,10 +165,11 @@ QuestPlus::QuestPlus(QuestPlusConfig config) : config_(std::move(config)), rng_(
   cells_ = sizes_[0] * sizes_[1] * sizes_[2] * sizes_[3];
   const int ns = static_cast<int>(config_.stimuli.size());
   const std::size_t pairs = static_cast<std::size_t>(ns) * cells_;
-  positive_.resize(pairs);
-  negative_.resize(pairs);
-  conditional_.resize(pairs);
-  target_level_.resize(cells_);
+  auto tables = std::make_shared<Tables>();
+  tables->positive.resize(pairs);
+  tables->negative.resize(pairs);
+  tables->conditional.resize(pairs);
+  tables->target_level.resize(cells_);
   posterior_.resize(cells_);
   int cell = 0;
   for (int i0 = 0; i0 < sizes_[0]; ++i0)
@@ -180,18 +181,19 @@ QuestPlus::QuestPlus(QuestPlusConfig config) : config_(std::move(config)), rng_(
           double prior = 1;
           for (int a = 0; a < 4; ++a) prior *= axes[a]->prior.empty() ? 1.0 : axes[a]->prior[idx[a]];
           posterior_[cell] = prior;
-          target_level_[cell] = target_level(config_, v);
+          tables->target_level[cell] = target_level(config_, v);
           for (int s = 0; s < ns; ++s) {
             const auto [p1, p0] = likelihoods(config_, config_.stimuli[s], v);
             const std::size_t k = static_cast<std::size_t>(s) * cells_ + cell;
-            positive_[k] = p1;
-            negative_[k] = p0;
-            conditional_[k] = plogp(p1) + plogp(p0);
+            tables->positive[k] = p1;
+            tables->negative[k] = p0;
+            tables->conditional[k] = plogp(p1) + plogp(p0);
           }
         }
   const double sum = std::accumulate(posterior_.begin(), posterior_.end(), 0.0);
   if (!(sum > 0)) throw std::invalid_argument("quest+ prior: every cell has weight 0");
   for (double& p : posterior_) p /= sum;
+  tables_ = std::move(tables);
   scores_.resize(ns);
   order_.resize(ns);
   summarise_target();
@@ -218,7 +220,7 @@ void QuestPlus::observe(double level, bool positive) {
 void QuestPlus::take(double level, int s, bool positive, bool presented) {
   // Each cell's likelihood of the response: from the tables on the grid, else from the formula.
   const auto likelihood = [&](int cell, const std::array<int, 4>& idx) {
-    if (s >= 0) return (positive ? positive_ : negative_)[static_cast<std::size_t>(s) * cells_ + cell];
+    if (s >= 0) return (positive ? tables_->positive : tables_->negative)[static_cast<std::size_t>(s) * cells_ + cell];
     return likelihoods(config_, level, cell_values(idx))[positive ? 0 : 1];
   };
   // Two passes, so that a response no cell allows changes nothing.
@@ -249,8 +251,8 @@ void QuestPlus::take(double level, int s, bool positive, bool presented) {
 void QuestPlus::summarise_target() {
   double m = 0, m2 = 0;
   for (int c = 0; c < cells_; ++c) {
-    m += posterior_[c] * target_level_[c];
-    m2 += posterior_[c] * target_level_[c] * target_level_[c];
+    m += posterior_[c] * tables_->target_level[c];
+    m2 += posterior_[c] * tables_->target_level[c] * tables_->target_level[c];
   }
   target_sd_ = std::sqrt(std::max(0.0, m2 - m * m));
 }
@@ -264,8 +266,8 @@ void QuestPlus::score_stimuli(int first, int last) {
   const Eigen::Map<const Eigen::VectorXd> post(posterior_.data(), cells_);
   for (int s = first; s < last; ++s) {
     const std::size_t row = static_cast<std::size_t>(s) * cells_;
-    const double p1 = Eigen::Map<const Eigen::VectorXd>(positive_.data() + row, cells_).dot(post);
-    const double h = Eigen::Map<const Eigen::VectorXd>(conditional_.data() + row, cells_).dot(post);
+    const double p1 = Eigen::Map<const Eigen::VectorXd>(tables_->positive.data() + row, cells_).dot(post);
+    const double h = Eigen::Map<const Eigen::VectorXd>(tables_->conditional.data() + row, cells_).dot(post);
     const double q1 = std::clamp(p1, 0.0, 1.0);
     scores_[s] = h - (plogp(q1) + plogp(1 - q1));  // expected entropy less H(posterior)
   }
@@ -328,14 +330,14 @@ QuestEstimate QuestPlus::estimate() const {
       m[a] += p * v;
       m2[a] += p * v * v;
     }
-    lm += p * target_level_[c];
-    lm2 += p * target_level_[c] * target_level_[c];
+    lm += p * tables_->target_level[c];
+    lm2 += p * tables_->target_level[c] * tables_->target_level[c];
     if (p > posterior_[best]) { best = c; best_idx = idx; }
     for (int a = 3; a >= 0 && ++idx[a] == sizes_[a]; --a) idx[a] = 0;
   }
   for (int a = 0; a < 4; ++a)
     e.parameters[a] = {m[a], axes[a]->values[best_idx[a]], std::sqrt(std::max(0.0, m2[a] - m[a] * m[a]))};
-  e.level = {lm, target_level_[best], std::sqrt(std::max(0.0, lm2 - lm * lm))};
+  e.level = {lm, tables_->target_level[best], std::sqrt(std::max(0.0, lm2 - lm * lm))};
   e.entropy = entropy();
   return e;
 }

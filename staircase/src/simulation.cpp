@@ -1,5 +1,6 @@
 #include "ballistic/staircase/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -53,6 +54,47 @@ SimulationSummary simulate(const StaircaseConfig& config, const Observer& observ
     out.sd_estimate = out.valid_runs > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / out.valid_runs) / (out.valid_runs - 1))) : 0.0;
   } else {
     out.mean_estimate = out.sd_estimate = NAN;
+  }
+  return out;
+}
+
+std::vector<BudgetSummary> simulate_budgets(const ControllerConfig& config, const Observer& observer, double true_level,
+                                            const std::vector<int>& budgets, const SimulationOptions& options) {
+  if (budgets.empty() || !std::is_sorted(budgets.begin(), budgets.end()) || budgets.front() < 1)
+    throw std::invalid_argument("simulation budgets: give ascending trial counts >= 1");
+  if (options.runs <= 0) throw std::invalid_argument("simulation runs: must be positive");
+  if (!(options.catch_proportion >= 0 && options.catch_proportion < 1))
+    throw std::invalid_argument("simulation catch_proportion: must lie in [0, 1)");
+  const Controller prototype(config);
+  std::vector<double> sum(budgets.size()), sum2(budgets.size());
+  std::vector<int> count(budgets.size());
+  for (int run = 0; run < options.runs; ++run) {
+    std::mt19937_64 rng(core::derive_seed(options.seed, {static_cast<std::uint64_t>(run)}));
+    Controller c = prototype;
+    for (std::size_t b = 0; b < budgets.size(); ++b) {
+      while (c.trials() < budgets[b] && !c.finished()) {
+        if (options.catch_proportion > 0 && core::uniform_unit(rng) < options.catch_proportion) {
+          c.observe(0.0, observer.respond(0.0, rng).positive);
+          continue;
+        }
+        c.update(observer.respond(c.level(), rng).positive);
+      }
+      const double t = c.threshold();
+      const double e = (std::isnan(t) ? c.level() : t) - true_level;
+      sum[b] += e;
+      sum2[b] += e * e;
+      ++count[b];
+    }
+  }
+  std::vector<BudgetSummary> out;
+  for (std::size_t b = 0; b < budgets.size(); ++b) {
+    BudgetSummary s;
+    s.trials = budgets[b];
+    s.runs = count[b];
+    s.bias = sum[b] / count[b];
+    s.rmse = std::sqrt(sum2[b] / count[b]);
+    s.sd = std::sqrt(std::max(0.0, s.rmse * s.rmse - s.bias * s.bias));
+    out.push_back(s);
   }
   return out;
 }

@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <string>
 #include <string_view>
@@ -160,10 +161,14 @@ class QuestPlus {
   QuestPlusConfig config_;
   std::array<int, 4> sizes_{};
   int cells_ = 0;
-  std::vector<double> positive_;     // P(positive | stimulus, cell), stimulus-major
-  std::vector<double> negative_;     // P(negative | stimulus, cell), without the cancellation of 1 - positive
-  std::vector<double> conditional_;  // -sum_r P(r) log P(r) per (stimulus, cell), stimulus-major
-  std::vector<double> target_level_; // per cell
+  // Tabulated once and shared by copies (they never change): a copy costs one posterior.
+  struct Tables {
+    std::vector<double> positive;      // P(positive | stimulus, cell), stimulus-major
+    std::vector<double> negative;      // P(negative | stimulus, cell), without the cancellation of 1 - positive
+    std::vector<double> conditional;   // -sum_r P(r) log P(r) per (stimulus, cell), stimulus-major
+    std::vector<double> target_level;  // per cell
+  };
+  std::shared_ptr<const Tables> tables_;
   std::vector<double> posterior_;
   std::vector<double> scores_;       // per stimulus, the selection's scratch
   std::vector<int> order_;           // MinNEntropy's scratch

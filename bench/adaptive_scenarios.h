@@ -1,0 +1,92 @@
+// The simulated observers, staircases and QUEST+ grids that issue 16 compares, in one place:
+// bench/quest_vs_levitt prints them, tests/staircase/quest_plus_convergence_test asserts them.
+#pragma once
+
+#include <vector>
+
+#include "ballistic/core/paper.h"
+#include "ballistic/staircase/observer.h"
+#include "ballistic/staircase/quest_plus.h"
+#include "ballistic/staircase/simulation.h"
+#include "ballistic/staircase/staircase.h"
+
+namespace ballistic::scenarios {
+
+struct Scenario {
+  const char* name;
+  staircase::Observer observer;
+  double truth;  // the level each method estimates
+  staircase::StaircaseConfig levitt;
+  staircase::QuestPlusConfig quest;
+  staircase::SimulationOptions options;
+  std::vector<int> budgets;
+};
+
+// A 2AFC Weibull observer (threshold 0.5, slope 3.5, lapse 0.02) at its 79.4 % level. The
+// staircase: 1-up-3-down from twice the threshold, steps halving over the first reversals, the
+// mean of the last six reversals. QUEST+: 40 stimuli x 20 thresholds x 20 slopes x 3 lapse rates.
+inline Scenario weibull_2afc() {
+  using namespace staircase;
+  const Observer observer(PsychometricFunction{core::Family::Weibull, 0.5, 3.5, 0.5, 0.02});
+  StaircaseConfig s;
+  s.rule = {3, 1};
+  s.start = 1.0;
+  s.steps = {0.2, 0.1, 0.05};
+  s.min_level = 0.0;
+  s.max_level = 2.0;
+  s.max_reversals = 0;
+  s.max_trials = 64;
+  s.termination = Termination::Trials;
+  s.discard_reversals = 0;
+  s.estimate_reversals = 6;
+  QuestPlusConfig q;
+  q.stimuli = linear_grid(0.05, 2.0, 40);
+  q.threshold.values = linear_grid(0.1, 1.5, 20);
+  q.slope.values = linear_grid(1.0, 6.0, 20);
+  q.guess.values = {0.5};
+  q.lapse.values = {0.0, 0.02, 0.04};
+  q.target_probability = 0.794;
+  q.max_trials = 64;
+  SimulationOptions o;
+  o.runs = 1000;
+  o.seed = 16;
+  return {"2AFC Weibull, 79.4 % level", observer, observer.level_for(0.794, 0.01, 5.0), s, q, o, {16, 32, 48, 64}};
+}
+
+// The paper's V_accel line (d' = -0.25 + 2.32 |E|) as a yes/no observer with criterion 0.5, 30 %
+// catch trials, at d' = 0.25. The staircase is the study-1 example's for V_accel (Kaernbach's
+// 1-up/1-down aimed at P("error") = 0.40, which is d' = 0.25 for this criterion: it is told the
+// criterion). QUEST+ over the sdt-line model is told it too (criterion 0.5 alone) and learns the
+// intercept and slope; `unknown_criterion` gives it a grid of criteria to learn from the catch trials.
+inline Scenario paper_yes_no(bool unknown_criterion = false) {
+  using namespace staircase;
+  SignalDetection sdt = paper_observer(core::PaperCondition::VerticalAcceleration);
+  sdt.criterion = 0.5;
+  StaircaseConfig s;
+  s.rule = {1, 1};
+  s.start = 0.6;
+  s.up_steps = {0.1, 0.05, 0.03};
+  s.down_steps = {0.15, 0.075, 0.045};
+  s.min_level = 0.0;
+  s.max_level = 1.2;
+  s.max_reversals = 0;
+  s.max_trials = 200;
+  s.termination = Termination::Trials;
+  QuestPlusConfig q;
+  q.model = QuestModel::SdtLine;
+  q.stimuli = linear_grid(0.0, 1.2, 49);
+  q.threshold.values = linear_grid(-1.0, 0.5, 31);  // intercepts
+  q.slope.values = linear_grid(0.25, 5.0, 39);
+  q.guess.values = unknown_criterion ? linear_grid(-0.5, 1.5, 9) : std::vector<double>{0.5};  // criteria
+  q.lapse.values = {0.02};
+  q.target_dprime = 0.25;
+  q.max_trials = 200;
+  SimulationOptions o;
+  o.runs = 200;
+  o.seed = 2003;
+  o.catch_proportion = 0.3;
+  return {unknown_criterion ? "paper yes/no V_accel, criterion learnt" : "paper yes/no V_accel, criterion told", Observer(sdt),
+          (0.25 + 0.25) / 2.32, s, q, o, {50, 100, 200}};
+}
+
+}  // namespace ballistic::scenarios
