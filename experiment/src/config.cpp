@@ -131,6 +131,11 @@ stimulus::ErrorSpec Condition::error_at(double level) const {
   return ErrorSpec::none();
 }
 
+double Condition::training_level() const {
+  if (quest) return quest->stimuli.back();
+  return fixed_levels.empty() ? staircase.start : fixed_levels.back();
+}
+
 double Condition::signed_value(double level) const {
   return variety == stimulus::ErrorVariety::Gravity ? core::kGravity + sign * level : sign * level;
 }
@@ -235,9 +240,79 @@ void read_staircase(const Reader& r, const toml::table& s, Condition& k) {
   }
 }
 
-Condition read_condition(const Reader& r, const toml::table& t, std::set<std::string>& ids) {
+// A QUEST+ grid: a list of values, or a table {from, to, count} or {values}, either with `prior`.
+staircase::ParameterGrid read_grid(const Reader& r, const toml::table& q, const char* key, const std::string& where, bool required,
+                                   staircase::ParameterGrid fallback) {
+  const toml::node* n = q.get(key);
+  if (!n) {
+    if (required) r.fail_line(q.source().begin.line, where + key, "missing: give a list of values or {from, to, count}");
+    return fallback;
+  }
+  staircase::ParameterGrid g;
+  if (!n->is_table()) {
+    g.values = r.numbers(q, key, where);
+    return g;
+  }
+  const toml::table& t = *n->as_table();
+  const std::string w = where + key + ".";
+  r.only(t, where + key, {"from", "to", "count", "values", "prior"});
+  if (t.get("values")) {
+    g.values = r.numbers(t, "values", w);
+  } else {
+    const double from = r.number(t, "from", w, 0, -1e6, 1e6, true), to = r.number(t, "to", w, 0, -1e6, 1e6, true);
+    const int count = r.integer(t, "count", w, 0, 1, 100000);
+    if (count == 0) r.fail_line(t.source().begin.line, w + "count", "missing");
+    g.values = staircase::linear_grid(from, to, count);
+  }
+  g.prior = r.numbers(t, "prior", w);
+  return g;
+}
+
+// [condition.quest]: the QUEST+ model and its grids. Studies present magnitudes, so the stimuli
+// are levels >= 0 and a Weibull is on the linear scale.
+void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Condition& k) {
+  const std::string w = "condition.quest.";
+  r.only(q, "condition.quest", {"model", "stimuli", "threshold", "intercept", "slope", "guess", "criterion", "lapse", "target",
+                                "selection", "best_n", "max_repeats", "trials", "stop_sd", "min_trials", "threads"});
+  staircase::QuestPlusConfig qc;
+  const bool yes_no = c.task == core::Task::YesNo;
+  qc.model = staircase::parse_quest_model(r.string(q, "model", w, yes_no ? "sdt-line" : "weibull", {"weibull", "cumnorm", "logistic", "sdt-line"}));
+  const bool sdt = qc.model == staircase::QuestModel::SdtLine;
+  if (sdt && !yes_no) r.fail(*q.get("model"), w + "model", "sdt-line is the yes/no model; a 2AFC study takes weibull, cumnorm or logistic");
+  const std::vector<const char*> foreign = sdt ? std::vector<const char*>{"threshold", "guess", "target"} : std::vector<const char*>{"intercept", "criterion"};
+  for (const char* key : foreign)
+    if (const toml::node* n = q.get(key)) r.fail(*n, w + key, std::string("does not belong to the ") + std::string(staircase::quest_model_name(qc.model)) + " model");
+  if (!yes_no)
+    if (const toml::node* n = q.get("guess")) r.fail(*n, w + "guess", "a 2AFC study guesses at 0.5");
+  qc.stimuli = read_grid(r, q, "stimuli", w, true, {}).values;
+  qc.threshold = read_grid(r, q, sdt ? "intercept" : "threshold", w, true, {});
+  qc.slope = read_grid(r, q, "slope", w, true, {});
+  qc.guess = read_grid(r, q, sdt ? "criterion" : "guess", w, sdt || yes_no, {{0.5}, {}});
+  qc.lapse = read_grid(r, q, "lapse", w, false, qc.lapse);
+  qc.target_probability = r.number(q, "target", w, qc.target_probability, 0.0, 1.0);
+  qc.target_dprime = c.target_dprime;
+  qc.selection = staircase::parse_quest_selection(r.string(q, "selection", w, "min-entropy", {"min-entropy", "min-n-entropy"}));
+  qc.best_n = r.integer(q, "best_n", w, qc.best_n, 1, 1000);
+  qc.max_repeats = r.integer(q, "max_repeats", w, qc.max_repeats, 0, 1000);
+  qc.max_trials = r.integer(q, "trials", w, qc.max_trials, 0, 100000);
+  qc.stop_sd = r.number(q, "stop_sd", w, qc.stop_sd, 0.0, 100.0);
+  qc.min_trials = r.integer(q, "min_trials", w, qc.min_trials, 0, 100000);
+  qc.threads = r.one_of(q, "threads", w, qc.threads, {1, 2});
+  const double sane = k.variety == stimulus::ErrorVariety::Gravity ? 30.0 : 5.0;
+  for (double v : qc.stimuli)
+    if (v < 0 || v > sane) r.fail(*q.get("stimuli"), w + "stimuli", "levels are magnitudes in [0, " + std::to_string(static_cast<int>(sane)) + "]");
+  try {
+    qc.validate();
+  } catch (const std::invalid_argument& e) {
+    r.fail(q, "condition.quest", e.what());
+  }
+  k.quest = std::move(qc);
+}
+
+Condition read_condition(const Reader& r, const toml::table& t, const StudyConfig& c, std::set<std::string>& ids) {
   const std::string w = "condition.";
-  r.only(t, "condition", {"id", "error", "direction", "render", "staircase", "observer", "stop_ci_width", "levels", "repeats"});
+  r.only(t, "condition", {"id", "error", "direction", "render", "method", "staircase", "quest", "observer", "stop_ci_width", "levels",
+                          "repeats"});
   Condition k;
   k.id = r.string(t, "id", w, "", {}, true);
   if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), "condition.id", "letters, digits, '-' and '_' only");
@@ -256,8 +331,18 @@ Condition read_condition(const Reader& r, const toml::table& t, std::set<std::st
     if (v < 0) r.fail(*t.get("levels"), "condition.levels", "levels are magnitudes (>= 0)");
   k.repeats = r.integer(t, "repeats", w, k.repeats, 0, 10000);
   if (!k.fixed_levels.empty() && k.repeats == 0) r.fail(*t.get("levels"), "condition.repeats", "give repeats with levels");
+  const bool quest = r.string(t, "method", w, "staircase", {"staircase", "quest+"}) == "quest+";
   const toml::table* s = r.table(t, "staircase", w);
-  if (!s && k.fixed_levels.empty()) r.fail(t, "condition.staircase", "missing: give a staircase or fixed levels");
+  const toml::table* q = r.table(t, "quest", w);
+  if (quest) {
+    if (!q) r.fail(t, "condition.quest", "missing: method = \"quest+\" needs its grids in [condition.quest]");
+    if (s) r.fail(*t.get("staircase"), "condition.staircase", "a quest+ condition has no staircase");
+    if (!k.fixed_levels.empty()) r.fail(*t.get("levels"), "condition.levels", "a quest+ condition has no fixed levels");
+    read_quest(r, *q, c, k);
+    return k;
+  }
+  if (q) r.fail(*t.get("quest"), "condition.quest", "give method = \"quest+\" to use it");
+  if (!s && k.fixed_levels.empty()) r.fail(t, "condition.staircase", "missing: give a staircase, fixed levels or method = \"quest+\"");
   if (s) read_staircase(r, *s, k);
   return k;
 }
@@ -266,7 +351,7 @@ void read_conditions(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::node* conds = root.get("condition");
   if (!conds || !conds->is_array_of_tables()) r.fail_line(1, "condition", "missing: give at least one [[condition]]");
   std::set<std::string> ids;
-  for (const toml::node& n : *conds->as_array()) c.conditions.push_back(read_condition(r, *n.as_table(), ids));
+  for (const toml::node& n : *conds->as_array()) c.conditions.push_back(read_condition(r, *n.as_table(), c, ids));
 }
 
 void read_training_and_breaks(const Reader& r, const toml::table& root, StudyConfig& c) {
@@ -373,10 +458,10 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   read_motions(r, root, path, c);
   c.order = staircase::parse_order(r.string(root, "staircase_order", "", std::string(staircase::order_name(c.order)),
                                             {"sequential", "random", "fully-random"}));
+  read_simulation_and_analysis(r, root, c);  // before the conditions: QUEST+ aims at the target d'
   read_conditions(r, root, c);
   read_training_and_breaks(r, root, c);
   read_display(r, root, c);
-  read_simulation_and_analysis(r, root, c);
   return c;
 }
 

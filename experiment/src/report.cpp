@@ -204,7 +204,9 @@ std::vector<analysis::Panel> track_panels(const Session& s) {
     for (const staircase::Trial& t : history) { levels.push_back(t.level); positive.push_back(t.positive); }
     std::vector<int> reversals;  // none marked for a log that its config does not replay (a forced resume)
     try {
-      if (stair < static_cast<int>(slots.size())) reversals = staircase::Staircase::replay(slots[stair].config, history).reversal_trials();
+      if (stair < static_cast<int>(slots.size()))
+        if (const auto* config = std::get_if<staircase::StaircaseConfig>(&slots[stair].config))  // QUEST+ has no reversals
+          reversals = staircase::Staircase::replay(*config, history).reversal_trials();
     } catch (const std::invalid_argument&) {
     }
     analysis::Panel p = analysis::staircase_panel(levels, positive, reversals, "level (" + first[stair]->level_unit + ")");

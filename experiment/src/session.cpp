@@ -155,7 +155,7 @@ Schedule make_schedule(const StudyConfig& c, int participant_index) {
   for (std::size_t i = fixed.size(); i > 1; --i) std::swap(fixed[i - 1], fixed[core::uniform_below(shuffle, i)]);
   s.queue.assign(fixed.begin(), fixed.end());
   std::vector<staircase::Controller> stairs;
-  for (const StaircaseSlot& slot : s.slots) stairs.emplace_back(staircase::Staircase(slot.config));
+  for (const StaircaseSlot& slot : s.slots) stairs.emplace_back(slot.config);
   if (!stairs.empty()) s.interleaver.emplace(stairs, c.order, core::mix_seed(c.seed + 7 * participant_index + 1));
   return s;
 }
@@ -176,7 +176,7 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
     s.kind = "training";
     s.condition = &c.conditions[core::uniform_below(rng, c.conditions.size())];
     const bool error = core::uniform_unit(rng) < c.training_error_fraction;
-    s.level = error ? (s.condition->fixed_levels.empty() ? s.condition->staircase.start : s.condition->fixed_levels.back()) : 0.0;
+    s.level = error ? s.condition->training_level() : 0.0;
   } else {
     if (schedule.finished()) return std::nullopt;
     const bool open = schedule.staircases_open();
@@ -270,9 +270,14 @@ void retire_converged(const StudyConfig& c, const std::vector<logging::TrialReco
   }
 }
 
-// Hands a test trial's outcome to its staircase or queue; true when it counts (not put back).
+// Hands a test trial's outcome to its controller or queue; true when it counts (not put back).
+// A catch trial's answer goes to every controller (QUEST+ learns the false-alarm rate from it).
 bool settle(const StudyConfig& c, Schedule& schedule, const Plan& p, const logging::TrialRecord& rec) {
   const Stimulus& s = p.stimulus;
+  if (s.kind == "catch") {
+    if (schedule.interleaver) schedule.interleaver->observe(0.0, rec.positive);
+    return false;
+  }
   if (rec.put_back) {
     if (p.from_queue) schedule.queue.push_back({static_cast<int>(s.condition - c.conditions.data()), s.level});
     else schedule.interleaver->put_back();
@@ -323,10 +328,17 @@ std::vector<StaircaseSlot> staircase_slots(const StudyConfig& c) {
   for (std::size_t k = 0; k < c.conditions.size(); ++k) {
     const Condition& cond = c.conditions[k];
     if (!cond.fixed_levels.empty()) continue;
+    if (cond.quest) {
+      staircase::QuestPlusConfig q = *cond.quest;
+      q.seed = core::derive_seed(c.seed, {0x9e57, k});  // the n-best draws
+      slots.push_back({static_cast<int>(k), q});
+      continue;
+    }
     slots.push_back({static_cast<int>(k), cond.staircase});
     if (cond.two_staircases) {
-      slots.push_back({static_cast<int>(k), cond.staircase});
-      slots.back().config.start = cond.low_start;
+      staircase::StaircaseConfig low = cond.staircase;
+      low.start = cond.low_start;
+      slots.push_back({static_cast<int>(k), low});
     }
   }
   return slots;
@@ -400,7 +412,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
       logged.push_back(std::move(*rec));
       if (o.on_trial) o.on_trial(index);
     }
-    if (plan->stimulus.kind != "test" || !settle(c, schedule, *plan, logged[index])) continue;
+    if (plan->stimulus.kind == "training" || !settle(c, schedule, *plan, logged[index])) continue;
     if (++test_trials % c.block_trials != 0) continue;
     const int block = test_trials / c.block_trials;
     retire_converged(c, logged, schedule, block, index);

@@ -1,6 +1,7 @@
 #include "ballistic/staircase/quest_plus.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -81,12 +82,18 @@ double target_level(const QuestPlusConfig& c, const std::array<double, 4>& cell)
   }
 }
 
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 void check_grid(const ParameterGrid& g, const std::string& name, double lo, double hi, bool open_lo) {
   if (g.values.empty()) throw std::invalid_argument("quest+ " + name + ": give at least one value");
   for (double v : g.values)
     if (!std::isfinite(v) || v < lo || v > hi || (open_lo && v == lo))
-      throw std::invalid_argument("quest+ " + name + ": " + std::to_string(v) + " lies outside " + (open_lo ? "(" : "[") +
-                                  std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      throw std::invalid_argument("quest+ " + name + ": " + num(v) + " lies outside " + (open_lo ? "(" : "[") + num(lo) + ", " +
+                                  num(hi) + "]");
   if (!g.prior.empty()) {
     if (g.prior.size() != g.values.size())
       throw std::invalid_argument("quest+ " + name + " prior: give one weight per value (" + std::to_string(g.values.size()) + ")");

@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <set>
 #include <atomic>
 #include <map>
 #include <chrono>
@@ -109,21 +111,23 @@ TEST(Study, SimulatedStudy1RecoversThePlantedThresholds) {
   EXPECT_TRUE(fs::exists(dir / "report" / "trials.csv"));
 }
 
+namespace {
+
 // Each kill lands after the log has trials and before the session ends: the killed log is a
 // strict, non-empty part of the uninterrupted one, and resuming completes it to the same bytes.
-TEST(Study, KillNineAtRandomMomentsThenResumeGivesTheUninterruptedLog) {
-  const fs::path dir = scratch("kill");
-  // The small study made five times longer (about 850 trials), so that kills land inside it.
-  std::string text = read_file(kConfigs / "good.toml");
+// The study `config` (named `study`) is made five times longer, so that kills land inside it.
+void expect_kills_resume_to_the_uninterrupted_log(const std::string& name, const fs::path& config, const std::string& study) {
+  const fs::path dir = scratch(name);
+  std::string text = read_file(config);
   for (std::size_t at; (at = text.find("trials = 60")) != std::string::npos;) text.replace(at, 11, "trials = 300");
   const fs::path cfg = dir / "long.toml";
   fs::create_directories(dir);
   std::ofstream(cfg) << text;
   ASSERT_EQ(run("simulate " + quoted(cfg) + " --participants 1 --out " + quoted(dir / "ref")).status, 0);
-  const std::string reference = read_file(session_log(dir / "ref", "tiny", "sim-001"));
+  const std::string reference = read_file(session_log(dir / "ref", study, "sim-001"));
   const auto lines = [](const std::string& text) { return std::count(text.begin(), text.end(), '\n'); };
   ASSERT_GT(lines(reference), 500);
-  const fs::path log = session_log(dir / "killed", "tiny", "sim-001");
+  const fs::path log = session_log(dir / "killed", study, "sim-001");
   std::mt19937 rng(20261213);
   int partial_kills = 0;
   for (int attempt = 0; attempt < 200 && partial_kills < 8; ++attempt) {
@@ -153,8 +157,41 @@ TEST(Study, KillNineAtRandomMomentsThenResumeGivesTheUninterruptedLog) {
   const Outcome done = run("simulate " + quoted(cfg) + " --participants 1 --out " + quoted(dir / "killed") + " --resume");
   ASSERT_EQ(done.status, 0) << done.err;
   EXPECT_EQ(read_file(log), reference) << "after " << partial_kills << " kills";
-  const auto manifest = nlohmann::json::parse(read_file(dir / "killed" / "tiny" / "sim-001" / "session-001" / "manifest.json"));
+  const auto manifest = nlohmann::json::parse(read_file(dir / "killed" / study / "sim-001" / "session-001" / "manifest.json"));
   EXPECT_EQ(manifest["state"], "complete");
+}
+
+}  // namespace
+
+TEST(Study, KillNineAtRandomMomentsThenResumeGivesTheUninterruptedLog) {
+  expect_kills_resume_to_the_uninterrupted_log("kill", kConfigs / "good.toml", "tiny");
+}
+
+// QUEST+ conditions (method = "quest+"): the same under kill -9 and --resume, and the report
+// gives their thresholds as for staircases.
+TEST(Study, QuestPlusConditionsSurviveKillNineAndReport) {
+  expect_kills_resume_to_the_uninterrupted_log("kill-quest", kConfigs / "quest.toml", "quest");
+  const fs::path dir = scratch("quest-report");
+  ASSERT_EQ(run("simulate " + quoted(kConfigs / "quest.toml") + " --participants 3 --out " + quoted(dir / "out")).status, 0);
+  const Outcome r = run("report " + quoted(dir / "out" / "quest") + " --out " + quoted(dir / "report") + " --bootstrap 50");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto report = nlohmann::json::parse(read_file(dir / "report" / "report.json"));
+  ASSERT_EQ(report["conditions"].size(), 2u);
+  for (const auto& c : report["conditions"]) {
+    ASSERT_TRUE(c["threshold"].is_number()) << c;
+    EXPECT_EQ(c["n_trials"], 3 * 60) << c["id"];
+    EXPECT_LE(c["threshold_ci"][0].get<double>(), c["threshold"].get<double>());
+    EXPECT_GE(c["threshold_ci"][1].get<double>(), c["threshold"].get<double>());
+  }
+  // The levels are QUEST+'s: grid stimuli, several of them, catch trials at 0.
+  std::set<double> levels;
+  std::istringstream log(read_file(session_log(dir / "out", "quest", "sim-001")));
+  for (std::string line; std::getline(log, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["kind"] == "test" && j["condition"] == "H_accel") levels.insert(j["level"].get<double>());
+  }
+  EXPECT_GE(levels.size(), 4u);
+  for (double l : levels) EXPECT_NEAR(l * 20, std::round(l * 20), 1e-9) << l;  // 0, 0.05, ..., 1
 }
 
 namespace {

@@ -14,6 +14,7 @@
 #include "ballistic/core/paper.h"
 #include "ballistic/core/psychometric.h"
 #include "ballistic/staircase/interleave.h"
+#include "ballistic/staircase/quest_plus.h"
 #include "ballistic/staircase/staircase.h"
 #include "ballistic/stimulus/perturb.h"
 
@@ -38,12 +39,19 @@ struct Condition {
     s.max_level = 5.0;
     return s;
   }();
+  // method = "quest+": QUEST+ picks the levels instead of the staircase (levels are the grid's
+  // stimuli, magnitudes in the condition's unit).
+  std::optional<staircase::QuestPlusConfig> quest;
   bool two_staircases = false;  // one starting high (start) and one low (low_start)
   double low_start = 0;
   double stop_ci_width = 0;     // > 0: stop once the running fit's interval is this narrow
   std::string observer;         // simulation: this condition's observer spec ("" = the study's)
   std::vector<double> fixed_levels;  // method of constant stimuli instead of a staircase
   int repeats = 0;                   // with fixed_levels: trials per level
+
+  // The level of training trials with an error: plainly visible (the staircase's start, the
+  // largest fixed level or QUEST+ stimulus).
+  double training_level() const;
 
   // The error spec for a staircase level (a magnitude, >= 0): signed velocity, or the new
   // gravitational constant core::kGravity + sign * level.

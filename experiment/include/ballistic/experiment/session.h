@@ -88,11 +88,11 @@ SessionResult run_session(const StudyConfig& config, const Sources& sources, Res
 // Simulated participants: the config's observer (paper, metric or a spec) for each condition.
 std::unique_ptr<Responder> make_simulated_responder(const StudyConfig& config, int participant_index);
 
-// The staircases of a session, in the interleaver's order: one per staircase condition, two
-// (the second starting at low_start) for a condition with low_start.
+// The adaptive controllers of a session, in the interleaver's order: one per staircase or QUEST+
+// condition, two (the second starting at low_start) for a condition with low_start.
 struct StaircaseSlot {
   int condition;  // index into StudyConfig::conditions
-  staircase::StaircaseConfig config;
+  staircase::ControllerConfig config;
 };
 std::vector<StaircaseSlot> staircase_slots(const StudyConfig& config);
 
