@@ -13,4 +13,4 @@ add_executable(bench_display bench_display.cpp)
 target_link_libraries(bench_display PRIVATE ballistic::display benchmark::benchmark)
 
 add_executable(quest_vs_levitt quest_vs_levitt.cpp)
-target_link_libraries(quest_vs_levitt PRIVATE ballistic::staircase)
+target_link_libraries(quest_vs_levitt PRIVATE ballistic::staircase ballistic::analysis)

@@ -1,22 +1,55 @@
 // QUEST+ beside the Levitt staircases on the same simulated observers and trial budgets: the
-// threshold's bias, SD and RMSE at each budget (bench/adaptive_scenarios.h holds the scenarios).
+// threshold's bias and RMSE at each budget (bench/adaptive_scenarios.h holds the scenarios).
+// Each method is read two ways: by its own estimate (the staircase's reversals, QUEST+'s
+// posterior mean), and, for yes/no, as study reports read every method, by fitting the
+// signal-detection model to the run's trials and catch trials (threshold at d' = 0.25).
 // Run: build/quest_vs_levitt
+#include <cmath>
 #include <cstdio>
 
 #include "adaptive_scenarios.h"
+#include "ballistic/analysis/fit.h"
+
+namespace {
+
+using namespace ballistic;
+
+// The report's reading: the sdt family fitted to the run's trials, catch trials at level 0.
+double study_fit(const staircase::Controller&, const std::vector<staircase::SimulatedTrial>& trials) {
+  std::vector<double> level;
+  std::vector<int> response;
+  for (const auto& t : trials) { level.push_back(t.level); response.push_back(t.positive); }
+  try {
+    analysis::FitOptions o;
+    o.family = core::Family::SignalDetection;
+    o.task = core::Task::YesNo;
+    return analysis::threshold(analysis::fit(analysis::Data::trials(level, response), o), analysis::Target::dprime(0.25));
+  } catch (const std::exception&) {
+    return NAN;  // too few distinct levels yet
+  }
+}
+
+void row(const char* label, int trials, const staircase::BudgetSummary& levitt, const staircase::BudgetSummary& quest) {
+  std::printf("  %-10s %-6d %+.4f / %-11.4f %+.4f / %-11.4f %.2f\n", label, trials, levitt.bias, levitt.rmse, quest.bias, quest.rmse,
+              quest.rmse / levitt.rmse);
+}
+
+}  // namespace
 
 int main() {
-  using namespace ballistic;
   for (const scenarios::Scenario& sc :
        {scenarios::weibull_2afc(), scenarios::paper_yes_no(false), scenarios::paper_yes_no(true)}) {
     std::printf("%s: true level %.4f, %d runs%s\n", sc.name, sc.truth, sc.options.runs,
                 sc.options.catch_proportion > 0 ? ", catch trials not counted" : "");
-    std::printf("  %-8s %-24s %-24s %s\n", "trials", "Levitt bias / rmse", "QUEST+ bias / rmse", "rmse ratio");
+    std::printf("  %-10s %-6s %-20s %-20s %s\n", "read by", "trials", "Levitt bias / rmse", "QUEST+ bias / rmse", "rmse ratio");
     const auto levitt = staircase::simulate_budgets(sc.levitt, sc.observer, sc.truth, sc.budgets, sc.options);
     const auto quest = staircase::simulate_budgets(sc.quest, sc.observer, sc.truth, sc.budgets, sc.options);
-    for (std::size_t b = 0; b < sc.budgets.size(); ++b)
-      std::printf("  %-8d %+.4f / %-15.4f %+.4f / %-15.4f %.2f\n", sc.budgets[b], levitt[b].bias, levitt[b].rmse, quest[b].bias,
-                  quest[b].rmse, quest[b].rmse / levitt[b].rmse);
+    for (std::size_t b = 0; b < sc.budgets.size(); ++b) row("own", sc.budgets[b], levitt[b], quest[b]);
+    if (sc.options.catch_proportion > 0) {
+      const auto levitt_fit = staircase::simulate_budgets(sc.levitt, sc.observer, sc.truth, sc.budgets, sc.options, study_fit);
+      const auto quest_fit = staircase::simulate_budgets(sc.quest, sc.observer, sc.truth, sc.budgets, sc.options, study_fit);
+      for (std::size_t b = 0; b < sc.budgets.size(); ++b) row("study fit", sc.budgets[b], levitt_fit[b], quest_fit[b]);
+    }
     std::printf("\n");
   }
 }

@@ -9,6 +9,8 @@ template <class... F>
 struct Overloaded : F... {
   using F::operator()...;
 };
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;  // clang before 17 deduces no aggregate templates
 }  // namespace
 
 std::string_view method_name(const ControllerConfig& c) { return std::holds_alternative<StaircaseConfig>(c) ? "levitt" : "quest+"; }

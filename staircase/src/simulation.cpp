@@ -60,6 +60,15 @@ SimulationSummary simulate(const StaircaseConfig& config, const Observer& observ
 
 std::vector<BudgetSummary> simulate_budgets(const ControllerConfig& config, const Observer& observer, double true_level,
                                             const std::vector<int>& budgets, const SimulationOptions& options) {
+  return simulate_budgets(config, observer, true_level, budgets, options, [](const Controller& c, const std::vector<SimulatedTrial>&) {
+    const double t = c.threshold();
+    return std::isnan(t) ? c.level() : t;
+  });
+}
+
+std::vector<BudgetSummary> simulate_budgets(const ControllerConfig& config, const Observer& observer, double true_level,
+                                            const std::vector<int>& budgets, const SimulationOptions& options,
+                                            const RunEstimator& estimate) {
   if (budgets.empty() || !std::is_sorted(budgets.begin(), budgets.end()) || budgets.front() < 1)
     throw std::invalid_argument("simulation budgets: give ascending trial counts >= 1");
   if (options.runs <= 0) throw std::invalid_argument("simulation runs: must be positive");
@@ -68,19 +77,26 @@ std::vector<BudgetSummary> simulate_budgets(const ControllerConfig& config, cons
   const Controller prototype(config);
   std::vector<double> sum(budgets.size()), sum2(budgets.size());
   std::vector<int> count(budgets.size());
+  std::vector<SimulatedTrial> trials;
   for (int run = 0; run < options.runs; ++run) {
     std::mt19937_64 rng(core::derive_seed(options.seed, {static_cast<std::uint64_t>(run)}));
     Controller c = prototype;
+    trials.clear();
     for (std::size_t b = 0; b < budgets.size(); ++b) {
       while (c.trials() < budgets[b] && !c.finished()) {
         if (options.catch_proportion > 0 && core::uniform_unit(rng) < options.catch_proportion) {
-          c.observe(0.0, observer.respond(0.0, rng).positive);
+          const bool r = observer.respond(0.0, rng).positive;
+          c.observe(0.0, r);
+          trials.push_back({0.0, r, true});
           continue;
         }
-        c.update(observer.respond(c.level(), rng).positive);
+        const double level = c.level();
+        const bool r = observer.respond(level, rng).positive;
+        c.update(r);
+        trials.push_back({level, r, false});
       }
-      const double t = c.threshold();
-      const double e = (std::isnan(t) ? c.level() : t) - true_level;
+      const double e = estimate(c, trials) - true_level;
+      if (std::isnan(e)) continue;
       sum[b] += e;
       sum2[b] += e * e;
       ++count[b];
@@ -91,8 +107,8 @@ std::vector<BudgetSummary> simulate_budgets(const ControllerConfig& config, cons
     BudgetSummary s;
     s.trials = budgets[b];
     s.runs = count[b];
-    s.bias = sum[b] / count[b];
-    s.rmse = std::sqrt(sum2[b] / count[b]);
+    s.bias = count[b] ? sum[b] / count[b] : NAN;
+    s.rmse = count[b] ? std::sqrt(sum2[b] / count[b]) : NAN;
     s.sd = std::sqrt(std::max(0.0, s.rmse * s.rmse - s.bias * s.bias));
     out.push_back(s);
   }

@@ -137,3 +137,50 @@ TEST(Interleave, StateRoundTripsMidSession) {
   Interleaver b = Interleaver::from_json(a.to_json());
   EXPECT_EQ(schedule(a, 77), schedule(b, 77));
 }
+
+// A staircase and QUEST+ side by side: a put-back changes neither, the same pick comes back,
+// catch-trial observations reach QUEST+ alone, and the whole state round-trips.
+TEST(Interleave, StaircasesAndQuestPlusShareOneSchedule) {
+  QuestPlusConfig q;
+  q.stimuli = linear_grid(0.05, 1.5, 30);
+  q.threshold.values = linear_grid(0.1, 1.2, 12);
+  q.slope.values = {1.0, 2.0, 4.0};
+  q.guess.values = {0.1, 0.3};
+  q.lapse.values = {0.02};
+  q.max_trials = 25;
+  std::vector<Controller> controllers = {Staircase(config()), QuestPlus(q)};
+  Interleaver it(controllers, Order::Random, 12);
+  std::mt19937_64 rng(3);
+  int quest_picks = 0, put_backs = 0;
+  while (auto pick = it.next()) {
+    if (pick->staircase == 1) ++quest_picks;
+    if (quest_picks % 5 == 4 && pick->staircase == 1 && put_backs < 3) {
+      const std::vector<Controller> before = it.controllers();
+      it.put_back();
+      ++put_backs;
+      EXPECT_TRUE(before == it.controllers());
+      const auto again = it.next();  // a round of two: the other one, or this one again
+      if (again->staircase == 1) {
+        EXPECT_EQ(again->level, pick->level);
+      }
+      it.respond(kObserver.respond(again->level, rng).positive);
+      continue;
+    }
+    it.respond(kObserver.respond(pick->level, rng).positive);
+    if (quest_picks == 10) {
+      const int staircase_trials = it.controllers()[0].trials();
+      it.observe(0.0, false);  // a catch trial: QUEST+ learns from it, the staircase ignores it
+      EXPECT_EQ(it.controllers()[0].trials(), staircase_trials);
+      ASSERT_NE(it.controllers()[1].quest_plus(), nullptr);
+      EXPECT_FALSE(it.controllers()[1].quest_plus()->history().back().presented);
+      const Interleaver copy = Interleaver::from_json(it.to_json());
+      EXPECT_EQ(copy.to_json(), it.to_json());
+    }
+  }
+  EXPECT_EQ(put_backs, 3);
+  EXPECT_EQ(it.controllers()[1].trials(), 25);
+  EXPECT_TRUE(it.controllers()[0].finished());
+  Interleaver fresh(controllers, Order::Random, 12);
+  ASSERT_TRUE(fresh.next());
+  EXPECT_THROW(fresh.observe(0.0, true), std::logic_error);  // a pick is pending
+}

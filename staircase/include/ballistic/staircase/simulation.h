@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "ballistic/staircase/controller.h"
@@ -55,5 +56,19 @@ struct BudgetSummary {
 // Throws std::invalid_argument for bad budgets or options.
 std::vector<BudgetSummary> simulate_budgets(const ControllerConfig& config, const Observer& observer, double true_level,
                                             const std::vector<int>& budgets, const SimulationOptions& options = {});
+
+// One trial of a simulated run: at the controller's level, or a catch trial at level 0.
+struct SimulatedTrial {
+  double level;
+  bool positive;
+  bool catch_trial;
+};
+// A run's threshold estimate from its controller and its trials so far (how a study's analysis
+// would read them); NaN leaves the run out of that budget.
+using RunEstimator = std::function<double(const Controller&, const std::vector<SimulatedTrial>&)>;
+// As above, with `estimate` in place of Controller::threshold().
+std::vector<BudgetSummary> simulate_budgets(const ControllerConfig& config, const Observer& observer, double true_level,
+                                            const std::vector<int>& budgets, const SimulationOptions& options,
+                                            const RunEstimator& estimate);
 
 }  // namespace ballistic::staircase
