@@ -2,7 +2,11 @@
 // bench/quest_vs_levitt prints them, tests/staircase/quest_plus_convergence_test asserts them.
 #pragma once
 
+#include <cmath>
+#include <exception>
 #include <vector>
+
+#include "ballistic/analysis/fit.h"
 
 #include "ballistic/core/paper.h"
 #include "ballistic/staircase/observer.h"
@@ -57,8 +61,9 @@ inline Scenario weibull_2afc() {
 // catch trials, at d' = 0.25. The staircase is the study-1 example's for V_accel (Kaernbach's
 // 1-up/1-down aimed at P("error") = 0.40, which is d' = 0.25 for this criterion: it is told the
 // criterion). QUEST+ over the sdt-line model is told it too (criterion 0.5 alone) and learns the
-// intercept and slope; `unknown_criterion` gives it a grid of criteria to learn from the catch trials.
-inline Scenario paper_yes_no(bool unknown_criterion = false) {
+// intercept and slope; `unknown_criterion` gives it a grid of criteria to learn from the catch
+// trials (and the trials it may place at level 0); `selection` picks its objective.
+inline Scenario paper_yes_no(bool unknown_criterion, staircase::QuestSelection selection = staircase::QuestSelection::MinEntropy) {
   using namespace staircase;
   SignalDetection sdt = paper_observer(core::PaperCondition::VerticalAcceleration);
   sdt.criterion = 0.5;
@@ -80,13 +85,37 @@ inline Scenario paper_yes_no(bool unknown_criterion = false) {
   q.guess.values = unknown_criterion ? linear_grid(-0.5, 1.5, 9) : std::vector<double>{0.5};  // criteria
   q.lapse.values = {0.02};
   q.target_dprime = 0.25;
+  q.selection = selection;
   q.max_trials = 200;
   SimulationOptions o;
   o.runs = 200;
   o.seed = 2003;
   o.catch_proportion = 0.3;
-  return {unknown_criterion ? "paper yes/no V_accel, criterion learnt" : "paper yes/no V_accel, criterion told", Observer(sdt),
-          (0.25 + 0.25) / 2.32, s, q, o, {50, 100, 200}};
+  const bool variance = selection == QuestSelection::MinVariance;
+  const char* name = unknown_criterion ? (variance ? "paper yes/no V_accel, criterion learnt, QUEST+ min-variance"
+                                                   : "paper yes/no V_accel, criterion learnt")
+                                       : (variance ? "paper yes/no V_accel, criterion told, QUEST+ min-variance"
+                                                   : "paper yes/no V_accel, criterion told");
+  return {name, Observer(sdt), (0.25 + 0.25) / 2.32, s, q, o, {50, 100, 200}};
+}
+
+// How study reports read a yes/no run: the sdt family fitted to its trials, catch trials at level
+// 0, the threshold at d' = 0.25; NaN while the data cannot be fitted.
+inline double study_fit(const staircase::Controller&, const std::vector<staircase::SimulatedTrial>& trials) {
+  std::vector<double> level;
+  std::vector<int> response;
+  for (const auto& t : trials) {
+    level.push_back(t.level);
+    response.push_back(t.positive);
+  }
+  try {
+    analysis::FitOptions o;
+    o.family = core::Family::SignalDetection;
+    o.task = core::Task::YesNo;
+    return analysis::threshold(analysis::fit(analysis::Data::trials(level, response), o), analysis::Target::dprime(0.25));
+  } catch (const std::exception&) {
+    return NAN;
+  }
 }
 
 }  // namespace ballistic::scenarios

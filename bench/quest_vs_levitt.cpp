@@ -8,26 +8,10 @@
 #include <cstdio>
 
 #include "adaptive_scenarios.h"
-#include "ballistic/analysis/fit.h"
 
 namespace {
 
 using namespace ballistic;
-
-// The report's reading: the sdt family fitted to the run's trials, catch trials at level 0.
-double study_fit(const staircase::Controller&, const std::vector<staircase::SimulatedTrial>& trials) {
-  std::vector<double> level;
-  std::vector<int> response;
-  for (const auto& t : trials) { level.push_back(t.level); response.push_back(t.positive); }
-  try {
-    analysis::FitOptions o;
-    o.family = core::Family::SignalDetection;
-    o.task = core::Task::YesNo;
-    return analysis::threshold(analysis::fit(analysis::Data::trials(level, response), o), analysis::Target::dprime(0.25));
-  } catch (const std::exception&) {
-    return NAN;  // too few distinct levels yet
-  }
-}
 
 void row(const char* label, int trials, const staircase::BudgetSummary& levitt, const staircase::BudgetSummary& quest) {
   std::printf("  %-10s %-6d %+.4f / %-11.4f %+.4f / %-11.4f %.2f\n", label, trials, levitt.bias, levitt.rmse, quest.bias, quest.rmse,
@@ -38,7 +22,8 @@ void row(const char* label, int trials, const staircase::BudgetSummary& levitt, 
 
 int main() {
   for (const scenarios::Scenario& sc :
-       {scenarios::weibull_2afc(), scenarios::paper_yes_no(false), scenarios::paper_yes_no(true)}) {
+       {scenarios::weibull_2afc(), scenarios::paper_yes_no(false), scenarios::paper_yes_no(true),
+        scenarios::paper_yes_no(true, staircase::QuestSelection::MinVariance)}) {
     std::printf("%s: true level %.4f, %d runs%s\n", sc.name, sc.truth, sc.options.runs,
                 sc.options.catch_proportion > 0 ? ", catch trials not counted" : "");
     std::printf("  %-10s %-6s %-20s %-20s %s\n", "read by", "trials", "Levitt bias / rmse", "QUEST+ bias / rmse", "rmse ratio");
@@ -46,8 +31,8 @@ int main() {
     const auto quest = staircase::simulate_budgets(sc.quest, sc.observer, sc.truth, sc.budgets, sc.options);
     for (std::size_t b = 0; b < sc.budgets.size(); ++b) row("own", sc.budgets[b], levitt[b], quest[b]);
     if (sc.options.catch_proportion > 0) {
-      const auto levitt_fit = staircase::simulate_budgets(sc.levitt, sc.observer, sc.truth, sc.budgets, sc.options, study_fit);
-      const auto quest_fit = staircase::simulate_budgets(sc.quest, sc.observer, sc.truth, sc.budgets, sc.options, study_fit);
+      const auto levitt_fit = staircase::simulate_budgets(sc.levitt, sc.observer, sc.truth, sc.budgets, sc.options, scenarios::study_fit);
+      const auto quest_fit = staircase::simulate_budgets(sc.quest, sc.observer, sc.truth, sc.budgets, sc.options, scenarios::study_fit);
       for (std::size_t b = 0; b < sc.budgets.size(); ++b) row("study fit", sc.budgets[b], levitt_fit[b], quest_fit[b]);
     }
     std::printf("\n");

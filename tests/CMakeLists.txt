@@ -36,7 +36,7 @@ ballistic_test_suite(core_tests LIBS ballistic::core SOURCES core/core_test.cpp)
 ballistic_test_suite(stimulus_tests LIBS ballistic::stimulus SOURCES
   stimulus/bvh_test.cpp stimulus/kinematics_test.cpp stimulus/flight_test.cpp stimulus/appendix_test.cpp
   stimulus/perturb_test.cpp stimulus/synthetic_test.cpp stimulus/align_resample_test.cpp)
-ballistic_test_suite(staircase_tests LIBS ballistic::staircase SOURCES
+ballistic_test_suite(staircase_tests LIBS ballistic::staircase ballistic::analysis SOURCES
   staircase/staircase_test.cpp staircase/convergence_test.cpp staircase/state_test.cpp staircase/observer_test.cpp
   staircase/quest_plus_test.cpp staircase/quest_plus_convergence_test.cpp)
 target_include_directories(staircase_tests PRIVATE ../bench)  # adaptive_scenarios.h, shared with bench/quest_vs_levitt

@@ -291,7 +291,7 @@ void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Con
   qc.lapse = read_grid(r, q, "lapse", w, false, qc.lapse);
   qc.target_probability = r.number(q, "target", w, qc.target_probability, 0.0, 1.0);
   qc.target_dprime = c.target_dprime;
-  qc.selection = staircase::parse_quest_selection(r.string(q, "selection", w, "min-entropy", {"min-entropy", "min-n-entropy"}));
+  qc.selection = staircase::parse_quest_selection(r.string(q, "selection", w, "min-entropy", {"min-entropy", "min-n-entropy", "min-variance"}));
   qc.best_n = r.integer(q, "best_n", w, qc.best_n, 1, 1000);
   qc.max_repeats = r.integer(q, "max_repeats", w, qc.max_repeats, 0, 1000);
   qc.max_trials = r.integer(q, "trials", w, qc.max_trials, 0, 100000);

@@ -22,8 +22,9 @@ constexpr core::NameTable<QuestModel, 4> kModelNames{{{QuestModel::Weibull, "wei
                                                       {QuestModel::SdtLine, "sdt-line"}}};
 constexpr core::NameTable<WeibullScale, 3> kScaleNames{
     {{WeibullScale::Linear, "linear"}, {WeibullScale::Log10, "log10"}, {WeibullScale::Decibel, "dB"}}};
-constexpr core::NameTable<QuestSelection, 2> kSelectionNames{
-    {{QuestSelection::MinEntropy, "min-entropy"}, {QuestSelection::MinNEntropy, "min-n-entropy"}}};
+constexpr core::NameTable<QuestSelection, 3> kSelectionNames{{{QuestSelection::MinEntropy, "min-entropy"},
+                                                               {QuestSelection::MinNEntropy, "min-n-entropy"},
+                                                               {QuestSelection::MinVariance, "min-variance"}}};
 
 constexpr long long kTwoThreadPairs = 1LL << 20;
 
@@ -201,6 +202,7 @@ QuestPlus::QuestPlus(QuestPlusConfig config) : config_(std::move(config)), rng_(
   if (!(sum > 0)) throw std::invalid_argument("quest+ prior: every cell has weight 0");
   for (double& p : posterior_) p /= sum;
   tables_ = std::move(tables);
+  weighted_target_.resize(cells_);
   scores_.resize(ns);
   order_.resize(ns);
   summarise_target();
@@ -258,9 +260,13 @@ void QuestPlus::take(double level, int s, bool positive, bool presented) {
 void QuestPlus::summarise_target() {
   double m = 0, m2 = 0;
   for (int c = 0; c < cells_; ++c) {
-    m += posterior_[c] * tables_->target_level[c];
-    m2 += posterior_[c] * tables_->target_level[c] * tables_->target_level[c];
+    const double t = tables_->target_level[c];
+    weighted_target_[c] = posterior_[c] * t;
+    m += weighted_target_[c];
+    m2 += weighted_target_[c] * t;
   }
+  target_mean_ = m;
+  target_sq_mean_ = m2;
   target_sd_ = std::sqrt(std::max(0.0, m2 - m * m));
 }
 
@@ -269,15 +275,35 @@ bool QuestPlus::finished() const {
   return config_.stop_sd > 0 && trials_ >= config_.min_trials && target_sd_ < config_.stop_sd;
 }
 
-void QuestPlus::score_stimuli(int first, int last) {
+// Expected entropy less H(posterior): sum_cells p h(s, cell) - H_binary(P(positive | s)).
+void QuestPlus::entropy_scores(int first, int last, double* out) const {
   const Eigen::Map<const Eigen::VectorXd> post(posterior_.data(), cells_);
   for (int s = first; s < last; ++s) {
     const std::size_t row = static_cast<std::size_t>(s) * cells_;
     const double p1 = Eigen::Map<const Eigen::VectorXd>(tables_->positive.data() + row, cells_).dot(post);
     const double h = Eigen::Map<const Eigen::VectorXd>(tables_->conditional.data() + row, cells_).dot(post);
     const double q1 = std::clamp(p1, 0.0, 1.0);
-    scores_[s] = h - (plogp(q1) + plogp(1 - q1));  // expected entropy less H(posterior)
+    out[s] = h - (plogp(q1) + plogp(1 - q1));
   }
+}
+
+// Expected posterior variance of the target level T: E[T^2] - sum_r A_r^2 / P_r, where
+// P_r = sum p L_r and A_r = sum p L_r T (the positive response's from the table, the negative's
+// as the rest).
+void QuestPlus::variance_scores(int first, int last, double* out) const {
+  const Eigen::Map<const Eigen::VectorXd> post(posterior_.data(), cells_);
+  const Eigen::Map<const Eigen::VectorXd> weighted(weighted_target_.data(), cells_);
+  for (int s = first; s < last; ++s) {
+    const Eigen::Map<const Eigen::VectorXd> l1(tables_->positive.data() + static_cast<std::size_t>(s) * cells_, cells_);
+    const double p1 = l1.dot(post), a1 = l1.dot(weighted);
+    const double p0 = 1 - p1, a0 = target_mean_ - a1;
+    out[s] = target_sq_mean_ - (p1 > 0 ? a1 * a1 / p1 : 0.0) - (p0 > 0 ? a0 * a0 / p0 : 0.0);
+  }
+}
+
+void QuestPlus::score_stimuli(int first, int last) {
+  if (config_.selection == QuestSelection::MinVariance) variance_scores(first, last, scores_.data());
+  else entropy_scores(first, last, scores_.data());
 }
 
 void QuestPlus::choose_next() {
@@ -289,7 +315,7 @@ void QuestPlus::choose_next() {
   } else {
     score_stimuli(0, ns);
   }
-  if (config_.selection == QuestSelection::MinEntropy) {
+  if (config_.selection != QuestSelection::MinNEntropy) {
     next_ = static_cast<int>(std::min_element(scores_.begin(), scores_.end()) - scores_.begin());
     return;
   }
@@ -311,9 +337,16 @@ void QuestPlus::choose_next() {
 }
 
 std::vector<double> QuestPlus::expected_entropies() const {
+  std::vector<double> out(config_.stimuli.size());
+  entropy_scores(0, static_cast<int>(out.size()), out.data());
   const double h = entropy();
-  std::vector<double> out(scores_);
   for (double& v : out) v += h;
+  return out;
+}
+
+std::vector<double> QuestPlus::expected_level_variances() const {
+  std::vector<double> out(config_.stimuli.size());
+  variance_scores(0, static_cast<int>(out.size()), out.data());
   return out;
 }
 

@@ -1,6 +1,6 @@
-// QUEST+ against a well-set Levitt staircase on the same simulated observer and trial budgets
-// (issue 16): a 2AFC Weibull observer at its 79.4 % level. The scenario lives in
-// bench/adaptive_scenarios.h, which bench/quest_vs_levitt prints with the others.
+// QUEST+ against Levitt staircases on the same simulated observers and trial budgets (issue 16):
+// a 2AFC Weibull observer at its 79.4 % level, and the paper's yes/no observer at d' = 0.25. The
+// scenarios live in bench/adaptive_scenarios.h, which bench/quest_vs_levitt prints.
 #include <cstdio>
 #include <vector>
 
@@ -27,6 +27,21 @@ TEST(QuestPlusConvergence, BeatsAWellSetThreeDownStaircaseOnA2afcWeibullObserver
   EXPECT_LE(quest[1].rmse, 0.6 * levitt[1].rmse);  // at 32 trials
   EXPECT_LE(quest[2].rmse, levitt[3].rmse);        // QUEST+ at 48 trials, the staircase at 64
   EXPECT_EQ(quest[1].runs, 1000);
+}
+
+// Study 1 reads a staircase's participant by fitting the sdt model to the trials and catch
+// trials (the report's fit), learning the criterion from the catch trials. QUEST+, not told the
+// criterion either, reads its posterior. At 100 trials QUEST+'s RMSE is at most 0.7 of that.
+// (At 200 it is 0.75: the catch trials' information about the criterion bounds both.)
+TEST(QuestPlusConvergence, BeatsTheStudy1StaircaseAsTheStudyReadsItAt100Trials) {
+  auto sc = ballistic::scenarios::paper_yes_no(true);
+  sc.budgets = {100};
+  const auto levitt = simulate_budgets(sc.levitt, sc.observer, sc.truth, sc.budgets, sc.options, ballistic::scenarios::study_fit);
+  const auto quest = simulate_budgets(sc.quest, sc.observer, sc.truth, sc.budgets, sc.options);
+  print("study-1 fit", levitt);
+  print("QUEST+", quest);
+  EXPECT_EQ(levitt[0].runs, sc.options.runs);
+  EXPECT_LE(quest[0].rmse, 0.7 * levitt[0].rmse);
 }
 
 }  // namespace

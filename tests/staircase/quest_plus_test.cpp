@@ -142,6 +142,56 @@ TEST(QuestPlus, PosteriorAndChoicesMatchADirectComputationOverTheGrid) {
   EXPECT_GT(e.parameters[0].sd, 0.0);
 }
 
+// The test's own target level of a cell (where its Weibull reaches 0.794), and the expected
+// posterior variance of it after each stimulus: sum over responses of P(r) Var(T | r).
+double target_of(const Cell& k, double p) {
+  const double f = (p - k.gamma) / (1.0 - k.gamma - k.delta);
+  return k.t * std::pow(-std::log(1.0 - f), 1.0 / k.beta);
+}
+std::vector<double> direct_expected_variances(const std::vector<Cell>& cells, const std::vector<double>& post,
+                                              const std::vector<double>& stimuli, double p) {
+  std::vector<double> out;
+  for (double x : stimuli) {
+    double ev = 0;
+    for (bool r : {true, false}) {
+      double pr = 0, m = 0, m2 = 0;
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        const double w = post[i] * likelihood(cells[i], x, r), t = target_of(cells[i], p);
+        pr += w;
+        m += w * t;
+        m2 += w * t * t;
+      }
+      ev += pr * (m2 / pr - (m / pr) * (m / pr));
+    }
+    out.push_back(ev);
+  }
+  return out;
+}
+
+TEST(QuestPlus, MinVarianceChoosesTheLeastExpectedVarianceOfTheTargetLevel) {
+  QuestPlusConfig config = small_grid();
+  config.selection = QuestSelection::MinVariance;
+  config.max_trials = 25;
+  const std::vector<Cell> cells = cells_of(config);
+  QuestPlus q(config);
+  std::mt19937_64 rng(12);
+  std::vector<std::pair<double, bool>> trials;
+  for (int t = 0; t < config.max_trials; ++t) {
+    const std::vector<double> post = direct_posterior(cells, trials);
+    const std::vector<double> ev = direct_expected_variances(cells, post, config.stimuli, config.target_probability);
+    const std::vector<double> mine = q.expected_level_variances();
+    for (std::size_t s = 0; s < ev.size(); ++s) ASSERT_NEAR(mine[s], ev[s], 1e-12) << "trial " << t << ", stimulus " << s;
+    ASSERT_EQ(q.level_index(), argmin(ev)) << "trial " << t;
+    double m = 0;
+    for (std::size_t i = 0; i < cells.size(); ++i) m += post[i] * target_of(cells[i], config.target_probability);
+    ASSERT_NEAR(q.estimate().level.mean, m, 1e-12);
+    const double x = q.level();
+    const bool correct = std::uniform_real_distribution<double>(0, 1)(rng) < likelihood({0.6, 3.0, 0.5, 0.02}, x, true);
+    q.update(correct);
+    trials.push_back({x, correct});
+  }
+}
+
 TEST(QuestPlus, APriorWeightsTheStartingPosterior) {
   QuestPlusConfig c = small_grid();
   c.lapse.values = {0.02};

@@ -49,8 +49,11 @@ WeibullScale parse_weibull_scale(std::string_view s);  // throws std::invalid_ar
 // MinEntropy: the stimulus of least expected entropy (the lowest index among equals).
 // MinNEntropy: one of the `best_n` least, drawn from the controller's seeded generator, never the
 // stimulus presented on each of the last `max_repeats` trials (questplus' "min_n_entropy").
-enum class QuestSelection { MinEntropy, MinNEntropy };
-std::string_view quest_selection_name(QuestSelection s);   // "min-entropy", "min-n-entropy"
+// MinVariance: the stimulus of least expected posterior variance of the target level (the
+// threshold the estimate reports), not of the entropy over every parameter: trials go where
+// they tell the threshold, the slope and other parameters only as far as it needs them.
+enum class QuestSelection { MinEntropy, MinNEntropy, MinVariance };
+std::string_view quest_selection_name(QuestSelection s);   // "min-entropy", "min-n-entropy", "min-variance"
 QuestSelection parse_quest_selection(std::string_view s);  // throws std::invalid_argument
 
 // One parameter's grid and its prior (empty: uniform; else one weight >= 0 per value, any scale).
@@ -134,6 +137,8 @@ class QuestPlus {
   const std::vector<double>& posterior() const { return posterior_; }
   // Expected entropy (nats) of the posterior after presenting each stimulus, for the current posterior.
   std::vector<double> expected_entropies() const;
+  // Expected posterior variance of the target level after presenting each stimulus (level units^2).
+  std::vector<double> expected_level_variances() const;
   double entropy() const;  // of the posterior, nats
   QuestEstimate estimate() const;
   // P(positive | x) of one cell; the model's formula, also off the stimulus grid.
@@ -155,6 +160,8 @@ class QuestPlus {
   void take(double level, int stimulus_index, bool positive, bool presented);  // stimulus_index -1: off the grid
   void choose_next();
   void score_stimuli(int first, int last);
+  void entropy_scores(int first, int last, double* out) const;
+  void variance_scores(int first, int last, double* out) const;
   void summarise_target();
   std::array<double, 4> cell_values(const std::array<int, 4>& index) const;
 
@@ -170,13 +177,14 @@ class QuestPlus {
   };
   std::shared_ptr<const Tables> tables_;
   std::vector<double> posterior_;
+  std::vector<double> weighted_target_;  // posterior times target level, per cell
   std::vector<double> scores_;       // per stimulus, the selection's scratch
   std::vector<int> order_;           // MinNEntropy's scratch
   std::mt19937_64 rng_;
   int next_ = 0;
   int trials_ = 0;
   int last_presented_ = -1, repeat_count_ = 0;  // the last presented stimulus, and how many times in a row
-  double target_sd_ = 0;
+  double target_mean_ = 0, target_sq_mean_ = 0, target_sd_ = 0;  // of the target level
   std::vector<QuestObservation> history_;
 };
 
