@@ -34,7 +34,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 # Where tests find the shared reference data: the folder beside the repository.
-set(BALLISTIC_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Shared reference data (paper tables, CMU clips)")
+set(BALLISTIC_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared reference data (paper tables, CMU clips)")
 
 include(cmake/BallisticModule.cmake)
 add_subdirectory(core)
@@ -48,6 +48,7 @@ if(BALLISTIC_FUZZ)
 endif()
 add_subdirectory(display)
 add_subdirectory(experiment)
+include(cmake/BallisticInstall.cmake)
 
 include(CTest)
 if(BUILD_TESTING)

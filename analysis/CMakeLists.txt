@@ -20,3 +20,5 @@ ballistic_add_module(analysis
 add_library(ballistic_analysis_png src/plot_png.cpp)
 add_library(ballistic::analysis_png ALIAS ballistic_analysis_png)
 target_link_libraries(ballistic_analysis_png PUBLIC ballistic::analysis PRIVATE PkgConfig::OIIO)
+set_target_properties(ballistic_analysis_png PROPERTIES EXPORT_NAME analysis_png)
+install(TARGETS ballistic_analysis_png EXPORT ballisticTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

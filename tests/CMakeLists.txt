@@ -15,7 +15,7 @@ function(ballistic_test_suite name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_include_directories(${name} PRIVATE . cli)
   target_compile_definitions(${name} PRIVATE
-    BALLISTIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    BALLISTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}"
     BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   if(ARG_PROGRAM)
@@ -60,3 +60,11 @@ ballistic_test_suite(umbrella_tests LIBS ballistic::experiment ballistic::displa
 # The program starts without its drawing library (OpenImageIO, GLFW, OpenGL are loaded on use).
 add_test(NAME Startup.CommandsThatDrawNothingRunWithoutTheDrawingLibrary
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/without_drawing_test.sh $<TARGET_FILE:ballistic>)
+
+# The installed package: cmake --install into a temporary prefix, examples/consumer built against
+# it with find_package alone, pkg-config, the installed program. Not in the sanitizer build (its
+# libraries would need the sanitizers in every consumer).
+if(NOT BALLISTIC_SANITIZE)
+  add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+endif()
