@@ -49,6 +49,9 @@ endif()
 add_subdirectory(display)
 add_subdirectory(experiment)
 include(cmake/BallisticInstall.cmake)
+if(NOT BALLISTIC_SANITIZE)  # an ASan-built module would need ASan preloaded into Python
+  add_subdirectory(python)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

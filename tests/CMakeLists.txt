@@ -67,4 +67,8 @@ add_test(NAME Startup.CommandsThatDrawNothingRunWithoutTheDrawingLibrary
 if(NOT BALLISTIC_SANITIZE)
   add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  # The Python module with Debian's interpreter and pytest, from the build tree.
+  add_test(NAME Python.Module COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Module PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;BALLISTIC_EXE=$<TARGET_FILE:ballistic>")
 endif()

@@ -35,4 +35,8 @@ PKG_CONFIG_PATH="$tmp/prefix/lib/pkgconfig" c++ "$tmp/pc.cpp" -o "$tmp/pc" $(PKG
 "$tmp/prefix/bin/ballistic" synth --out "$tmp/jumps" >/dev/null
 "$tmp/prefix/bin/ballistic" render "$tmp/jumps/jump01.bvh" --out "$tmp/jump.png" >/dev/null  # under xvfb-run, as CTest is
 [[ -s "$tmp/jump.png" ]] || { echo "the installed program rendered nothing"; exit 1; }
-echo "install, find_package, pkg-config and the installed program: ok"
+# The Python module, from the prefix's site-packages alone.
+site=$(echo "$tmp"/prefix/lib/python3.*/site-packages)
+[[ -d $site ]] || { echo "no site-packages under $tmp/prefix/lib"; exit 1; }
+(cd "$tmp" && PYTHONPATH="$site" /usr/bin/python3 -c "import ballistic; assert ballistic.Staircase().level == 1.0")
+echo "install, find_package, pkg-config, the installed program and Python module: ok"
