@@ -16,6 +16,8 @@ ballistic_add_module(experiment
     src/analysis_commands.cpp
     src/display_commands.cpp
     src/study_commands.cpp
+    src/design_commands.cpp
+    src/design_check.cpp
     src/config.cpp
     src/session.cpp
     src/simulated.cpp

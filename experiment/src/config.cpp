@@ -384,6 +384,16 @@ void read_display(const Reader& r, const toml::table& root, StudyConfig& c) {
   c.repeat_dropped = r.boolean(*t, "repeat_dropped", "display.", c.repeat_dropped);
 }
 
+// [check]: check-design's tolerances.
+void read_check(const Reader& r, const toml::table& root, StudyConfig& c) {
+  const toml::table* t = r.table(root, "check", "");
+  if (!t) return;
+  r.only(*t, "check", {"max_bias", "max_sd", "min_coverage"});
+  c.check.max_bias = r.number(*t, "max_bias", "check.", c.check.max_bias, 0.0, 1e6);
+  c.check.max_sd = r.number(*t, "max_sd", "check.", c.check.max_sd, 0.0, 1e6);
+  c.check.min_coverage = r.number(*t, "min_coverage", "check.", c.check.min_coverage, 0.0, 1.0);
+}
+
 void read_simulation_and_analysis(const Reader& r, const toml::table& root, StudyConfig& c) {
   if (const toml::table* t = r.table(root, "simulation", "")) {
     r.only(*t, "simulation", {"observer", "spread", "criterion", "metric_noise"});
@@ -452,7 +462,8 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   StudyConfig c;
   c.path = path;
   c.text = text;
-  r.only(root, "", {"study", "task", "motions", "condition", "staircase_order", "training", "breaks", "display", "simulation", "analysis"});
+  r.only(root, "", {"study", "task", "motions", "condition", "staircase_order", "training", "breaks", "display", "simulation", "analysis",
+                    "check"});
   read_study(r, root, c);
   read_task(r, root, c);
   read_motions(r, root, path, c);
@@ -462,6 +473,7 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   read_conditions(r, root, c);
   read_training_and_breaks(r, root, c);
   read_display(r, root, c);
+  read_check(r, root, c);
   return c;
 }
 

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   ballistic::experiment::add_analysis_commands(app);
   ballistic::experiment::add_display_commands(app);
   ballistic::experiment::add_study_commands(app);
+  ballistic::experiment::add_design_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -123,6 +123,18 @@ struct Fitting {
   bool yes_no = true;
 };
 
+Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
+  Fitting f;
+  f.yes_no = config.task == core::Task::YesNo;
+  f.fit.family = core::Family::SignalDetection;
+  f.fit.task = config.task;
+  f.bootstrap.samples = o.bootstrap;
+  f.bootstrap.seed = o.seed;
+  f.bootstrap.threads = o.threads;
+  f.bootstrap.target = analysis::Target::dprime(o.target_dprime);
+  return f;
+}
+
 // The pooled fit of one condition with its bootstrap interval; its plot panel, if it fits.
 std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition& k, const Fitting& f, ConditionSummary& c) {
   const analysis::Data d = data_for(all, k.id, f.yes_no);
@@ -292,6 +304,17 @@ std::vector<logging::SessionCheck> check_sessions(const fs::path& dir) {
   return checks;
 }
 
+Report summarise_study(const fs::path& dir, const ReportOptions& o) {
+  Report result;
+  const std::vector<Session> sessions = read_sessions(dir, o.force, result.left_out);
+  const StudyConfig& config = sessions.front().config;
+  const Fitting f = fitting_for(config, o);
+  std::vector<analysis::Panel> unused;
+  const StudyTrials trials = gather(sessions);
+  for (const Condition& k : config.conditions) result.conditions.push_back(summarise(trials, config, k, f, unused));
+  return result;
+}
+
 Report write_report(const fs::path& dir, const fs::path& out, const ReportOptions& o) {
   Report result;
   const std::vector<Session> sessions = read_sessions(dir, o.force, result.left_out);
@@ -301,13 +324,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   write_trials(sessions, out / "trials.csv");
 
   const StudyConfig& config = sessions.front().config;  // the study's conditions
-  Fitting f;
-  f.yes_no = config.task == core::Task::YesNo;
-  f.fit.family = core::Family::SignalDetection;
-  f.fit.task = config.task;
-  f.bootstrap.samples = o.bootstrap;
-  f.bootstrap.seed = o.seed;
-  f.bootstrap.target = analysis::Target::dprime(o.target_dprime);
+  const Fitting f = fitting_for(config, o);
   std::vector<ConditionSummary>& rows = result.conditions;
   std::vector<analysis::Panel> fit_panels;
   json conditions = json::array();

@@ -495,3 +495,39 @@ TEST(Study, AnExistingParticipantIsRefusedWithoutResumeAndNothingIsWritten) {
   EXPECT_EQ(read_file(dir / "tiny" / "sim-001" / "session-002" / "trials.jsonl"),
             read_file(dir / "tiny" / "sim-001" / "session-001" / "trials.jsonl"));  // the same participant, the same draws
 }
+
+// check-design: simulated studies of study 1, a table and JSON with each condition's bias,
+// spread and coverage against the planted threshold; an impossible tolerance fails naming the
+// condition.
+TEST(Study, CheckDesignSummarisesSimulatedStudiesAndEnforcesTolerances) {
+  const fs::path study1 = fs::path(BALLISTIC_SOURCE_DIR) / "examples" / "study1-acceleration.toml";
+  const Outcome table = run("check-design " + quoted(study1) + " --studies 6 --participants 3 --bootstrap 50");
+  ASSERT_EQ(table.status, 0) << table.err;
+  EXPECT_NE(table.out.find("6 studies of 3 participants"), std::string::npos) << table.out;
+  for (const char* id : {"H_accel", "H_decel", "V_accel", "V_decel"}) EXPECT_NE(table.out.find(id), std::string::npos) << id;
+  const Outcome j = run("check-design " + quoted(study1) + " --studies 6 --participants 3 --bootstrap 50 --json");
+  ASSERT_EQ(j.status, 0) << j.err;
+  const auto report = nlohmann::json::parse(j.out);
+  EXPECT_EQ(report["studies"], 6);
+  EXPECT_TRUE(report["ok"]);
+  ASSERT_EQ(report["conditions"].size(), 4u);
+  for (const auto& c : report["conditions"]) {
+    for (const char* key : {"bias", "sd", "coverage", "mean_trials"}) ASSERT_TRUE(c[key].is_number()) << c["id"] << " " << key;
+    EXPECT_EQ(c["fitted"], 6);
+    // The planted threshold is Table 2's; the group estimate lands near it, the spread is real.
+    EXPECT_LT(std::abs(c["bias"].get<double>()), 0.1) << c;
+    EXPECT_GT(c["sd"].get<double>(), 0.0);
+    EXPECT_NEAR(c["mean_trials"].get<double>(), 200.0, 1e-9);  // each staircase's 200 trials
+    EXPECT_NEAR(std::abs(c["mean"].get<double>() - c["bias"].get<double>() - c["truth"].get<double>()), 0.0, 1e-12);
+  }
+  const fs::path dir = scratch("check-design");
+  fs::create_directories(dir);
+  const fs::path strict = dir / "strict.toml";
+  std::ofstream(strict) << read_file(kConfigs / "good.toml") << "\n[check]\nmax_sd = 0.000001\n";
+  const Outcome bad = run("check-design " + quoted(strict) + " --studies 3 --participants 2 --bootstrap 20");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("H_accel: sd "), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("exceeds max_sd"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_NE(bad.out.find("FAILS"), std::string::npos) << bad.out;
+}

@@ -24,5 +24,7 @@ void add_analysis_commands(CLI::App& app);
 void add_display_commands(CLI::App& app);
 // simulate, run and report: whole studies.
 void add_study_commands(CLI::App& app);
+// check-design: simulated studies against the config's tolerances.
+void add_design_commands(CLI::App& app);
 
 }  // namespace ballistic::experiment

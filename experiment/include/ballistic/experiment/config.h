@@ -3,6 +3,7 @@
 // are refused with "FILE:LINE: key: problem".
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -98,6 +99,13 @@ struct StudyConfig {
   // analysis
   double target_dprime = core::kPaperTargetDprime;
   int running_fit_bootstrap = 200;
+  // check-design: what each condition's group threshold must achieve over simulated studies, in
+  // Table 2's units (m/s, m/s^2); an unset one is not checked.
+  struct Tolerances {
+    double max_bias = INFINITY;  // |mean - planted|
+    double max_sd = INFINITY;    // between studies
+    double min_coverage = 0;     // share of 95 % intervals holding the planted threshold
+  } check;
 };
 
 // Reads and validates; throws ConfigError.

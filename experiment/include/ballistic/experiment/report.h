@@ -18,6 +18,7 @@ struct ReportOptions {
   double target_dprime = core::kPaperTargetDprime;
   int bootstrap = 500;
   std::uint64_t seed = 1;
+  int threads = 2;  // of the bootstrap
   // A session that does not verify (logging::check_session) stops the report, unless forced:
   // then its records that verify are used and the report lists what it left out.
   bool force = false;
@@ -51,6 +52,10 @@ struct Report {
   std::vector<ConditionSummary> conditions;
   std::vector<LeftOut> left_out;  // with force: what was not used
 };
+
+// The per-condition summaries of every session under `dir`, as write_report finds them, with
+// nothing written (and no plots drawn). Throws as write_report.
+Report summarise_study(const std::filesystem::path& dir, const ReportOptions& options = {});
 
 // Reads every session under `dir` (DIR/<study>/<participant>/<session>/), writes report.md,
 // report.json, trials.csv and PNGs into `out`, and returns the summaries. Throws

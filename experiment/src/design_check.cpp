@@ -1,0 +1,130 @@
+#include "ballistic/experiment/design_check.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "ballistic/core/random.h"
+#include "ballistic/experiment/report.h"
+
+namespace ballistic::experiment {
+namespace fs = std::filesystem;
+
+namespace {
+
+// One simulated study in a scratch folder: its report's condition summaries.
+std::vector<ConditionSummary> one_study(StudyConfig config, const Sources& sources, const DesignCheckOptions& o, int study) {
+  config.seed = core::derive_seed(o.seed, {static_cast<std::uint64_t>(study)});
+  const fs::path dir = fs::temp_directory_path() / ("ballistic-check-" + std::to_string(::getpid()) + "-" + std::to_string(study));
+  fs::remove_all(dir);
+  struct Scratch {
+    fs::path dir;
+    ~Scratch() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } scratch{dir};
+  for (int p = 0; p < o.participants; ++p) {
+    auto responder = make_simulated_responder(config, p);
+    SessionOptions so;
+    so.out = dir;
+    so.participant = "sim-" + std::to_string(p + 1);
+    so.participant_index = p;
+    run_session(config, sources, *responder, so);
+  }
+  ReportOptions ro;
+  ro.target_dprime = config.target_dprime;
+  ro.bootstrap = o.bootstrap;
+  ro.seed = config.seed;
+  ro.threads = 1;
+  return summarise_study(dir, ro).conditions;
+}
+
+std::string format(const char* fmt, double a, double b) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, fmt, a, b);
+  return buf;
+}
+
+// One condition over every study, against the config's tolerances.
+ConditionCheck summarise(const StudyConfig& config, const std::vector<std::vector<ConditionSummary>>& studies, int participants,
+                         std::size_t k) {
+  ConditionCheck c;
+  c.id = config.conditions[k].id;
+  c.unit = config.conditions[k].unit();
+  double sum = 0, sum2 = 0, trials = 0;
+  int covered = 0;
+  for (const auto& s : studies) {
+    const ConditionSummary& r = s[k];
+    c.has_truth = r.has_planted;
+    c.truth = r.planted;
+    trials += r.n_trials;
+    if (!std::isfinite(r.threshold)) continue;
+    ++c.fitted;
+    sum += r.threshold;
+    sum2 += r.threshold * r.threshold;
+    covered += r.threshold_ci[0] <= r.planted && r.planted <= r.threshold_ci[1];
+  }
+  c.mean_trials = trials / (static_cast<double>(studies.size()) * participants);
+  const double n = c.fitted;
+  c.mean = n > 0 ? sum / n : NAN;
+  c.sd = n > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / n) / (n - 1))) : NAN;
+  c.bias = c.has_truth ? c.mean - c.truth : NAN;
+  c.coverage = c.has_truth && n > 0 ? covered / n : NAN;
+  const StudyConfig::Tolerances& t = config.check;
+  if (c.fitted < static_cast<int>(studies.size()))
+    c.failures.push_back(std::to_string(static_cast<int>(studies.size()) - c.fitted) + " of " + std::to_string(studies.size()) +
+                         " studies gave no threshold");
+  if (!c.has_truth && (std::isfinite(t.max_bias) || t.min_coverage > 0))
+    c.failures.push_back("its observer plants no threshold, so max_bias and min_coverage cannot be checked (use observer = \"paper\")");
+  if (c.has_truth && !(std::abs(c.bias) <= t.max_bias)) c.failures.push_back(format("bias %.4g exceeds max_bias %.4g", c.bias, t.max_bias));
+  if (!(c.sd <= t.max_sd) && std::isfinite(t.max_sd)) c.failures.push_back(format("sd %.4g exceeds max_sd %.4g", c.sd, t.max_sd));
+  if (c.has_truth && !(c.coverage >= t.min_coverage))
+    c.failures.push_back(format("coverage %.3g is below min_coverage %.3g", c.coverage, t.min_coverage));
+  return c;
+}
+
+}  // namespace
+
+bool DesignCheck::ok() const {
+  for (const ConditionCheck& c : conditions)
+    if (!c.failures.empty()) return false;
+  return true;
+}
+
+DesignCheck check_design(const StudyConfig& config, const Sources& sources, const DesignCheckOptions& o) {
+  if (o.studies < 2) throw std::invalid_argument("check-design: --studies must be at least 2");
+  if (o.participants < 1) throw std::invalid_argument("check-design: --participants must be at least 1");
+  std::vector<std::vector<ConditionSummary>> studies(o.studies);
+  std::atomic<int> next{0}, done{0};
+  std::mutex error_mutex;
+  std::string error;
+  const auto worker = [&] {
+    for (int s; (s = next++) < o.studies;) {
+      try {
+        studies[s] = one_study(config, sources, o, s);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (error.empty()) error = "study " + std::to_string(s + 1) + ": " + e.what();
+      }
+      const int d = ++done;
+      if (o.on_study) o.on_study(d);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, std::min(o.threads, o.studies)); ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+  DesignCheck result;
+  result.studies = o.studies;
+  result.participants = o.participants;
+  for (std::size_t k = 0; k < config.conditions.size(); ++k) result.conditions.push_back(summarise(config, studies, o.participants, k));
+  return result;
+}
+
+}  // namespace ballistic::experiment
