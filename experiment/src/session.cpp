@@ -144,19 +144,19 @@ struct Schedule {
   }
 };
 
-Schedule make_schedule(const StudyConfig& c, int participant_index) {
+Schedule make_schedule(const StudyConfig& c, std::uint64_t participant) {
   Schedule s;
   s.slots = staircase_slots(c);
   std::vector<std::pair<int, double>> fixed;
   for (std::size_t k = 0; k < c.conditions.size(); ++k)
     for (int r = 0; r < c.conditions[k].repeats; ++r)
       for (double l : c.conditions[k].fixed_levels) fixed.push_back({static_cast<int>(k), l});
-  std::mt19937_64 shuffle(core::derive_seed(c.seed, {static_cast<std::uint64_t>(participant_index) + 99}));
+  std::mt19937_64 shuffle(core::derive_seed(c.seed, {participant + 99}));
   for (std::size_t i = fixed.size(); i > 1; --i) std::swap(fixed[i - 1], fixed[core::uniform_below(shuffle, i)]);
   s.queue.assign(fixed.begin(), fixed.end());
   std::vector<staircase::Controller> stairs;
   for (const StaircaseSlot& slot : s.slots) stairs.emplace_back(slot.config);
-  if (!stairs.empty()) s.interleaver.emplace(stairs, c.order, core::mix_seed(c.seed + 7 * participant_index + 1));
+  if (!stairs.empty()) s.interleaver.emplace(stairs, c.order, core::mix_seed(c.seed + 7 * participant + 1));
   return s;
 }
 
@@ -344,8 +344,14 @@ std::vector<StaircaseSlot> staircase_slots(const StudyConfig& c) {
   return slots;
 }
 
-std::mt19937_64 trial_rng(std::uint64_t seed, int participant, int index) {
-  return std::mt19937_64(core::mix_seed(seed ^ core::mix_seed(static_cast<std::uint64_t>(participant) * 1000003ULL + 17) ^
+std::uint64_t participant_stream(std::string_view id) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (unsigned char ch : id) h = (h ^ ch) * 1099511628211ULL;
+  return h;
+}
+
+std::mt19937_64 trial_rng(std::uint64_t seed, std::uint64_t participant, int index) {
+  return std::mt19937_64(core::mix_seed(seed ^ core::mix_seed(participant * 1000003ULL + 17) ^
                                         core::mix_seed(static_cast<std::uint64_t>(index) + 0x51ULL)));
 }
 
@@ -384,7 +390,13 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
     return result;
   }
   logging::Manifest& manifest = session.manifest;
-  if (session.fresh) manifest = new_manifest(c, o, responder, session.dir);
+  if (session.fresh) {
+    manifest = new_manifest(c, o, responder, session.dir);
+    manifest.participant_stream = participant_stream(o.participant);
+  }
+  // A session from before 0.2 records no stream: its draws followed the participant's index.
+  const std::uint64_t stream = manifest.participant_stream.value_or(static_cast<std::uint64_t>(o.participant_index));
+  manifest.participant_stream = stream;
   manifest.state = "running";
   logging::write_manifest(session.dir / "manifest.json", manifest);
   // People's answers are fsync'd one by one; a simulation's log once, at the end (README).
@@ -392,11 +404,11 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
                         responder.simulated() ? logging::Durability::OnClose : logging::Durability::EveryRecord);
   std::vector<logging::TrialRecord>& logged = session.logged;
 
-  Schedule schedule = make_schedule(c, o.participant_index);
+  Schedule schedule = make_schedule(c, stream);
   Presenter presenter{c, sources, responder, std::chrono::steady_clock::now()};
   int test_trials = 0;
   for (int index = 0; index < c.max_trials; ++index) {
-    std::mt19937_64 rng = trial_rng(c.seed, o.participant_index, index);
+    std::mt19937_64 rng = trial_rng(c.seed, stream, index);
     std::optional<Plan> plan = plan_trial(c, sources, schedule, index, rng);
     if (!plan) break;
     const bool replay = index < static_cast<int>(logged.size());

@@ -11,6 +11,8 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <type_traits>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -74,6 +76,7 @@ void for_each_field_of_manifest(M& m, Visit&& visit) {
   visit("trials", m.trials);
   visit("log_crc", m.log_crc);
   visit("repairs", m.repairs);
+  visit("participant_stream", m.participant_stream);
 }
 
 // One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break, with quotes
@@ -153,6 +156,21 @@ bool read_value(const json& v, std::vector<std::string>& out) {
   return true;
 }
 
+template <class T>
+constexpr bool is_optional = false;
+template <class T>
+constexpr bool is_optional<std::optional<T>> = true;
+
+// A field into a JSON object; an empty optional is left out.
+template <class T>
+void put(json& j, const char* key, const T& field) {
+  if constexpr (is_optional<T>) {
+    if (field) j[key] = *field;
+  } else {
+    j[key] = field;
+  }
+}
+
 // Every field of `schema`'s visitor from object `j`; throws std::invalid_argument naming the
 // first that is missing or of the wrong type or range.
 template <class Record, class Schema>
@@ -160,8 +178,16 @@ void read_fields(const json& j, Record& r, Schema&& schema) {
   if (!j.is_object()) throw std::invalid_argument("not a JSON object");
   schema(r, [&](const char* key, auto& field) {
     const auto it = j.find(key);
-    if (it == j.end()) throw std::invalid_argument(std::string("missing field '") + key + "'");
-    if (!read_value(*it, field)) throw std::invalid_argument(std::string("field '") + key + "' has the wrong type or range");
+    if constexpr (is_optional<std::decay_t<decltype(field)>>) {  // may be missing
+      field.reset();
+      if (it == j.end()) return;
+      typename std::decay_t<decltype(field)>::value_type value{};
+      if (!read_value(*it, value)) throw std::invalid_argument(std::string("field '") + key + "' has the wrong type or range");
+      field = value;
+    } else {
+      if (it == j.end()) throw std::invalid_argument(std::string("missing field '") + key + "'");
+      if (!read_value(*it, field)) throw std::invalid_argument(std::string("field '") + key + "' has the wrong type or range");
+    }
   });
 }
 
@@ -331,7 +357,7 @@ std::string utc_now() {
 
 void write_manifest(const std::filesystem::path& path, const Manifest& m) {
   json j = json::object();
-  for_each_field_of_manifest(m, [&](const char* key, const auto& field) { j[key] = field; });
+  for_each_field_of_manifest(m, [&](const char* key, const auto& field) { put(j, key, field); });
   core::write_file_atomically(path, j.dump(2) + "\n");
 }
 

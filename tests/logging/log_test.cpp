@@ -134,3 +134,27 @@ TEST(TrialLog, RecordsWrittenOnCloseDurabilityAreReadableAtOnce) {
   EXPECT_EQ(back.trials[3].index, 3);
   fs::remove_all(dir);
 }
+
+// The participant's stream is written when known and may be missing (manifests before 0.2).
+TEST(Manifest, TheParticipantStreamIsOptional) {
+  Manifest m;
+  m.study = "s";
+  m.participant = "p";
+  m.session = "session-001";
+  m.participant_stream = 18446744073709551557ULL;  // needs all 64 bits
+  const std::filesystem::path path = std::filesystem::temp_directory_path() / ("ballistic-manifest-" + std::to_string(::getpid()) + ".json");
+  write_manifest(path, m);
+  const Manifest back = read_manifest(path);
+  ASSERT_TRUE(back.participant_stream.has_value());
+  EXPECT_EQ(*back.participant_stream, 18446744073709551557ULL);
+  m.participant_stream.reset();
+  write_manifest(path, m);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(text.find("participant_stream"), std::string::npos);
+  EXPECT_FALSE(read_manifest(path).participant_stream.has_value());
+  std::string wrong = text;
+  wrong.insert(wrong.find('{') + 1, "\"participant_stream\": -3,");
+  EXPECT_THROW(parse_manifest(wrong), std::invalid_argument);
+  std::filesystem::remove(path);
+}

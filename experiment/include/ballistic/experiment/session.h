@@ -10,6 +10,7 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ballistic/experiment/config.h"
@@ -60,7 +61,7 @@ class Responder {
 struct SessionOptions {
   std::filesystem::path out;
   std::string participant;
-  int participant_index = 0;   // seeds the participant's draws
+  int participant_index = 0;   // simulated participants: which one (their observer's traits)
   bool resume = false;
   bool new_session = false;    // a further session for a participant who has one (else refused)
   bool force = false;          // resume even if the config changed
@@ -96,7 +97,12 @@ struct StaircaseSlot {
 };
 std::vector<StaircaseSlot> staircase_slots(const StudyConfig& config);
 
-// A generator for trial `index` of participant `participant` of a study seeded `seed`.
-std::mt19937_64 trial_rng(std::uint64_t seed, int participant, int index);
+// What seeds a participant's streams (trial order, jumps, intervals): FNV-1a 64 of the id, so
+// two ids see different sequences and one id the same. The manifest records it.
+std::uint64_t participant_stream(std::string_view participant_id);
+
+// A generator for trial `index` of the participant whose stream is `participant` in a study
+// seeded `seed`.
+std::mt19937_64 trial_rng(std::uint64_t seed, std::uint64_t participant, int index);
 
 }  // namespace ballistic::experiment

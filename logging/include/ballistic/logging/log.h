@@ -113,6 +113,10 @@ struct Manifest {
   int trials = 0;                 // complete or aborted: the log's records
   std::string log_crc;            // complete or aborted: the log's last checksum (crc_hex)
   std::vector<std::string> repairs;  // what a forced resume cut from a damaged log, and why
+  // What seeds the participant's random streams (trial order, jumps, intervals), with `seed`:
+  // drawn from the participant id, so that two ids see different sequences and one id the same.
+  // Absent in manifests written before 0.2, whose streams follow the participant's index.
+  std::optional<std::uint64_t> participant_stream;
 };
 
 void write_manifest(const std::filesystem::path& path, const Manifest& m);  // atomic
