@@ -370,7 +370,7 @@ void read_training_and_breaks(const Reader& r, const toml::table& root, StudyCon
 void read_display(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::table* t = r.table(root, "display", "");
   if (!t) return;
-  r.only(*t, "display", {"width", "height", "fullscreen", "monitor", "content_rate", "sphere_radius", "repeat_dropped",
+  r.only(*t, "display", {"width", "height", "fullscreen", "monitor", "content_rate", "sphere_radius", "repeat_dropped", "max_put_backs",
                          "blur_samples", "msaa", "shadow_size"});
   c.blur_samples = r.one_of(*t, "blur_samples", "display.", c.blur_samples, {1, 2, 4});
   c.msaa = r.one_of(*t, "msaa", "display.", c.msaa, {0, 1, 2, 4, 8, 16});
@@ -382,6 +382,7 @@ void read_display(const Reader& r, const toml::table& root, StudyConfig& c) {
   c.content_rate = r.number(*t, "content_rate", "display.", c.content_rate, 1.0, 240.0);
   c.sphere_radius = r.number(*t, "sphere_radius", "display.", c.sphere_radius, 0.01, 1.0);
   c.repeat_dropped = r.boolean(*t, "repeat_dropped", "display.", c.repeat_dropped);
+  c.max_put_backs = r.integer(*t, "max_put_backs", "display.", c.max_put_backs, 0, 100);
 }
 
 // [check]: check-design's tolerances.

@@ -129,11 +129,21 @@ logging::Manifest new_manifest(const StudyConfig& c, const SessionOptions& o, co
   return m;
 }
 
-// What runs the test trials: the interleaved staircases and the shuffled fixed-level queue.
+// A constant-stimulus trial still to come, and how many times it was put back.
+struct Queued {
+  int condition;
+  double level;
+  int put_backs = 0;
+};
+
+// What runs the test trials: the interleaved staircases and the shuffled fixed-level queue, and
+// how many times in a row each controller's trial (and the catch trial) was put back.
 struct Schedule {
   std::vector<StaircaseSlot> slots;
   std::optional<staircase::Interleaver> interleaver;
-  std::deque<std::pair<int, double>> queue;  // (condition, level) of the constant stimuli
+  std::deque<Queued> queue;
+  std::vector<int> slot_put_backs;
+  int catch_put_backs = 0;
 
   bool staircases_open() const { return interleaver && !interleaver->finished(); }
   bool finished() const { return !staircases_open() && queue.empty(); }
@@ -147,13 +157,14 @@ struct Schedule {
 Schedule make_schedule(const StudyConfig& c, std::uint64_t participant) {
   Schedule s;
   s.slots = staircase_slots(c);
-  std::vector<std::pair<int, double>> fixed;
+  std::vector<Queued> fixed;
   for (std::size_t k = 0; k < c.conditions.size(); ++k)
     for (int r = 0; r < c.conditions[k].repeats; ++r)
       for (double l : c.conditions[k].fixed_levels) fixed.push_back({static_cast<int>(k), l});
   std::mt19937_64 shuffle(core::derive_seed(c.seed, {participant + 99}));
   for (std::size_t i = fixed.size(); i > 1; --i) std::swap(fixed[i - 1], fixed[core::uniform_below(shuffle, i)]);
   s.queue.assign(fixed.begin(), fixed.end());
+  s.slot_put_backs.assign(s.slots.size(), 0);
   std::vector<staircase::Controller> stairs;
   for (const StaircaseSlot& slot : s.slots) stairs.emplace_back(slot.config);
   if (!stairs.empty()) s.interleaver.emplace(stairs, c.order, core::mix_seed(c.seed + 7 * participant + 1));
@@ -165,6 +176,7 @@ struct Plan {
   Stimulus stimulus;
   int staircase = -1;       // the interleaver's pick, or -1
   bool from_queue = false;  // a constant-stimulus level
+  int put_backs = 0;        // how many times this trial was put back already
 };
 
 // The next trial of the schedule, drawn from the trial's own generator; nothing once the
@@ -182,18 +194,21 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
     const bool open = schedule.staircases_open();
     if (c.task == core::Task::YesNo && core::uniform_unit(rng) < c.catch_proportion) {
       s.kind = "catch";
+      p.put_backs = schedule.catch_put_backs;
     } else {
       s.kind = "test";
       p.from_queue = !schedule.queue.empty() && (!open || core::uniform_unit(rng) < 0.5);
       if (p.from_queue) {
-        s.condition = &c.conditions[schedule.queue.front().first];
-        s.level = schedule.queue.front().second;
+        s.condition = &c.conditions[schedule.queue.front().condition];
+        s.level = schedule.queue.front().level;
+        p.put_backs = schedule.queue.front().put_backs;
         schedule.queue.pop_front();
       } else {
         const auto pick = schedule.interleaver->next();
         p.staircase = pick->staircase;
         s.condition = &c.conditions[schedule.slots[p.staircase].condition];
         s.level = pick->level;
+        p.put_backs = schedule.slot_put_backs[p.staircase];
       }
     }
   }
@@ -228,7 +243,9 @@ logging::TrialRecord make_record(const StudyConfig& c, const Sources& sources, c
   rec.source = sources.names[s.source];
   rec.kind = s.kind;
   rec.interval_with_error = s.interval_with_error;
-  rec.put_back = a.dropped_frames > 0 && c.repeat_dropped && s.kind == "test";
+  // Late frames put a test or catch trial back, up to max_put_backs times; then it counts, and
+  // its dropped_frames flag it.
+  rec.put_back = a.dropped_frames > 0 && c.repeat_dropped && s.kind != "training" && p.put_backs < c.max_put_backs;
   rec.response = a.response;
   rec.positive = a.positive;
   rec.rating = a.rating;
@@ -275,15 +292,23 @@ void retire_converged(const StudyConfig& c, const std::vector<logging::TrialReco
 bool settle(const StudyConfig& c, Schedule& schedule, const Plan& p, const logging::TrialRecord& rec) {
   const Stimulus& s = p.stimulus;
   if (s.kind == "catch") {
-    if (schedule.interleaver) schedule.interleaver->observe(0.0, rec.positive);
+    schedule.catch_put_backs = rec.put_back ? schedule.catch_put_backs + 1 : 0;
+    if (schedule.interleaver && !rec.put_back) schedule.interleaver->observe(0.0, rec.positive);
     return false;
   }
   if (rec.put_back) {
-    if (p.from_queue) schedule.queue.push_back({static_cast<int>(s.condition - c.conditions.data()), s.level});
-    else schedule.interleaver->put_back();
+    if (p.from_queue) {
+      schedule.queue.push_back({static_cast<int>(s.condition - c.conditions.data()), s.level, p.put_backs + 1});
+    } else {
+      schedule.interleaver->put_back();
+      ++schedule.slot_put_backs[p.staircase];
+    }
     return false;
   }
-  if (!p.from_queue) schedule.interleaver->respond(rec.positive);
+  if (!p.from_queue) {
+    schedule.interleaver->respond(rec.positive);
+    schedule.slot_put_backs[p.staircase] = 0;
+  }
   return true;
 }
 
@@ -431,6 +456,12 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
     if (!replay && c.breaks) responder.on_break(block);
   }
   result.trials = static_cast<int>(logged.size());
+  for (const logging::TrialRecord& r : logged) {
+    result.put_backs += r.put_back;
+    result.shown_late += !r.put_back && r.dropped_frames > 0 && r.kind != "training";
+  }
+  manifest.put_backs = result.put_backs;
+  manifest.shown_late = result.shown_late;
   result.complete = !result.aborted;
   manifest.state = result.aborted ? "aborted" : "complete";
   manifest.ended = logging::utc_now();

@@ -125,7 +125,8 @@ void add_run_command(CLI::App& app) {
     auto responder = drawing().human_responder(c);
     const auto r = run_session(c, sources, *responder, o);
     if (!r.warning.empty()) std::fprintf(stderr, "warning: %s\n", r.warning.c_str());
-    std::printf("%s: %d trials, %s\n", r.dir.string().c_str(), r.trials, r.aborted ? "stopped by the participant (resume with --resume)" : "complete");
+    std::printf("%s: %d trials (%d put back for late frames, %d counted although late), %s\n", r.dir.string().c_str(), r.trials,
+                r.put_backs, r.shown_late, r.aborted ? "stopped by the participant (resume with --resume)" : "complete");
   });
 }
 

@@ -77,6 +77,8 @@ void for_each_field_of_manifest(M& m, Visit&& visit) {
   visit("log_crc", m.log_crc);
   visit("repairs", m.repairs);
   visit("participant_stream", m.participant_stream);
+  visit("put_backs", m.put_backs);
+  visit("shown_late", m.shown_late);
 }
 
 // One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break, with quotes

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -74,6 +75,65 @@ TEST(Session, EachParticipantIdHasItsOwnTrialSequence) {
   EXPECT_EQ(*ma.participant_stream, participant_stream("alice"));
   EXPECT_NE(*ma.participant_stream, *mb.participant_stream);
   EXPECT_EQ(ma.seed, c.seed);
+  fs::remove_all(dir);
+}
+
+// A display that is always late: every test and catch trial reports dropped frames.
+class LateDisplay : public ScriptedPerson {
+ public:
+  Answer respond(const Stimulus& s, std::mt19937_64& rng) override {
+    Answer a = ScriptedPerson::respond(s, rng);
+    a.dropped_frames = 3;
+    return a;
+  }
+};
+
+// Each trial is put back at most max_put_backs (2) times, then counts, flagged by its dropped
+// frames: the session ends, and the manifest counts both.
+TEST(Session, LateFramesPutATrialBackAtMostTwiceThenItCountsFlagged) {
+  const StudyConfig c = load_config(ballistic::testing::test_data_dir() / "configs" / "good.toml");
+  ASSERT_EQ(c.max_put_backs, 2);
+  const Sources sources = load_sources(c);
+  const fs::path dir = fs::temp_directory_path() / ("ballistic-late-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  LateDisplay display;
+  SessionOptions o;
+  o.out = dir;
+  o.participant = "late";
+  o.mode = "run";
+  const SessionResult r = run_session(c, sources, display, o);
+  EXPECT_TRUE(r.complete);
+  EXPECT_LT(r.trials, c.max_trials);
+  const auto log = logging::read_log(r.dir / "trials.jsonl").trials;
+  int put_back = 0, late = 0, counted_tests = 0;
+  std::map<int, std::vector<const logging::TrialRecord*>> by_staircase;
+  for (const auto& t : log) {
+    if (t.kind == "training") continue;
+    EXPECT_GT(t.dropped_frames, 0);
+    put_back += t.put_back;
+    late += !t.put_back;
+    if (t.kind == "test") {
+      by_staircase[t.staircase].push_back(&t);
+      counted_tests += !t.put_back;
+    }
+  }
+  EXPECT_EQ(counted_tests, 2 * 60);  // both staircases ran their 60 trials
+  // On each staircase: put back, put back, counted, at one level, over and over.
+  for (const auto& [stair, trials] : by_staircase) {
+    ASSERT_EQ(trials.size() % 3, 0u) << stair;
+    for (std::size_t i = 0; i < trials.size(); i += 3) {
+      EXPECT_TRUE(trials[i]->put_back && trials[i + 1]->put_back && !trials[i + 2]->put_back) << stair << " at " << i;
+      EXPECT_EQ(trials[i]->level, trials[i + 2]->level);
+      EXPECT_EQ(trials[i + 1]->level, trials[i + 2]->level);
+    }
+  }
+  EXPECT_EQ(r.put_backs, put_back);
+  EXPECT_EQ(r.shown_late, late);
+  const logging::Manifest m = logging::read_manifest(r.dir / "manifest.json");
+  ASSERT_TRUE(m.put_backs && m.shown_late);
+  EXPECT_EQ(*m.put_backs, put_back);
+  EXPECT_EQ(*m.shown_late, late);
+  EXPECT_EQ(m.state, "complete");
   fs::remove_all(dir);
 }
 

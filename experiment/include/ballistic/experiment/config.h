@@ -80,7 +80,8 @@ struct StudyConfig {
   double training_error_fraction = 0.5;
   int block_trials = 40;        // trials between running fits (and breaks)
   bool breaks = true;
-  bool repeat_dropped = true;   // put back trials with late frames
+  bool repeat_dropped = true;   // put back trials with late frames ...
+  int max_put_backs = 2;        // ... at most this many times each; then they count, flagged by dropped_frames
   int max_trials = 2000;        // safety net for a session
   // display
   int width = 1280, height = 720;

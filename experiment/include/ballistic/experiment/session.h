@@ -73,6 +73,8 @@ struct SessionResult {
   std::filesystem::path dir;
   int trials = 0;              // logged, replayed ones included
   int resumed_from = 0;        // trials found in the log
+  int put_backs = 0;           // trials shown with late frames and put back
+  int shown_late = 0;          // trials that counted although late: after max_put_backs, or with repeat_dropped off
   bool complete = false, aborted = false;
   std::string warning;         // e.g. a torn last line that was dropped
 };

@@ -117,6 +117,9 @@ struct Manifest {
   // drawn from the participant id, so that two ids see different sequences and one id the same.
   // Absent in manifests written before 0.2, whose streams follow the participant's index.
   std::optional<std::uint64_t> participant_stream;
+  // Complete or aborted: trials put back for late frames, and trials that counted although late.
+  // Absent in manifests written before 0.2.
+  std::optional<int> put_backs, shown_late;
 };
 
 void write_manifest(const std::filesystem::path& path, const Manifest& m);  // atomic
