@@ -31,10 +31,17 @@ struct Session {
 
 // Every session (a folder with manifest.json) under `dir`, verified; with force, a session that
 // does not verify gives the records that do, and `left_out` says what it lost.
-std::vector<Session> read_sessions(const fs::path& dir, bool force, std::vector<LeftOut>& left_out) {
+// The sessions to report: complete ones (and unfinished ones with include_incomplete); a
+// damaged one stops the report unless forced. What is not used whole goes into left_out.
+std::vector<Session> read_sessions(const fs::path& dir, const ReportOptions& o, std::vector<LeftOut>& left_out) {
   std::vector<Session> sessions;
   for (const logging::SessionCheck& check : check_sessions(dir)) {
-    if (!check.ok() && !force)
+    if (check.ok() && check.manifest.state != "complete" && !o.include_incomplete) {
+      left_out.push_back({check.dir.string(), "the session is " + check.manifest.state + ", not complete (--include-incomplete uses it)", 0,
+                          static_cast<int>(check.log.trials.size())});
+      continue;
+    }
+    if (!check.ok() && !o.force)
       throw std::runtime_error(check.problem + "; `ballistic verify " + dir.string() + "` lists every damaged session, " +
                                "`report --force` uses the records that verify and lists what it leaves out");
     Session s;
@@ -49,6 +56,9 @@ std::vector<Session> read_sessions(const fs::path& dir, bool force, std::vector<
     }
     sessions.push_back(std::move(s));
   }
+  if (sessions.empty())
+    throw std::runtime_error(dir.string() + ": no complete sessions (" + std::to_string(left_out.size()) +
+                             " unfinished; --include-incomplete uses them)");
   return sessions;
 }
 
@@ -282,7 +292,8 @@ void write_trials(const std::vector<Session>& sessions, const fs::path& path) {
 
 std::string left_out_section(const std::vector<LeftOut>& left_out) {
   if (left_out.empty()) return "";
-  std::string md = "\n## Left out (--force)\n\nThese sessions do not verify; the report used their records that do.\n\n"
+  std::string md = "\n## Left out\n\nSessions the report did not use whole: unfinished ones (--include-incomplete uses them), "
+                   "and damaged ones of which --force used the records that verify.\n\n"
                    "| session | problem | records used | left out |\n|---|---|---|---|\n";
   for (const LeftOut& l : left_out)
     md += "| " + l.session + " | " + l.problem + " | " + std::to_string(l.used) + " | " + std::to_string(l.dropped) + " |\n";
@@ -306,7 +317,7 @@ std::vector<logging::SessionCheck> check_sessions(const fs::path& dir) {
 
 Report summarise_study(const fs::path& dir, const ReportOptions& o) {
   Report result;
-  const std::vector<Session> sessions = read_sessions(dir, o.force, result.left_out);
+  const std::vector<Session> sessions = read_sessions(dir, o, result.left_out);
   const StudyConfig& config = sessions.front().config;
   const Fitting f = fitting_for(config, o);
   std::vector<analysis::Panel> unused;
@@ -317,7 +328,7 @@ Report summarise_study(const fs::path& dir, const ReportOptions& o) {
 
 Report write_report(const fs::path& dir, const fs::path& out, const ReportOptions& o) {
   Report result;
-  const std::vector<Session> sessions = read_sessions(dir, o.force, result.left_out);
+  const std::vector<Session> sessions = read_sessions(dir, o, result.left_out);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw std::runtime_error(out.string() + ": cannot create (" + ec.message() + ")");

@@ -139,6 +139,7 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("--target-dprime", a->options.target_dprime, "Threshold at this d'")->capture_default_str()->check(CLI::Range(0.01, 5.0));
   cmd->add_option("--bootstrap", a->options.bootstrap, "Bootstrap samples")->capture_default_str()->check(CLI::Range(20, 100000));
   cmd->add_flag("--force", a->options.force, "Use the records that verify of a damaged session (the report lists what it left out)");
+  cmd->add_flag("--include-incomplete", a->options.include_incomplete, "Use running (crashed) and aborted sessions too");
   cmd->callback([a] {
     const Report report = write_report(a->dir, a->out, a->options);
     const auto& rows = report.conditions;

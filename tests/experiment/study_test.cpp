@@ -538,3 +538,34 @@ TEST(Study, CheckDesignSummarisesSimulatedStudiesAndEnforcesTolerances) {
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
   EXPECT_NE(bad.out.find("FAILS"), std::string::npos) << bad.out;
 }
+
+// report uses complete sessions only: an aborted (or crashed, still running) one is left out and
+// listed, unless --include-incomplete; a folder of unfinished sessions alone is refused.
+TEST(Study, ReportLeavesOutUnfinishedSessionsAndSaysSo) {
+  const fs::path dir = scratch("incomplete");
+  ASSERT_EQ(run("simulate " + quoted(kConfigs / "good.toml") + " --participants 2 --out " + quoted(dir / "logs")).status, 0);
+  const fs::path manifest = dir / "logs" / "tiny" / "sim-002" / "session-001" / "manifest.json";
+  std::string text = read_file(manifest);
+  const std::size_t at = text.find("\"state\": \"complete\"");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, 19, "\"state\": \"aborted\" ");
+  std::ofstream(manifest, std::ios::trunc) << text;
+  const Outcome r = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report") + " --bootstrap 20");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("sim-002"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("aborted, not complete"), std::string::npos) << r.err;
+  auto j = nlohmann::json::parse(read_file(dir / "report" / "report.json"));
+  ASSERT_EQ(j["left_out"].size(), 1u);
+  EXPECT_EQ(j["participants"], 1);
+  EXPECT_EQ(j["conditions"][0]["n_trials"], 60);
+  EXPECT_NE(read_file(dir / "report" / "report.md").find("## Left out"), std::string::npos);
+  const Outcome all = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report-all") + " --bootstrap 20 --include-incomplete");
+  ASSERT_EQ(all.status, 0) << all.err;
+  j = nlohmann::json::parse(read_file(dir / "report-all" / "report.json"));
+  EXPECT_EQ(j["left_out"].size(), 0u);
+  EXPECT_EQ(j["conditions"][0]["n_trials"], 120);
+  fs::remove_all(dir / "logs" / "tiny" / "sim-001");
+  const Outcome none = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report-none"));
+  EXPECT_EQ(none.status, 1);
+  EXPECT_NE(none.err.find("no complete sessions"), std::string::npos) << none.err;
+}

@@ -22,9 +22,12 @@ struct ReportOptions {
   // A session that does not verify (logging::check_session) stops the report, unless forced:
   // then its records that verify are used and the report lists what it left out.
   bool force = false;
+  // Only complete sessions are used, unless this is set: running (crashed) and aborted (quit)
+  // ones are left out and listed.
+  bool include_incomplete = false;
 };
 
-// A session the report used only in part (with force), and why.
+// A session the report did not use whole (unfinished, or damaged and forced), and why.
 struct LeftOut {
   std::string session;  // its folder
   std::string problem;  // "FILE:LINE: what is wrong"
