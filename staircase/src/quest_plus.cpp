@@ -203,6 +203,7 @@ QuestPlus::QuestPlus(QuestPlusConfig config) : config_(std::move(config)), rng_(
   for (double& p : posterior_) p /= sum;
   tables_ = std::move(tables);
   weighted_target_.resize(cells_);
+  off_grid_.resize(cells_);
   scores_.resize(ns);
   order_.resize(ns);
   summarise_target();
@@ -227,26 +228,26 @@ void QuestPlus::observe(double level, bool positive) {
 }
 
 void QuestPlus::take(double level, int s, bool positive, bool presented) {
-  // Each cell's likelihood of the response: from the tables on the grid, else from the formula.
-  const auto likelihood = [&](int cell, const std::array<int, 4>& idx) {
-    if (s >= 0) return (positive ? tables_->positive : tables_->negative)[static_cast<std::size_t>(s) * cells_ + cell];
-    return likelihoods(config_, level, cell_values(idx))[positive ? 0 : 1];
-  };
+  // Each cell's likelihood of the response: a row of the tables on the grid, else the formula's,
+  // once into the scratch row.
+  const double* likelihood;
+  if (s >= 0) {
+    likelihood = (positive ? tables_->positive : tables_->negative).data() + static_cast<std::size_t>(s) * cells_;
+  } else {
+    std::array<int, 4> idx{};
+    for (int cell = 0; cell < cells_; ++cell) {
+      off_grid_[cell] = likelihoods(config_, level, cell_values(idx))[positive ? 0 : 1];
+      for (int a = 3; a >= 0 && ++idx[a] == sizes_[a]; --a) idx[a] = 0;
+    }
+    likelihood = off_grid_.data();
+  }
   // Two passes, so that a response no cell allows changes nothing.
   double sum = 0;
-  std::array<int, 4> idx{};
-  for (int cell = 0; cell < cells_; ++cell) {
-    sum += posterior_[cell] * likelihood(cell, idx);
-    for (int a = 3; a >= 0 && ++idx[a] == sizes_[a]; --a) idx[a] = 0;
-  }
+  for (int cell = 0; cell < cells_; ++cell) sum += posterior_[cell] * likelihood[cell];
   if (!(sum > 0))
     throw std::domain_error("quest+: a " + std::string(positive ? "positive" : "negative") + " response at level " +
                             std::to_string(level) + " has probability 0 in every cell of the grid");
-  idx = {};
-  for (int cell = 0; cell < cells_; ++cell) {
-    posterior_[cell] = posterior_[cell] * likelihood(cell, idx) / sum;
-    for (int a = 3; a >= 0 && ++idx[a] == sizes_[a]; --a) idx[a] = 0;
-  }
+  for (int cell = 0; cell < cells_; ++cell) posterior_[cell] = posterior_[cell] * likelihood[cell] / sum;
   history_.push_back({level, positive, presented});
   if (presented) {
     ++trials_;
@@ -360,7 +361,6 @@ QuestEstimate QuestPlus::estimate() const {
   QuestEstimate e;
   const auto axes = config_.axes();
   std::array<double, 4> m{}, m2{};
-  double lm = 0, lm2 = 0;
   int best = 0;
   std::array<int, 4> idx{}, best_idx{};
   for (int c = 0; c < cells_; ++c) {
@@ -370,14 +370,12 @@ QuestEstimate QuestPlus::estimate() const {
       m[a] += p * v;
       m2[a] += p * v * v;
     }
-    lm += p * tables_->target_level[c];
-    lm2 += p * tables_->target_level[c] * tables_->target_level[c];
     if (p > posterior_[best]) { best = c; best_idx = idx; }
     for (int a = 3; a >= 0 && ++idx[a] == sizes_[a]; --a) idx[a] = 0;
   }
   for (int a = 0; a < 4; ++a)
     e.parameters[a] = {m[a], axes[a]->values[best_idx[a]], std::sqrt(std::max(0.0, m2[a] - m[a] * m[a]))};
-  e.level = {lm, tables_->target_level[best], std::sqrt(std::max(0.0, lm2 - lm * lm))};
+  e.level = {target_mean_, tables_->target_level[best], target_sd_};  // kept by summarise_target
   e.entropy = entropy();
   return e;
 }

@@ -178,6 +178,7 @@ class QuestPlus {
   std::shared_ptr<const Tables> tables_;
   std::vector<double> posterior_;
   std::vector<double> weighted_target_;  // posterior times target level, per cell
+  std::vector<double> off_grid_;         // observe()'s likelihoods at a level off the grid, per cell
   std::vector<double> scores_;       // per stimulus, the selection's scratch
   std::vector<int> order_;           // MinNEntropy's scratch
   std::mt19937_64 rng_;
