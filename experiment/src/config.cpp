@@ -186,7 +186,9 @@ void read_task(const Reader& r, const toml::table& root, StudyConfig& c) {
 
 void read_motions(const Reader& r, const toml::table& root, const std::filesystem::path& path, StudyConfig& c) {
   if (const toml::table* t = r.table(root, "motions", "")) {
-    r.only(*t, "motions", {"builtin", "files"});
+    r.only(*t, "motions", {"builtin", "files", "deseam"});
+    c.deseam = stimulus::parse_deseam(r.string(*t, "deseam", "motions.", std::string(stimulus::deseam_name(c.deseam)),
+                                               {"paper", "after-landing"}));
     for (double v : r.numbers(*t, "builtin", "motions.")) {
       if (v != std::floor(v) || v < 1 || v > 7) r.fail(*t->get("builtin"), "motions.builtin", "built-in jumps are numbered 1 to 7");
       c.builtin_motions.push_back(static_cast<int>(v));

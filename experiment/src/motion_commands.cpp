@@ -129,7 +129,7 @@ void add_inspect_command(CLI::App& app) {
 }
 
 struct PerturbArgs {
-  std::string file, out, error;
+  std::string file, out, error, deseam = "paper";
   double magnitude = NAN, vertical = NAN, fps = 0.0;
 };
 
@@ -160,8 +160,13 @@ void add_perturb_command(CLI::App& app) {
   cmd->add_option("--vertical", a->vertical, "Composite only: the vertical part, m/s");
   cmd->add_option("--out", a->out, "Output BVH file")->required();
   cmd->add_option("--fps", a->fps, "Resample the output to this rate, Hz (default: the capture rate)");
+  cmd->add_option("--deseam", a->deseam,
+                  "Where a vertical or gravity error's landing seam is closed: paper (the appendix's cubic inside the "
+                  "flight, from 0.2 s to landing) or after-landing (the flight stays ballistic; the 0.1 s after landing rejoin)")
+      ->capture_default_str()->check(CLI::IsMember({"paper", "after-landing"}));
   cmd->callback([a] {
-    const stimulus::ErrorSpec spec = perturb_spec(*a);
+    stimulus::ErrorSpec spec = perturb_spec(*a);
+    spec.deseam = stimulus::parse_deseam(a->deseam);
     if (a->fps < 0.0 || !std::isfinite(a->fps)) throw CommandError("--fps must be a positive rate in Hz");
     validate(spec);
     check_output_path(a->out);

@@ -214,6 +214,7 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
   }
   s.source = static_cast<int>(core::uniform_below(rng, sources.jumps.size()));
   s.spec = s.condition && s.level > 0 ? s.condition->error_at(s.level) : stimulus::ErrorSpec::none();
+  s.spec.deseam = c.deseam;
   if (c.task == core::Task::TwoInterval && s.kind != "catch") s.interval_with_error = core::uniform_unit(rng) < 0.5 ? 1 : 2;
   return p;
 }

@@ -144,7 +144,8 @@ py::array_t<double> root_positions(const stimulus::Motion& m) {
   return out;
 }
 
-stimulus::Motion perturb(const stimulus::Motion& m, const std::string& error, double magnitude, std::optional<double> vertical) {
+stimulus::Motion perturb(const stimulus::Motion& m, const std::string& error, double magnitude, std::optional<double> vertical,
+                         const std::string& deseam) {
   using stimulus::ErrorSpec;
   const stimulus::ErrorVariety v = stimulus::parse_variety(error);
   if (v != stimulus::ErrorVariety::Composite && vertical) throw std::invalid_argument("vertical goes only with error='composite'");
@@ -159,6 +160,7 @@ stimulus::Motion perturb(const stimulus::Motion& m, const std::string& error, do
       break;
     default: throw std::invalid_argument("error: give horizontal, vertical, gravity or composite");
   }
+  spec.deseam = stimulus::parse_deseam(deseam);
   stimulus::validate(spec);
   return stimulus::apply_error(stimulus::prepare_source(m), spec);
 }
@@ -305,9 +307,11 @@ PYBIND11_MODULE(ballistic, m) {
         "Reads a BVH file (lengths to metres, CMU's scale by default); errors name the file and line.");
   m.def("synthetic_jump", &stimulus::builtin_jump, py::arg("i"), "Built-in synthetic jump i (1-7), as `ballistic synth` writes them.");
   m.def("perturb", &perturb, py::arg("motion"), py::arg("error") = "vertical", py::arg("magnitude") = 0.2, py::arg("vertical") = py::none(),
+        py::arg("deseam") = "paper",
         "The motion with a physics error in its flight phase, by the paper's appendix routines, as `ballistic perturb`:\n"
         "error 'horizontal' or 'vertical' (magnitude in m/s, + acceleration), 'gravity' (magnitude: the new constant,\n"
-        "m/s^2, e.g. -12) or 'composite' (magnitude horizontal, `vertical` vertical, m/s).");
+        "m/s^2, e.g. -12) or 'composite' (magnitude horizontal, `vertical` vertical, m/s). deseam 'paper' closes a\n"
+        "vertical or gravity error's landing seam inside the flight (the appendix), 'after-landing' just after it.");
   m.def("metric", &metric, py::arg("motion"),
         "The ballistic error metric (paper section 5) of the motion's flight: a dict as `ballistic metric --json`\n"
         "(failing_windows as a count).");

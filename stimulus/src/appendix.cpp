@@ -133,12 +133,12 @@ void deseam(double dy, double dv, double t_a, double t_b, double dt, std::span<g
   }
 }
 
-void deseam_after_landing(double dv, double offset, double w, double dt, std::span<glm::dvec3> root) {
+void deseam_after_landing(double dy, double dv, double w, double dt, std::span<glm::dvec3> root) {
   if (!(w > 0.0)) throw std::invalid_argument("deseam: the window must have positive length");
-  for (std::size_t i = 0; i < root.size(); ++i) {
-    const double tau = offset + i * dt;  // seconds after landing
-    if (tau < 0.0 || tau > w) continue;
-    root[i].y += seam_cubic(0.0, -dv, w, 1.0 - tau / w);
+  for (std::size_t i = 1; i < root.size(); ++i) {
+    const double tau = i * dt;  // seconds after landing
+    if (tau > w) break;
+    root[i].y += seam_cubic(dy, -dv, w, 1.0 - tau / w);
   }
 }
 

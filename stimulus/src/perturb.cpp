@@ -22,6 +22,13 @@ std::string_view variety_name(ErrorVariety v) { return core::name_of(kVarietyNam
 ErrorVariety parse_variety(std::string_view name) { return core::parse_name(kVarietyNames, name, "error variety"); }
 
 namespace {
+constexpr core::NameTable<Deseam, 2> kDeseamNames{{{Deseam::Paper, "paper"}, {Deseam::AfterLanding, "after-landing"}}};
+}  // namespace
+
+std::string_view deseam_name(Deseam d) { return core::name_of(kDeseamNames, d); }
+Deseam parse_deseam(std::string_view name) { return core::parse_name(kDeseamNames, name, "deseam placement"); }
+
+namespace {
 void check_range(const char* field, double value, double lo, double hi, const char* unit) {
   if (!std::isfinite(value) || value < lo || value > hi)
     throw std::invalid_argument(std::string(field) + " " + std::to_string(value) + " " + unit + " is outside [" +
@@ -42,9 +49,10 @@ struct ErrorPlan {
   bool horizontal = false, vertical = false, warp = false;
   double e_v = 0;           // m/s, the vertical error
   double new_gravity = 0;   // m/s^2, of the shown flight
-  double t_m = 0, t_n = 0;  // s, the source's and the new flight's duration
+  double t_m = 0, t_n = 0;  // s, the source's flight and Duration's new one
+  double t_w = 0;           // s, the shown flight: t_n rounded to whole frames
   int ramp_a = 0, ramp_b = 0;  // frames after takeoff where the error ramps in
-  int flight_rows = 0;      // last output row of the flight, relative to takeoff (time <= t_n)
+  int flight_rows = 0;      // the landing frame, relative to takeoff (t_w / frame_time)
   int rows_after_t = 0;     // output rows after the takeoff frame
 };
 
@@ -60,7 +68,7 @@ ErrorPlan plan_error(const SourceJump& source, const ErrorSpec& spec, StimulusSu
   p.new_gravity = spec.variety == ErrorVariety::Gravity ? spec.gravity : source.com_fit.gravity;
   p.ramp_a = static_cast<int>(std::lround(kRampStart / dt));
   p.ramp_b = static_cast<int>(std::lround(kRampEnd / dt));
-  p.t_m = p.t_n = (L - T) * dt;
+  p.t_m = p.t_n = p.t_w = (L - T) * dt;
   p.flight_rows = L - T;
   p.rows_after_t = src.frames - 1 - T;
   summary.flight = source.flight;
@@ -72,9 +80,10 @@ ErrorPlan plan_error(const SourceJump& source, const ErrorSpec& spec, StimulusSu
     if ((p.t_n - hold * dt) >= 2.9 * (p.t_m - hold * dt))
       throw std::domain_error("the error makes the flight " + std::to_string(p.t_n) + " s long: too much stretch of the source's " +
                               std::to_string(p.t_m) + " s");
-    p.flight_rows = static_cast<int>(std::floor(p.t_n / dt + 1e-9));
-    p.rows_after_t = static_cast<int>(std::floor((p.t_n + (src.frames - 1 - L) * dt) / dt + 1e-9));
-    summary.flight.end_frame = T + (p.flight_rows * dt >= p.t_n - 1e-9 ? p.flight_rows : p.flight_rows + 1);
+    p.flight_rows = static_cast<int>(std::lround(p.t_n / dt));
+    p.t_w = p.flight_rows * dt;
+    p.rows_after_t = p.flight_rows + (src.frames - 1 - L);
+    summary.flight.end_frame = T + p.flight_rows;
   }
   summary.predicted_duration = p.t_n;
   return p;
@@ -101,7 +110,7 @@ void layout_output(const SourceJump& source, const ErrorPlan& p, Motion& out) {
   out.values.resize(static_cast<std::size_t>(out.frames) * row);
   if (p.warp) {
     std::copy_n(src.values.begin(), T * row, out.values.begin());
-    timewarp(src, source.flight, source.com_fit, p.t_n, p.new_gravity, out, p.vertical ? p.ramp_b : 0);
+    timewarp(src, source.flight, source.com_fit, p.t_w, p.new_gravity, out, p.vertical ? p.ramp_b : 0);
   } else {
     std::copy(src.values.begin(), src.values.end(), out.values.begin());
   }
@@ -128,10 +137,7 @@ void add_root_errors(const SourceJump& source, const ErrorSpec& spec, const Erro
     add_error(-spec.horizontal, dir, p.ramp_b + 1, p.flight_rows, dt, ws.root, ws.u, ws.v);
   }
   if (p.vertical) add_error(p.e_v, {0.0, 1.0, 0.0}, p.ramp_a, p.ramp_b, dt, ws.root, ws.u, ws.v);
-  // A vertical error still rising at e_v covers the part of a frame between the last flight
-  // row and t_n.
-  glm::dvec3 landing_shift = ws.root[p.flight_rows] - ws.base[p.flight_rows];
-  landing_shift.y += p.e_v * (p.t_n - p.flight_rows * dt);
+  const glm::dvec3 landing_shift = ws.root[p.flight_rows] - ws.base[p.flight_rows];
   for (std::size_t i = 0; i < n; ++i) {
     auto r = out.frame(T + static_cast<int>(i));
     r[cols[0]] = ws.root[i].x; r[cols[1]] = ws.root[i].y; r[cols[2]] = ws.root[i].z;
@@ -142,23 +148,25 @@ void add_root_errors(const SourceJump& source, const ErrorSpec& spec, const Erro
   }
 }
 
-// The new flight lands at the source's landing height (Duration) but with its own vertical
-// velocity, V_i + G' t_n + E against the source's V_i + G t_m: the first 0.1 s after landing take
-// up the difference (Deseam, mirrored), so the flight itself stays ballistic.
-void deseam_landing(const SourceJump& source, const ErrorPlan& p, Motion& out, StimulusWorkspace& ws) {
-  const int first_after = source.flight.start_frame + p.flight_rows + 1;
-  if (!p.warp || first_after >= out.frames) return;
+// The warped flight lands on the landing frame at about the source's height (Duration; the
+// rounding to whole frames leaves a few millimetres) with its own vertical velocity, V_i + G' t_w
+// + E against the source's V_i + G t_m. The frames after landing are put back at the source's
+// height, and the seam is closed before them (Paper) or after them (AfterLanding).
+void close_landing_seam(const SourceJump& source, const ErrorPlan& p, Deseam where, Motion& out, StimulusWorkspace& ws) {
+  if (!p.warp) return;
+  const int T = source.flight.start_frame, landing = T + p.flight_rows;
   const double dt = out.frame_time;
-  const auto cols = out.skeleton.root_position_columns();
-  const double dv = (p.new_gravity * p.t_n + p.e_v) - source.com_fit.gravity * p.t_m;
-  const auto after = static_cast<std::size_t>(out.frames - first_after);
-  ws.root.resize(after);
-  for (std::size_t i = 0; i < after; ++i) {
-    auto r = out.frame(first_after + static_cast<int>(i));
-    ws.root[i] = {r[cols[0]], r[cols[1]], r[cols[2]]};
-  }
-  deseam_after_landing(dv, (p.flight_rows + 1) * dt - p.t_n, kLandingSeam, dt, ws.root);
-  for (std::size_t i = 0; i < after; ++i) out.frame(first_after + static_cast<int>(i))[cols[1]] = ws.root[i].y;
+  const int col = out.skeleton.root_position_columns()[1];
+  const double dy = out.frame(landing)[col] - source.motion.frame(source.flight.end_frame)[col];
+  const double dv = (p.new_gravity * p.t_w + p.e_v) - source.com_fit.gravity * p.t_m;
+  for (int f = landing + 1; f < out.frames; ++f) out.frame(f)[col] -= dy;
+  const int first = where == Deseam::Paper ? T : landing;
+  const int last = where == Deseam::Paper ? landing : out.frames - 1;
+  ws.root.resize(static_cast<std::size_t>(last - first + 1));
+  for (int f = first; f <= last; ++f) ws.root[f - first] = {0.0, out.frame(f)[col], 0.0};
+  if (where == Deseam::Paper) deseam(-dy, -dv, paper_seam_start(p.vertical, p.t_w), p.t_w, dt, ws.root);
+  else deseam_after_landing(dy, dv, kLandingSeam, dt, ws.root);
+  for (int f = first; f <= last; ++f) out.frame(f)[col] = ws.root[f - first].y;
 }
 
 }  // namespace
@@ -170,7 +178,7 @@ StimulusSummary apply_error(const SourceJump& source, const ErrorSpec& spec, Mot
   layout_output(source, plan, out);
   if (spec.variety == ErrorVariety::None) return summary;
   add_root_errors(source, spec, plan, out, ws);
-  deseam_landing(source, plan, out, ws);
+  close_landing_seam(source, plan, spec.deseam, out, ws);
   return summary;
 }
 

@@ -155,8 +155,12 @@ TEST(Metric, RecoversInjectedErrors) {
     // to about 8 % (the clip's own g_eff is off its fitted gravity by as much), so the 3 % check
     // is made on the built-in jumps and the CMU clips get the looser one.
     const double tolerance = s < 7 ? 0.03 : 0.10;
+    // The after-landing seam keeps the flight exactly ballistic: the metric reads the pure error
+    // (the paper's seam carries the landing velocity's change into the flight's second half).
     for (double g : {-7.0, -9.0, -11.0, -13.0}) {
-      const MetricResult r = evaluate_metric(apply_error(src, ErrorSpec::gravity_error(g)));
+      ErrorSpec spec = ErrorSpec::gravity_error(g);
+      spec.deseam = Deseam::AfterLanding;
+      const MetricResult r = evaluate_metric(apply_error(src, spec));
       EXPECT_NEAR(r.g_eff, g, tolerance * std::abs(g)) << "G' " << g;
     }
     if (s >= 7) continue;  // capture noise hides small velocity errors in the CMU clips' own windows

@@ -235,7 +235,7 @@ TEST(Cli, MetricPassesBuiltinsAndFlagsPerturbations) {
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(j["pass"].get<bool>());
   const fs::path g = dir / "g.bvh";
-  ASSERT_EQ(run("perturb " + quoted(dir / "jump02.bvh") + " --error gravity --magnitude -13 --out " + quoted(g)).status, 0);
+  ASSERT_EQ(run("perturb " + quoted(dir / "jump02.bvh") + " --error gravity --magnitude -13 --deseam after-landing --out " + quoted(g)).status, 0);
   const Outcome bad = run("metric --json " + quoted(g) + " --plot " + quoted(dir / "g.png") + " --source " + quoted(dir / "jump02.bvh"));
   ASSERT_EQ(bad.status, 0) << bad.err;  // failing the metric is not an error
   const auto k = nlohmann::json::parse(bad.out);

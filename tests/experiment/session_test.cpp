@@ -3,6 +3,7 @@
 // what seeded them.
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <random>
@@ -14,6 +15,7 @@
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
+#include "ballistic/stimulus/flight.h"
 #include "support.h"
 
 namespace {
@@ -138,3 +140,55 @@ TEST(Session, LateFramesPutATrialBackAtMostTwiceThenItCountsFlagged) {
 }
 
 }  // namespace
+
+// Records each trial's error and the height of the shown root half-way through the source's
+// flight, where the two seam placements differ.
+class SeamWatcher : public ScriptedPerson {
+ public:
+  struct Seen { stimulus::ErrorVariety variety; stimulus::Deseam deseam; double mid_flight_root_height; };
+  Answer respond(const Stimulus& s, std::mt19937_64& rng) override {
+    const int root_y = s.modified->skeleton.root_position_columns()[1];
+    const stimulus::FlightPhase f = stimulus::detect_flights(*s.unchanged).main();
+    seen.push_back({s.spec.variety, s.spec.deseam, s.modified->frame((f.start_frame + f.end_frame) / 2)[root_y]});
+    return ScriptedPerson::respond(s, rng);
+  }
+  std::vector<Seen> seen;
+};
+
+// [motions] deseam reaches every stimulus a session shows: the same trials under the two
+// placements differ only in the flights of warped (gravity) errors.
+TEST(Session, TheStudysSeamPlacementMakesItsStimuli) {
+  const fs::path good = ballistic::testing::test_data_dir() / "configs" / "good.toml";
+  const fs::path dir = fs::temp_directory_path() / ("ballistic-seam-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  std::map<stimulus::Deseam, std::vector<SeamWatcher::Seen>> by_placement;
+  for (const stimulus::Deseam where : {stimulus::Deseam::Paper, stimulus::Deseam::AfterLanding}) {
+    StudyConfig c = load_config(good);
+    ASSERT_EQ(c.deseam, stimulus::Deseam::Paper);  // the default
+    c.deseam = where;
+    SeamWatcher watcher;
+    SessionOptions o;
+    o.out = dir / std::string(stimulus::deseam_name(where));
+    o.participant = "p1";
+    o.mode = "run";
+    ASSERT_TRUE(run_session(c, load_sources(c), watcher, o).complete);
+    by_placement[where] = watcher.seen;
+  }
+  const auto& paper = by_placement[stimulus::Deseam::Paper];
+  const auto& after = by_placement[stimulus::Deseam::AfterLanding];
+  ASSERT_EQ(paper.size(), after.size());
+  int gravity = 0;
+  for (std::size_t i = 0; i < paper.size(); ++i) {
+    ASSERT_EQ(paper[i].variety, after[i].variety);
+    EXPECT_EQ(paper[i].deseam, stimulus::Deseam::Paper);
+    EXPECT_EQ(after[i].deseam, stimulus::Deseam::AfterLanding);
+    if (paper[i].variety == stimulus::ErrorVariety::Gravity) {
+      ++gravity;
+      EXPECT_GT(std::abs(paper[i].mid_flight_root_height - after[i].mid_flight_root_height), 1e-5) << "trial " << i;
+    } else {
+      EXPECT_EQ(paper[i].mid_flight_root_height, after[i].mid_flight_root_height) << "trial " << i;
+    }
+  }
+  EXPECT_GT(gravity, 10);
+  fs::remove_all(dir);
+}

@@ -148,6 +148,15 @@ def test_motions_load_perturb_and_save_as_the_program_does(tmp_path):
     ballistic.perturb(m, error="vertical", magnitude=0.2).save_bvh(out)
     run_program("perturb", source, "--error", "vertical", "--magnitude", 0.2, "--out", tmp_path / "program.bvh")
     assert out.read_bytes() == (tmp_path / "program.bvh").read_bytes()
+    # The other seam placement, the same way: a different flight, the same after landing.
+    after = ballistic.perturb(m, error="vertical", magnitude=0.2, deseam="after-landing")
+    after.save_bvh(tmp_path / "python-after.bvh")
+    run_program("perturb", source, "--error", "vertical", "--magnitude", 0.2, "--deseam", "after-landing",
+                "--out", tmp_path / "program-after.bvh")
+    assert (tmp_path / "python-after.bvh").read_bytes() == (tmp_path / "program-after.bvh").read_bytes()
+    paper = ballistic.load_bvh(out)
+    assert not np.allclose(after.root_positions[start:end], paper.root_positions[start:end], atol=1e-4)
+    assert np.allclose(after.root_positions[-20:], paper.root_positions[-20:], atol=1e-9)
     with pytest.raises(ValueError, match="vertical"):
         ballistic.perturb(m, error="vertical", magnitude=50.0)
     with pytest.raises(Exception, match="nothing.bvh"):

@@ -123,7 +123,9 @@ TEST_P(Stimulus, VerticalErrorAddsVelocityAndLandsAtTheSourceHeight) {
     SCOPED_TRACE("E = " + std::to_string(e));
     Motion out_m;
     StimulusWorkspace ws;
-    const StimulusSummary sum = apply_error(s, ErrorSpec::vertical_error(e), out_m, ws);
+    ErrorSpec spec = ErrorSpec::vertical_error(e);
+    spec.deseam = Deseam::AfterLanding;  // the flight stays ballistic: its gravity is measurable
+    const StimulusSummary sum = apply_error(s, spec, out_m, ws);
     const int L2 = sum.flight.end_frame;
     const auto com = centre_of_mass_path(out_m);
     const auto root = root_path(out_m);
@@ -176,7 +178,9 @@ TEST_P(Stimulus, GravityErrorSetsEffectiveGravity) {
     SCOPED_TRACE("G' = " + std::to_string(g));
     Motion out_m;
     StimulusWorkspace ws;
-    const StimulusSummary sum = apply_error(s, ErrorSpec::gravity_error(g), out_m, ws);
+    ErrorSpec spec = ErrorSpec::gravity_error(g);
+    spec.deseam = Deseam::AfterLanding;  // the flight stays ballistic: its gravity is measurable
+    const StimulusSummary sum = apply_error(s, spec, out_m, ws);
     const int L2 = sum.flight.end_frame;
     const auto com = centre_of_mass_path(out_m);
     EXPECT_NEAR(fitted_gravity(com, T, L2, dt), g, 0.03 * std::abs(g));
@@ -222,6 +226,177 @@ TEST_P(Stimulus, CompositeCombinesBoth) {
   const glm::dvec3 dir = s.com_fit.direction();
   EXPECT_NEAR(glm::dot(velocity(pc, T + 24, dt) - velocity(pv, T + 24, dt), dir), 0.2, 0.004);
   EXPECT_NEAR(velocity(pc, T + 24, dt).y, velocity(pv, T + 24, dt).y, 1e-9);
+}
+
+namespace {
+
+// One error of the Done-when list, with what physics says it must do to the source's flight.
+struct Case {
+  ErrorSpec spec;
+  std::string name;
+};
+
+std::vector<Case> every_variety(Deseam where) {
+  std::vector<Case> cases = {{ErrorSpec::horizontal_error(0.3), "horizontal +0.3"},
+                             {ErrorSpec::horizontal_error(-0.3), "horizontal -0.3"},
+                             {ErrorSpec::vertical_error(0.3), "vertical +0.3"},
+                             {ErrorSpec::vertical_error(-0.3), "vertical -0.3"},
+                             {ErrorSpec::gravity_error(-7.0), "gravity decreased -7"},
+                             {ErrorSpec::gravity_error(-13.0), "gravity increased -13"},
+                             {ErrorSpec::composite_error(0.3, -0.2), "composite +0.3, -0.2"}};
+  for (Case& c : cases) {
+    c.spec.deseam = where;
+    c.name += where == Deseam::Paper ? " (paper)" : " (after-landing)";
+  }
+  return cases;
+}
+
+// The shown flight's landing seam, by kinematics: Duration's flight time solved here, rounded to
+// whole frames t_w; the height the un-seamed flight reaches there relative to the source's
+// landing (dy, m) and its vertical velocity relative to the source's (dv, m/s).
+struct Seam { int frames = 0; double t_w = 0, dy = 0, dv = 0; };
+Seam expected_seam(const SourceJump& s, const ErrorSpec& spec) {
+  const double dt = s.motion.frame_time;
+  const double vi = s.com_fit.vertical_velocity, rise = s.com_fit.rise;
+  const double t_m = (s.flight.end_frame - s.flight.start_frame) * dt;
+  const double e = spec.variety == ErrorVariety::Vertical || spec.variety == ErrorVariety::Composite ? spec.vertical : 0.0;
+  const double g = spec.variety == ErrorVariety::Gravity ? spec.gravity : s.com_fit.gravity;
+  const double t_n = ((vi + e) + std::sqrt((vi + e) * (vi + e) + 2 * g * (0.15 * e + rise))) / -g;
+  Seam seam;
+  seam.frames = static_cast<int>(std::lround(t_n / dt));
+  seam.t_w = seam.frames * dt;
+  seam.dy = vi * seam.t_w + 0.5 * g * seam.t_w * seam.t_w + e * (seam.t_w - 0.15) - rise;
+  seam.dv = (g * seam.t_w + e) - s.com_fit.gravity * t_m;
+  return seam;
+}
+
+// The appendix's Deseam cubic that takes the flight back to the source's landing height and
+// velocity (dY = -dy, dV = -dv) over the paper's window, at t seconds after takeoff.
+double paper_cubic(const Seam& seam, bool vertical_error, double t) {
+  const double t_a = vertical_error || seam.t_w >= 0.4 ? 0.2 : 0.5 * seam.t_w, w = seam.t_w - t_a;
+  if (t < t_a - 1e-9) return 0.0;
+  const double u = (t - t_a) / w, dY = -seam.dy, dV = -seam.dv;
+  return (-2 * dY + w * dV) * u * u * u + (3 * dY - w * dV) * u * u;
+}
+
+// Largest |second difference| of the cubic that closes a seam (dy, dv) over w seconds, per dt^2.
+double seam_curvature(double dy, double dv, double w) { return (6 * std::abs(dy) + 4 * w * std::abs(dv)) / (w * w); }
+
+}  // namespace
+
+// Done 1 of "stimuli as the paper made them": for every variety and both seam placements, the
+// motion up to takeoff is untouched, the error is the one asked for, and from the landing frame
+// on the source's own frames follow, at the source's height and with its joint angles.
+TEST_P(Stimulus, EveryErrorLandsWhereTheSourceLands) {
+  const SourceJump& s = source().jump;
+  const double dt = s.motion.frame_time;
+  const int T = s.flight.start_frame, L = s.flight.end_frame;
+  const int channels = s.motion.skeleton.channel_count;
+  const auto src = root_path(s.motion);
+  const auto src_com = centre_of_mass_path(s.motion);
+  const glm::dvec3 dir = s.com_fit.direction();
+  const auto d2y = [](const std::vector<glm::dvec3>& p, int f) { return p[f + 1].y - 2 * p[f].y + p[f - 1].y; };
+  for (const Deseam where : {Deseam::Paper, Deseam::AfterLanding})
+    for (const Case& c : every_variety(where)) {
+      SCOPED_TRACE(c.name);
+      Motion out_m;
+      StimulusWorkspace ws;
+      const StimulusSummary sum = apply_error(s, c.spec, out_m, ws);
+      const bool warped = c.spec.variety != ErrorVariety::Horizontal;
+      const Seam seam = warped ? expected_seam(s, c.spec) : Seam{L - T, (L - T) * dt, 0, 0};
+      const int L2 = T + seam.frames, shift = L2 - L;
+      ASSERT_EQ(sum.flight.end_frame, L2);
+      ASSERT_EQ(out_m.frames, s.motion.frames + shift);
+      const auto out = root_path(out_m);
+      const auto com = centre_of_mass_path(out_m);
+
+      // Takeoff and the frames before it are untouched.
+      for (int i = 0; i < (T + 1) * channels; ++i) ASSERT_NEAR(out_m.values[i], s.motion.values[i], 1e-9) << "value " << i;
+
+      // The error asked for: the velocity step over the ramp, or eq. 2's effective gravity.
+      const auto step = [&](const std::vector<glm::dvec3>& p, const glm::dvec3& d) {
+        return glm::dot(p[T + 24] - p[T + 23], d) / dt - glm::dot(p[T + 12] - p[T + 11], d) / dt;
+      };
+      const double h = c.spec.horizontal, v = c.spec.vertical;
+      if (c.spec.variety == ErrorVariety::Horizontal || c.spec.variety == ErrorVariety::Composite)
+        EXPECT_NEAR(step(out, dir) - step(src, dir), h, 0.03 * std::abs(h));
+      if (c.spec.variety == ErrorVariety::Vertical || c.spec.variety == ErrorVariety::Composite)
+        EXPECT_NEAR(step(out, {0, 1, 0}) - step(src, {0, 1, 0}), v, 0.03 * std::abs(v));
+      if (c.spec.variety == ErrorVariety::Gravity) {
+        // The effective gravity Timewarp gave the flight: the least-squares fit of the centre of
+        // mass over it (the robust form of eq. 2 on capture data), with the paper's landing
+        // correction (the appendix cubic, checked on its own below) taken out.
+        std::vector<glm::dvec3> flight = com;
+        if (where == Deseam::Paper)
+          for (int f = T; f <= L2; ++f) flight[f].y -= paper_cubic(seam, false, (f - T) * dt);
+        EXPECT_NEAR(fitted_gravity(flight, T, L2, dt), c.spec.gravity, 0.03 * std::abs(c.spec.gravity));
+      }
+
+      // From five frames after landing the root is at the source's height, a whole number of
+      // frames later; the joint angles from the landing frame on are the source's within a frame.
+      for (int f = L2 + 5; f < out_m.frames; ++f) ASSERT_NEAR(out[f].y, src[f - shift].y, 0.01) << "frame " << f;
+      for (int f = L2; f < out_m.frames; ++f)
+        for (int col = 3; col < channels; ++col) {
+          const int g = f - shift;
+          const double here = s.motion.frame(g)[col];
+          double lo = here, hi = here;
+          for (const int n : {g - 1, g + 1})
+            if (n >= 0 && n < s.motion.frames) {
+              const double near = here + std::remainder(s.motion.frame(n)[col] - here, 360.0);
+              lo = std::min(lo, near), hi = std::max(hi, near);
+            }
+          const double a = here + std::remainder(out_m.frame(f)[col] - here, 360.0);
+          ASSERT_TRUE(a >= lo - 1e-6 && a <= hi + 1e-6) << "frame " << f << " channel " << col;
+        }
+
+      // No velocity jump beyond what the ramps need. In the flight: the source's own largest
+      // second difference (played at the warp's speed), plus the error ramp's (a smoothstep over 0.1 s: 15 E / s^2), the
+      // gravity change and the seam cubic's curvature. After landing, frame by frame: the
+      // source's, plus the after-landing seam's.
+      const double w_paper = seam.t_w - paper_seam_start(c.spec.variety != ErrorVariety::Gravity, seam.t_w);
+      double flight_src = 0, flight_out = 0;
+      for (int f = T - 2; f < L; ++f) flight_src = std::max(flight_src, std::abs(d2y(src, f)));
+      for (int f = T - 2; f < L2; ++f) flight_out = std::max(flight_out, std::abs(d2y(out, f)));
+      const double g_change = c.spec.variety == ErrorVariety::Gravity ? std::abs(c.spec.gravity - s.com_fit.gravity) : 0.0;
+      const double in_flight = 15 * (std::abs(h) + std::abs(v)) + g_change +
+                               (where == Deseam::Paper ? seam_curvature(seam.dy, seam.dv, w_paper) : 0.0);
+      // A compressed flight plays the source's own wiggles faster: the ease-in/ease-out map's
+      // speed peaks mid-flight at (1.5 - 0.5 k) / k source seconds per second (k = t_w / t_m).
+      const double k = c.spec.variety == ErrorVariety::Gravity ? seam.t_w / ((L - T) * dt) : 1.0;
+      const double speed = std::max(1.0, (1.5 - 0.5 * k) / k);
+      EXPECT_LE(flight_out, 1.25 * speed * speed * flight_src + in_flight * dt * dt);
+      const double after = where == Deseam::AfterLanding ? seam_curvature(seam.dy, seam.dv, kLandingSeam) : 0.0;
+      for (int f = L2; f + 1 < out_m.frames; ++f)
+        ASSERT_LE(std::abs(d2y(out, f) - d2y(src, f - shift)), (after + (f == L2 ? in_flight : 0.0)) * dt * dt + 1e-9)
+            << "frame " << f;
+    }
+}
+
+// Done 2: the paper's Deseam on a vertical error is the appendix's cubic, computed here from the
+// jump's kinematics: the paper-placed motion differs from the un-seamed flight (the after-landing
+// placement leaves the flight as Timewarp and AddError made it) by D(t) from 0.2 s to landing.
+TEST(StimulusDeseam, PaperPlacementAddsTheAppendixCubicInsideTheFlight) {
+  const SourceJump s = prepare_source(builtin_jump(4));
+  const double dt = s.motion.frame_time;
+  const int T = s.flight.start_frame;
+  for (const double e : {0.3, 0.6}) {
+    SCOPED_TRACE("E = " + std::to_string(e));
+    ErrorSpec paper = ErrorSpec::vertical_error(e), after = paper;
+    after.deseam = Deseam::AfterLanding;
+    const auto p = root_path(apply_error(s, paper)), a = root_path(apply_error(s, after));
+    const Seam seam = expected_seam(s, paper);
+    const int L2 = T + seam.frames;
+    EXPECT_GT(std::abs(seam.dv), 0.02);  // a real seam to close
+    for (int f = 0; f <= L2; ++f) {
+      ASSERT_NEAR(p[f].y - a[f].y, paper_cubic(seam, true, (f - T) * dt), 1e-9) << "frame " << f;
+      ASSERT_EQ(p[f].x, a[f].x);
+      ASSERT_EQ(p[f].z, a[f].z);
+    }
+    // After landing the paper's motion is the source's, moved only horizontally.
+    const auto src = root_path(s.motion);
+    const int shift = L2 - s.flight.end_frame;
+    for (std::size_t f = L2 + 1; f < p.size(); ++f) ASSERT_NEAR(p[f].y, src[f - shift].y, 1e-9) << "frame " << f;
+  }
 }
 
 TEST_P(Stimulus, WorkspaceIsReusedWithoutGrowing) {

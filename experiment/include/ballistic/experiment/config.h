@@ -74,6 +74,9 @@ struct StudyConfig {
   double catch_proportion = 0.3;  // yes/no: unchanged motions mixed in
   std::vector<int> builtin_motions;           // 1-7
   std::vector<std::filesystem::path> motion_files;
+  // [motions] deseam: where a vertical or gravity error's landing seam is closed (see
+  // stimulus::Deseam): "paper" (default, the appendix's stimuli) or "after-landing".
+  stimulus::Deseam deseam = stimulus::Deseam::Paper;
   std::vector<Condition> conditions;
   staircase::Order order = staircase::Order::Random;
   int training_trials = 0;

@@ -48,17 +48,17 @@ void timewarp(const Motion& source, const FlightPhase& flight, const BallisticFi
               double new_duration, double new_gravity, Motion& out, int hold_frames = 0);
 
 // Deseam(M, dY, dV): adds to the root heights of frames at times t = i * frame_time within
-// [t_a, t_b] the cubic D with D(t_a) = D'(t_a) = 0, D(t_b) = dy (m) and D'(t_b) = dv (m/s): the
-// paper's (-2dY + w dV) x^3 + (3dY - w dV) x^2 over a window of w seconds.
+// [t_a, t_b] the cubic D with D(t_a) = D'(t_a) = 0, D(t_b) = dy (m) and D'(t_b) = dv (m/s):
+// (-2dY + w dV) x^3 + (3dY - w dV) x^2 with x = (t - t_a) / w over the window's true length
+// w = t_b - t_a seconds. The appendix prints 0.1 for w, which gives the end velocity dV only for
+// a 0.1 s window; its window runs from 0.2 s after takeoff to landing, so w is used instead.
 void deseam(double dy, double dv, double t_a, double t_b, double frame_time, std::span<glm::dvec3> root);
 
-// Deseam mirrored into the first `window` seconds after landing, which is where apply_error
-// closes a warped flight's velocity seam: the flight stays exactly ballistic (so eq. 2's
-// effective gravity is the one asked for), and the root after landing starts with the flight's
-// vertical velocity (`dv` m/s above the source's) and rejoins the source's path by the window's
-// end: C(tau) = D(1 - tau / window) with dY = 0 and dV = -dv. `root[i]` is at time
-// t_landing + i * frame_time (i >= 1 lies after the landing).
-void deseam_after_landing(double dv, double t_landing_offset, double window, double frame_time,
-                          std::span<glm::dvec3> root);
+// Deseam mirrored into the first `window` seconds after landing (Deseam::AfterLanding): the
+// flight stays exactly ballistic, and the root after it starts `dy` metres and `dv` m/s above the
+// source's (where the flight left off) and rejoins the source's path, position and velocity, by
+// the window's end: C(tau) = D(1 - tau / window) with dY = dy and dV = -dv. `root[i]` is at
+// time i * frame_time after the landing frame (root[0], the landing frame itself, is unchanged).
+void deseam_after_landing(double dy, double dv, double window, double frame_time, std::span<glm::dvec3> root);
 
 }  // namespace ballistic::stimulus
