@@ -5,6 +5,10 @@
 #include <stdexcept>
 #include <string>
 
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/vec4.hpp>
+
 #include "ballistic/core/constants.h"
 #include "ballistic/stimulus/centre_of_mass.h"
 #include "ballistic/stimulus/kinematics.h"
@@ -136,22 +140,47 @@ struct Body {
     auto [c, t] = relative(q);
     return {c.y - t.y, c.z - t.z};
   }
-  // d(com_over_toe)/dt for pose velocity qd (degrees per second), by central differences.
-  glm::dvec2 com_velocity(const Pose& q, const Pose& qd) const {
-    const double h = 1e-4;
-    return (com_over_toe(q + h * qd) - com_over_toe(q + (-h) * qd)) / (2 * h);
+  // Centre of mass relative to the root, (y, z) only.
+  glm::dvec2 com_over_root(const Pose& q) const {
+    auto [c, t] = relative(q);
+    (void)t;
+    return {c.y, c.z};
   }
-  // Pose velocity base + a*u1 + b*u2 whose centre-of-mass velocity over the planted toe is v.
-  Pose solve_velocity(const Pose& q, const Pose& base, const Pose& u1, const Pose& u2, glm::dvec2 v) const {
-    const glm::dvec2 v0 = com_velocity(q, base);
-    const glm::dvec2 j1 = com_velocity(q, u1) - com_velocity(q, Pose{});
-    const glm::dvec2 j2 = com_velocity(q, u2) - com_velocity(q, Pose{});
-    const double det = j1.x * j2.y - j2.x * j1.y;
-    if (std::abs(det) < 1e-9) throw std::runtime_error("synthetic jump: singular push-off");
-    const glm::dvec2 r = v - v0;
-    const double a = (r.x * j2.y - j2.x * r.y) / det;
-    const double b = (j1.x * r.y - r.x * j1.y) / det;
-    return base + a * u1 + b * u2;
+  // The rates (m/s) of the centre of mass over the planted toe and over the root for pose
+  // velocity qd (degrees per second), by central differences: (toe y, toe z, root y, root z).
+  glm::dvec4 com_rates(const Pose& q, const Pose& qd) const {
+    const double h = 1e-4;
+    const glm::dvec2 toe = (com_over_toe(q + h * qd) - com_over_toe(q + (-h) * qd)) / (2 * h);
+    const glm::dvec2 root = (com_over_root(q + h * qd) - com_over_root(q + (-h) * qd)) / (2 * h);
+    return {toe, root};
+  }
+  // Pose velocity base + sum a_i u_i whose centre of mass moves at v over the planted toe and
+  // stands still relative to the root: at toe-off and touch-down the pelvis moves with the centre
+  // of mass, as a real one does, so the root's flight starts and ends as the parabola's.
+  Pose solve_velocity(const Pose& q, const Pose& base, const std::array<Pose, 4>& u, glm::dvec2 v) const {
+    glm::dmat4 jacobian;
+    for (int i = 0; i < 4; ++i) jacobian[i] = com_rates(q, u[i]);  // the rates are linear in qd
+    if (std::abs(glm::determinant(jacobian)) < 1e-12) throw std::runtime_error("synthetic jump: singular push-off");
+    const glm::dvec4 a = glm::inverse(jacobian) * (glm::dvec4(v, 0.0, 0.0) - com_rates(q, base));
+    return base + a[0] * u[0] + a[1] * u[1] + a[2] * u[2] + a[3] * u[3];
+  }
+  // Pose q moved along directions c1 and c2 until its centre of mass sits at `target` relative
+  // to the root (Newton's method; the flight's poses are a few degrees from there).
+  Pose place_com(const Pose& q, const Pose& c1, const Pose& c2, glm::dvec2 target) const {
+    double a = 0, b = 0;
+    const double h = 1e-4;
+    for (int iteration = 0; iteration < 20; ++iteration) {
+      const Pose here = q + a * c1 + b * c2;
+      const glm::dvec2 r = com_over_root(here) - target;
+      if (glm::length(r) < 1e-11) return here;
+      const glm::dvec2 j1 = (com_over_root(here + h * c1) - com_over_root(here + (-h) * c1)) / (2 * h);
+      const glm::dvec2 j2 = (com_over_root(here + h * c2) - com_over_root(here + (-h) * c2)) / (2 * h);
+      const double det = j1.x * j2.y - j2.x * j1.y;
+      if (std::abs(det) < 1e-12) break;
+      a -= (r.x * j2.y - j2.x * r.y) / det;
+      b -= (j1.x * r.y - r.x * j1.y) / det;
+    }
+    throw std::runtime_error("synthetic jump: cannot hold the centre of mass over the pelvis in flight");
   }
 };
 
@@ -166,7 +195,14 @@ struct Plan {
   double takeoff, landing;  // s
   glm::dvec3 com_takeoff;   // m
   glm::dvec3 toe_start, toe_end;
+  glm::dvec2 com_over_root_takeoff, com_over_root_touchdown;  // (y, z), m
 };
+
+// In flight the pelvis and thighs pitch a few degrees off the keyed poses so that the centre of
+// mass moves relative to the root smoothly (smoothstep in time) from its takeoff place to its
+// touch-down place, as a real pelvis rides near the centre of mass instead of swinging about it.
+const Pose kUpperBody = {1, 0, 0, 0, 0, 0, 0};
+const Pose kLegs = {0, 0, 1, 0, 0, 0, 0};
 
 Plan plan_jump(const Body& body, const SyntheticJumpParams& p) {
   if (!(p.takeoff_horizontal >= 0.0 && p.takeoff_horizontal <= 3.0) || !(p.takeoff_vertical >= 1.0 && p.takeoff_vertical <= 3.5))
@@ -187,6 +223,7 @@ Plan plan_jump(const Body& body, const SyntheticJumpParams& p) {
   // trunk keep their own swing (base).
   const Pose u1 = {0, 0, -1, 1, 1, 0, 0};
   const Pose u2 = {1, 0, -1, -1, 1, 0, 0};
+  const std::array<Pose, 4> u = {u1, u2, kUpperBody, Pose{0, 0, 0, 0, 0, 1, 0}};
   const Pose takeoff_base = {0, 0, 0, 0, 0, 250 * a, 0};
   const Pose landing_base = {0, 0, 0, 0, 0, -150 * a, 0};
 
@@ -194,7 +231,7 @@ Plan plan_jump(const Body& body, const SyntheticJumpParams& p) {
   const double t_crouch = 0.3, t_bottom = 0.85;
   plan.takeoff = 1.25;
   const glm::dvec2 v_to(p.takeoff_vertical, p.takeoff_horizontal);
-  const Pose qd_to = body.solve_velocity(takeoff, takeoff_base, u1, u2, v_to);
+  const Pose qd_to = body.solve_velocity(takeoff, takeoff_base, u, v_to);
 
   // Flight: the centre of mass rises from its takeoff height until the toes are back down.
   const glm::dvec2 rel_to = body.com_over_toe(takeoff);
@@ -205,7 +242,7 @@ Plan plan_jump(const Body& body, const SyntheticJumpParams& p) {
   const double flight = (p.takeoff_vertical + std::sqrt(disc)) / -p.gravity;
   plan.landing = plan.takeoff + flight;
   const glm::dvec2 v_td(p.takeoff_vertical + p.gravity * flight, p.takeoff_horizontal);
-  const Pose qd_td = body.solve_velocity(touchdown, landing_base, u1, u2, v_td);
+  const Pose qd_td = body.solve_velocity(touchdown, landing_base, u, v_td);
   const Pose qd_tuck = (1.0 / flight) * (touchdown + (-1.0) * takeoff);
 
   plan.keys = {
@@ -230,6 +267,8 @@ Plan plan_jump(const Body& body, const SyntheticJumpParams& p) {
                                                           p.takeoff_horizontal * flight);
   const auto [c_td, t_td] = body.relative(touchdown);
   plan.toe_end = com_td - (c_td - t_td);
+  plan.com_over_root_takeoff = body.com_over_root(takeoff);
+  plan.com_over_root_touchdown = body.com_over_root(touchdown);
   return plan;
 }
 
@@ -263,7 +302,12 @@ Motion synthetic_jump(const SyntheticJumpParams& p) {
   m.values.assign(static_cast<std::size_t>(m.frames) * cc, 0.0);
   for (int f = 0; f < m.frames; ++f) {
     const double t = f * m.frame_time;
-    const Pose q = hermite(plan.keys, t);
+    Pose q = hermite(plan.keys, t);
+    if (t > plan.takeoff && t < plan.landing) {
+      const double x = (t - plan.takeoff) / (plan.landing - plan.takeoff), s = x * x * (3 - 2 * x);
+      const glm::dvec2 target = plan.com_over_root_takeoff + s * (plan.com_over_root_touchdown - plan.com_over_root_takeoff);
+      q = body.place_com(q, kUpperBody, kLegs, target);
+    }
     const auto [com, toe] = body.relative(q);
     glm::dvec3 root;
     if (t < plan.takeoff) {

@@ -313,15 +313,17 @@ TEST_P(Stimulus, EveryErrorLandsWhereTheSourceLands) {
       // Takeoff and the frames before it are untouched.
       for (int i = 0; i < (T + 1) * channels; ++i) ASSERT_NEAR(out_m.values[i], s.motion.values[i], 1e-9) << "value " << i;
 
-      // The error asked for: the velocity step over the ramp, or eq. 2's effective gravity.
+      // The error asked for: the velocity step over the ramp, or the effective gravity.
       const auto step = [&](const std::vector<glm::dvec3>& p, const glm::dvec3& d) {
         return glm::dot(p[T + 24] - p[T + 23], d) / dt - glm::dot(p[T + 12] - p[T + 11], d) / dt;
       };
       const double h = c.spec.horizontal, v = c.spec.vertical;
-      if (c.spec.variety == ErrorVariety::Horizontal || c.spec.variety == ErrorVariety::Composite)
+      if (c.spec.variety == ErrorVariety::Horizontal || c.spec.variety == ErrorVariety::Composite) {
         EXPECT_NEAR(step(out, dir) - step(src, dir), h, 0.03 * std::abs(h));
-      if (c.spec.variety == ErrorVariety::Vertical || c.spec.variety == ErrorVariety::Composite)
+      }
+      if (c.spec.variety == ErrorVariety::Vertical || c.spec.variety == ErrorVariety::Composite) {
         EXPECT_NEAR(step(out, {0, 1, 0}) - step(src, {0, 1, 0}), v, 0.03 * std::abs(v));
+      }
       if (c.spec.variety == ErrorVariety::Gravity) {
         // The effective gravity Timewarp gave the flight: the least-squares fit of the centre of
         // mass over it (the robust form of eq. 2 on capture data), with the paper's landing

@@ -1,15 +1,68 @@
+#include <algorithm>
 #include <cmath>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include "ballistic/stimulus/bvh.h"
 #include "ballistic/stimulus/centre_of_mass.h"
 #include "ballistic/stimulus/flight.h"
 #include "ballistic/stimulus/kinematics.h"
 #include "ballistic/stimulus/source_jump.h"
 #include "ballistic/stimulus/synthetic.h"
+#include "support.h"
 
 using namespace ballistic::stimulus;
+
+namespace {
+
+// How a motion's root (pelvis) moves inside its flight, less two frames at each end of the
+// detected (7 cm) flight: the range of its horizontal speed (m/s) and its mean vertical
+// acceleration (m/s^2), from central differences.
+struct RootInFlight { double horizontal_speed_range, mean_vertical_acceleration; };
+RootInFlight root_in_flight(const Motion& m) {
+  const FlightPhase f = detect_flights(m).main();
+  const auto c = m.skeleton.root_position_columns();
+  const double dt = m.frame_time;
+  const auto velocity = [&](int i) {
+    const auto a = m.frame(i - 1), b = m.frame(i + 1);
+    return glm::dvec3(b[c[0]] - a[c[0]], b[c[1]] - a[c[1]], b[c[2]] - a[c[2]]) / (2 * dt);
+  };
+  const int first = f.start_frame + 2, last = f.end_frame - 2;
+  double lo = 1e9, hi = -1e9;
+  for (int i = first; i <= last; ++i) {
+    const glm::dvec3 v = velocity(i);
+    const double speed = std::hypot(v.x, v.z);
+    lo = std::min(lo, speed), hi = std::max(hi, speed);
+  }
+  return {hi - lo, (velocity(last).y - velocity(first).y) / ((last - first) * dt)};
+}
+
+}  // namespace
+
+// Issue 12, item 3: the built-in jumps' root rides the centre of mass as a real pelvis does. The
+// seven CMU clips set the yardstick: the built-ins' horizontal speed range within the flight at
+// most 1.5 times the CMU clips' largest, and a mean vertical acceleration in [-10.3, -9.3] m/s^2
+// (the CMU roots span -9.5 to -10.2).
+TEST(Synthetic, RootsMoveThroughTheFlightAsCapturedOnesDo) {
+  BALLISTIC_REQUIRE_SHARED();
+  const auto clips = ballistic::testing::cmu_clips();
+  ASSERT_EQ(clips.size(), 7u);
+  double cmu_range = 0;
+  for (const auto& clip : clips) {
+    const RootInFlight r = root_in_flight(read_bvh(clip));
+    cmu_range = std::max(cmu_range, r.horizontal_speed_range);
+    EXPECT_GE(r.mean_vertical_acceleration, -10.3) << clip.filename();
+    EXPECT_LE(r.mean_vertical_acceleration, -9.3) << clip.filename();
+  }
+  EXPECT_GT(cmu_range, 0.1);  // capture noise and limb motion: never zero
+  for (int i = 1; i <= 7; ++i) {
+    const RootInFlight r = root_in_flight(builtin_jump(i));
+    EXPECT_LE(r.horizontal_speed_range, 1.5 * cmu_range) << "built-in jump " << i;
+    EXPECT_GE(r.mean_vertical_acceleration, -10.3) << "built-in jump " << i;
+    EXPECT_LE(r.mean_vertical_acceleration, -9.3) << "built-in jump " << i;
+  }
+}
 
 TEST(Synthetic, SevenVariantsWithThePapersMeanTakeoffVelocity) {
   const auto params = builtin_jump_params();

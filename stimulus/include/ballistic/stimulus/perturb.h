@@ -80,7 +80,7 @@ struct StimulusSummary {
 // source's capture rate: frames up to takeoff are identical, the flight carries the error, and
 // the frames after it are the source's, moved horizontally by the landing offset (appendix: "the
 // position change of the last frame of the flight phase was added to all subsequent frames").
-// A warped flight lasts Duration's t_n rounded to whole frames (the appendix's floor), so the
+// A warped flight lasts Duration's t_n rounded to whole frames (the appendix rounds too), so the
 // source's frames after landing follow unresampled, a whole number of frames later; the seam
 // where they meet the flight (the rounding's few millimetres, the new landing velocity) is closed
 // where spec.deseam says.
