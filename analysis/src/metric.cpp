@@ -65,6 +65,12 @@ MetricThresholds MetricThresholds::parse_tsv(std::string_view text, std::string_
   return t;
 }
 
+double composite_error(double h_err, double v_err, const MetricThresholds& th) {
+  const double hd = h_err > 0 ? th.h_err_upper : -th.h_err_lower;
+  const double vd = v_err > 0 ? th.v_err_upper : -th.v_err_lower;
+  return (h_err / hd) * (h_err / hd) + (v_err / vd) * (v_err / vd);
+}
+
 MetricResult evaluate_metric(const stimulus::Motion& m, const MetricThresholds& th) {
 
   if (m.frames < 3) throw std::runtime_error("the motion has fewer than 3 frames");
@@ -98,9 +104,7 @@ MetricResult evaluate_metric(const stimulus::Motion& m, const MetricThresholds& 
     win.start = i * dt;
     win.h_err = r.horizontal_velocity[i + w] - r.horizontal_velocity[i];
     win.v_err = r.vertical_velocity[i + w] - r.vertical_velocity[i] - th.gravity * w * dt;
-    const double hd = win.h_err > 0 ? th.h_err_upper : -th.h_err_lower;
-    const double vd = win.v_err > 0 ? th.v_err_upper : -th.v_err_lower;
-    win.composite = (win.h_err / hd) * (win.h_err / hd) + (win.v_err / vd) * (win.v_err / vd);
+    win.composite = composite_error(win.h_err, win.v_err, th);
     win.fails = !(win.h_err > th.h_err_lower && win.h_err < th.h_err_upper && win.v_err > th.v_err_lower &&
                   win.v_err < th.v_err_upper && win.composite < 1.0);
     r.pass = r.pass && !win.fails;

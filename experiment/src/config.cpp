@@ -119,13 +119,28 @@ struct Reader {
 
 }  // namespace
 
+namespace {
+// `composite = { horizontal = H, vertical = V }`: a composite condition's parts per unit level.
+void read_composite(const Reader& r, const toml::table& t, Condition& k) {
+  const toml::table* w = r.table(t, "composite", "condition.");
+  if (!w) return;
+  if (k.variety != stimulus::ErrorVariety::Composite) r.fail(*t.get("composite"), "condition.composite", "only for error = \"composite\"");
+  r.only(*w, "condition.composite", {"horizontal", "vertical"});
+  k.composite_horizontal = r.number(*w, "horizontal", "condition.composite.", k.composite_horizontal, -10.0, 10.0);
+  k.composite_vertical = r.number(*w, "vertical", "condition.composite.", k.composite_vertical, -10.0, 10.0);
+  if (k.composite_horizontal == 0 && k.composite_vertical == 0)
+    r.fail(*t.get("composite"), "condition.composite", "horizontal and vertical cannot both be 0");
+}
+}  // namespace
+
 stimulus::ErrorSpec Condition::error_at(double level) const {
   using stimulus::ErrorSpec;
   switch (variety) {
     case stimulus::ErrorVariety::Horizontal: return ErrorSpec::horizontal_error(sign * level);
     case stimulus::ErrorVariety::Vertical: return ErrorSpec::vertical_error(sign * level);
     case stimulus::ErrorVariety::Gravity: return ErrorSpec::gravity_error(core::kGravity + sign * level);
-    case stimulus::ErrorVariety::Composite: return ErrorSpec::composite_error(sign * level, sign * level);
+    case stimulus::ErrorVariety::Composite:
+      return ErrorSpec::composite_error(sign * level * composite_horizontal, sign * level * composite_vertical);
     case stimulus::ErrorVariety::None: break;
   }
   return ErrorSpec::none();
@@ -314,7 +329,7 @@ void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Con
 Condition read_condition(const Reader& r, const toml::table& t, const StudyConfig& c, std::set<std::string>& ids) {
   const std::string w = "condition.";
   r.only(t, "condition", {"id", "error", "direction", "render", "method", "staircase", "quest", "observer", "stop_ci_width", "levels",
-                          "repeats"});
+                          "repeats", "composite"});
   Condition k;
   k.id = r.string(t, "id", w, "", {}, true);
   if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), "condition.id", "letters, digits, '-' and '_' only");
@@ -325,6 +340,7 @@ Condition read_condition(const Reader& r, const toml::table& t, const StudyConfi
                               : r.string(t, "direction", w, "", {"acceleration", "deceleration"}, true);
   k.sign = (dir == "acceleration" || dir == "decreased") ? +1 : -1;
   k.render = r.string(t, "render", w, "human", {"human", "sphere"}) == "sphere" ? Render::Sphere : Render::Human;
+  read_composite(r, t, k);
   k.observer = r.string(t, "observer", w, k.observer);
   check_observer(r, t, "observer", w, k.observer, "");
   k.stop_ci_width = r.number(t, "stop_ci_width", w, k.stop_ci_width, 0.0, 100.0);

@@ -9,6 +9,7 @@
 
 #include "ballistic/analysis/bootstrap.h"
 #include "ballistic/analysis/detection.h"
+#include "ballistic/analysis/metric.h"
 #include "ballistic/analysis/plot.h"
 #include "ballistic/core/atomic_file.h"
 #include "ballistic/experiment/config.h"
@@ -175,6 +176,10 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
   c.render = k.render == Render::Sphere ? "sphere" : "human";
   c.unit = k.unit();
   if (auto panel = add_pooled_fit(trials.all, k, f, c)) panels.push_back(std::move(*panel));
+  if (k.variety == stimulus::ErrorVariety::Composite && std::isfinite(c.threshold)) {
+    const double h = c.threshold * k.composite_horizontal, v = c.threshold * k.composite_vertical;
+    c.composite = ConditionSummary::Composite{h, v, analysis::composite_error(h, v)};
+  }
   if (const auto p = paper_threshold(k, f.bootstrap.target.value)) { c.paper = *p; c.has_paper = true; }
   const std::string observer = k.observer.empty() ? config.observer : k.observer;
   if (observer == "paper" && c.has_paper) { c.planted = c.paper; c.has_planted = true; }
@@ -205,6 +210,9 @@ json condition_json(const ConditionSummary& c) {
           {"paper", c.has_paper ? json(c.paper) : json(nullptr)},
           {"planted", c.has_planted ? json(c.planted) : json(nullptr)},
           {"sensitivity_line", {{"intercept", c.line_intercept}, {"slope", c.line_slope}}},
+          {"composite", c.composite ? json{{"horizontal", c.composite->horizontal}, {"vertical", c.composite->vertical},
+                                           {"eq8", c.composite->eq8}}
+                                    : json(nullptr)},
           {"participants", pj}};
 }
 
@@ -250,6 +258,19 @@ std::string thresholds_table(const std::vector<ConditionSummary>& rows) {
     const std::string paper = c.has_paper ? std::to_string(c.paper).substr(0, 7) + " " + c.unit : "-";
     md += format("| %s | %s | %.3f %s | [%.3f, %.3f] | %d | %s |\n", c.id.c_str(), c.render.c_str(), c.threshold, c.unit.c_str(),
                  c.threshold_ci[0], c.threshold_ci[1], c.n_trials, paper.c_str());
+  }
+  return md;
+}
+
+// Composite conditions against the metric: eq. 8 of the threshold's two parts.
+std::string composite_table(const std::vector<ConditionSummary>& rows) {
+  std::string md;
+  for (const auto& c : rows) {
+    if (!c.composite) continue;
+    if (md.empty())
+      md = "\n## Composite errors against the metric (eq. 8 at the threshold; below 1 the metric calls it unnoticed)\n\n"
+           "| condition | horizontal | vertical | eq. 8 |\n|---|---|---|---|\n";
+    md += format("| %s | %+.3f m/s | %+.3f m/s | %.2f |\n", c.id.c_str(), c.composite->horizontal, c.composite->vertical, c.composite->eq8);
   }
   return md;
 }
@@ -363,7 +384,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   std::ostringstream md;
   md << "# " << config.name << ": thresholds at d' = " << o.target_dprime << "\n\n";
   md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
-  md << thresholds_table(rows) << sensitivity_table(rows, config) << participants_table(rows, people) << left_out_section(result.left_out);
+  md << thresholds_table(rows) << sensitivity_table(rows, config) << composite_table(rows) << participants_table(rows, people) << left_out_section(result.left_out);
   md << "\n![fits](fits.png)\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";
   core::write_file_atomically(out / "report.md", md.str());
   return result;

@@ -569,3 +569,33 @@ TEST(Study, ReportLeavesOutUnfinishedSessionsAndSaysSo) {
   EXPECT_EQ(none.status, 1);
   EXPECT_NE(none.err.find("no complete sessions"), std::string::npos) << none.err;
 }
+
+// Issue 12, item 4: a composite condition's own parts reach the stimuli, the log and the report,
+// which gives eq. 8 for the threshold's two parts.
+TEST(Study, CompositeConditionsTakeTheirPartsAsWeightsOfTheLevel) {
+  const fs::path dir = scratch("composite");
+  ASSERT_EQ(run("simulate " + quoted(kConfigs / "composite.toml") + " --participants 2 --out " + quoted(dir / "logs")).status, 0);
+  int tests = 0;
+  for (const char* who : {"sim-001", "sim-002"}) {
+    std::ifstream log(session_log(dir / "logs", "composite", who));
+    for (std::string line; std::getline(log, line);) {
+      const auto t = nlohmann::json::parse(line);
+      if (t["kind"] != "test") continue;
+      ++tests;
+      EXPECT_NEAR(t["error_horizontal"].get<double>(), t["level"].get<double>(), 1e-12);
+      EXPECT_NEAR(t["error_vertical"].get<double>(), 0.5 * t["level"].get<double>(), 1e-12);
+    }
+  }
+  EXPECT_EQ(tests, 120);
+  const Outcome r = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report") + " --bootstrap 20");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto c = nlohmann::json::parse(read_file(dir / "report" / "report.json"))["conditions"][0];
+  const double threshold = c["threshold"].get<double>();
+  ASSERT_GT(threshold, 0.0);
+  EXPECT_NEAR(c["composite"]["horizontal"].get<double>(), threshold, 1e-12);
+  EXPECT_NEAR(c["composite"]["vertical"].get<double>(), 0.5 * threshold, 1e-12);
+  // Eq. 8 with the paper's thresholds for an acceleration: 0.10 m/s along, 0.22 m/s up.
+  const double h = threshold / 0.10, v = 0.5 * threshold / 0.22;
+  EXPECT_NEAR(c["composite"]["eq8"].get<double>(), h * h + v * v, 1e-9);
+  EXPECT_NE(read_file(dir / "report" / "report.md").find("eq. 8"), std::string::npos);
+}

@@ -26,6 +26,11 @@ struct MetricThresholds {
   static MetricThresholds parse_tsv(std::string_view text, std::string_view source_name);
 };
 
+// Eq. 8: the squared distance of a velocity error (h_err, v_err, m/s) in units of the thresholds
+// on its side (h_err_upper for a horizontal acceleration, -h_err_lower for a deceleration, and so
+// on); below 1, the metric calls the combination unnoticed.
+double composite_error(double h_err, double v_err, const MetricThresholds& thresholds = MetricThresholds::paper());
+
 struct MetricWindow {
   double start = 0;       // s since the flight's first frame
   double h_err = 0;       // eq. 4, m/s

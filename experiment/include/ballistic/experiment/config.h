@@ -49,6 +49,10 @@ struct Condition {
   std::string observer;         // simulation: this condition's observer spec ("" = the study's)
   std::vector<double> fixed_levels;  // method of constant stimuli instead of a staircase
   int repeats = 0;                   // with fixed_levels: trials per level
+  // A composite error's components per unit of level: `composite = { horizontal = 1.0,
+  // vertical = 0.5 }` makes level 0.4 add 0.4 m/s horizontally and 0.2 m/s vertically (times the
+  // direction's sign). Default: both 1, the paper's equal parts.
+  double composite_horizontal = 1.0, composite_vertical = 1.0;
 
   // The level of training trials with an error: plainly visible (the staircase's start, the
   // largest fixed level or QUEST+ stimulus).

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,10 @@ struct ConditionSummary {
   bool has_planted = false;
   double line_intercept = 0, line_slope = 0;  // Table 1-like: d' on |E| through the origin
   std::vector<std::pair<std::string, double>> participants;  // per-participant thresholds
+  // Composite conditions: the threshold's horizontal and vertical parts (m/s) and the metric's
+  // eq. 8 for them (1 would put the threshold on the metric's boundary).
+  struct Composite { double horizontal = 0, vertical = 0, eq8 = 0; };
+  std::optional<Composite> composite;
 };
 
 // Every session under `dir`, verified (in folder order). Throws std::runtime_error when there
