@@ -62,6 +62,12 @@ ballistic_test_suite(umbrella_tests LIBS ballistic::experiment ballistic::displa
 add_test(NAME Startup.CommandsThatDrawNothingRunWithoutTheDrawingLibrary
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/without_drawing_test.sh $<TARGET_FILE:ballistic>)
 
+# Every screen a participant meets, as PNGs, through scripts/participant-screens.sh.
+add_test(NAME Screens.EveryParticipantScreenAsAPng
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/participant_screens_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Screens.EveryParticipantScreenAsAPng PROPERTIES
+                     ENVIRONMENT "BALLISTIC_EXE=$<TARGET_FILE:ballistic>;ASAN_OPTIONS=detect_leaks=0")
+
 # The installed package: cmake --install into a temporary prefix, examples/consumer built against
 # it with find_package alone, pkg-config, the installed program. Not in the sanitizer build (its
 # libraries would need the sanitizers in every consumer).

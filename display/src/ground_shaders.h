@@ -9,7 +9,7 @@ namespace ballistic::display::detail {
 // across the screen before the perspective divide, so a pixel only finds t. The ground is a
 // checker with lines, lit by the light unless the shadow map says a sub-frame's figure is in
 // the way: u_cover_weights averages the channels of the sub-frames drawn (all zero: none); the
-// map's border is uncovered.
+// map's border is uncovered. Checker and lines are filtered over each pixel's footprint.
 inline constexpr const char* kGroundVert = R"(#version 330 core
 uniform mat4 u_inv_vp;
 uniform vec3 u_eye;
@@ -36,18 +36,31 @@ uniform vec4 u_cover_weights;
 uniform float u_half_size;
 uniform sampler2D u_shadow;
 out vec4 o_colour;
+// The integral from 0 to x of a pulse train: 1 on [k - w/2, k + w/2] round every integer k.
+vec2 pulse_integral(vec2 x, float w) { return floor(x + 0.5 * w) * w + min(fract(x + 0.5 * w), vec2(w)); }
+// The integral from 0 to x of the checker's stripe pattern, 1 on odd squares of size 1.
+vec2 stripe_integral(vec2 x) { return floor(0.5 * x) + 2.0 * max(fract(0.5 * x) - 0.5, vec2(0.0)); }
 void main() {
   float t = -u_eye.y / v_ray.y;
   vec2 p = u_eye.xz + t * v_ray.xz;
+  // The pixel's footprint on the ground, m (taken before any branch, so derivatives exist).
+  vec2 w = max(fwidth(p), vec2(1e-4));
   if (!(t > 0.0) || max(abs(p.x), abs(p.y)) > u_half_size) {
     o_colour = vec4(u_sky, 1.0);
     gl_FragDepth = 1.0;
     return;
   }
-  vec2 g = floor(p / 0.5);
-  vec3 base = mix(vec3(0.40, 0.48, 0.36), vec3(0.56, 0.63, 0.50), mod(g.x + g.y, 2.0));
-  vec2 f = abs(fract(p) - 0.5);
-  if (max(f.x, f.y) > 0.488) base *= 0.75;
+  // Box-filtered over the footprint, so squares and lines too small for a pixel fade to their
+  // mean instead of aliasing into moire near the horizon. Squares of 0.5 m: the fraction of the
+  // footprint on odd stripes in x and in z, combined as the checker's XOR.
+  vec2 q = p / 0.5, qw = min(w / 0.5, vec2(1e3));
+  vec2 odd = clamp((stripe_integral(q + 0.5 * qw) - stripe_integral(q - 0.5 * qw)) / qw, 0.0, 1.0);
+  float light_square = odd.x + odd.y - 2.0 * odd.x * odd.y;
+  vec3 base = mix(vec3(0.40, 0.48, 0.36), vec3(0.56, 0.63, 0.50), light_square);
+  // Lines 2.4 cm wide on the 1 m grid: the covered fraction of the footprint, either way.
+  vec2 wl = min(w, vec2(1e3));
+  vec2 on = clamp((pulse_integral(p + 0.5 * wl, 0.024) - pulse_integral(p - 0.5 * wl, 0.024)) / wl, 0.0, 1.0);
+  base *= 1.0 - 0.25 * (on.x + on.y - on.x * on.y);
   vec3 l = u_eye_light_z + t * v_light_z;
 #ifdef SHADOWED
   float shadow = dot(texture(u_shadow, l.xy * 0.5 + 0.5), u_cover_weights);

@@ -126,7 +126,6 @@ int samples_for(int width, int height, const SceneOptions& options) {
   if (n != 1 && n != 2 && n != 4) throw std::invalid_argument("renderer: blur samples must be 1, 2 or 4");
   const int msaa = std::max(options.msaa, 1);
   if (msaa != 1 && msaa != 2 && msaa != 4 && msaa != 8 && msaa != 16) throw std::invalid_argument("renderer: msaa must be 0, 1, 2, 4, 8 or 16");
-  if (!(options.sphere_radius > 0)) throw std::invalid_argument("renderer: the sphere radius must be positive");
   const int samples = std::max(msaa, n);
   GLint max_samples = 1;
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
@@ -249,15 +248,16 @@ void Renderer::count_parts(const Track& track) {
 }
 
 void Renderer::pose_subframe(const Track& track, int s, double ts, Reach& reach) {
-  glm::dvec3 com;
-  track.pose_at(ts, pose_, com);
   // Big balls first, then small ones: each a contiguous run per sub-frame.
   std::size_t big = static_cast<std::size_t>(s) * (big_balls_ + small_balls_), small = big + big_balls_;
   if (options_.mode == Mode::Sphere) {
-    put(ball_data_, big, com, 0, glm::dvec3(options_.sphere_radius, 0, 0), 0);
-    reach.grow(com, options_.sphere_radius);
+    const glm::dvec3 centre = track.sphere_at(ts);
+    put(ball_data_, big, centre, 0, glm::dvec3(track.sphere_radius, 0, 0), 0);
+    reach.grow(centre, track.sphere_radius);
     return;
   }
+  glm::dvec3 com;
+  track.pose_at(ts, pose_, com);
   for (int j = 0; j < track.joints; ++j) {
     const double r = track.joint_radius[j];
     if (r <= 0) continue;

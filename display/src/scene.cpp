@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include <glm/ext/matrix_clip_space.hpp>
@@ -37,6 +38,13 @@ void Track::pose_at(double t, std::span<glm::dvec3> out, glm::dvec3& com_out) co
   com_out = com[i0] + w * (com[i1] - com[i0]);
 }
 
+glm::dvec3 Track::sphere_at(double t) const {
+  const double s = std::clamp(t / frame_time, 0.0, static_cast<double>(frames - 1));
+  const int i0 = std::min(static_cast<int>(s), frames - 1);
+  const int i1 = std::min(i0 + 1, frames - 1);
+  return sphere[i0] + (s - i0) * (sphere[i1] - sphere[i0]);
+}
+
 namespace {
 
 // Limb radii (m) of the bone that starts at a joint, by CMU joint name: start and end.
@@ -59,13 +67,15 @@ std::pair<double, double> bone_radii(const std::string& name) {
 
 }  // namespace
 
-Track make_track(const stimulus::Motion& motion) {
+Track make_track(const stimulus::Motion& motion, const stimulus::SphereOptions& sphere) {
   if (motion.frames < 1 || motion.skeleton.joints.empty()) throw std::invalid_argument("the motion has no frames");
   // Align: flight-based when the motion has a flight, otherwise from its overall travel.
   stimulus::Alignment al;
+  std::optional<stimulus::FlightPhase> flight;
   try {
     const stimulus::SourceJump s = stimulus::prepare_source(motion);
     al = stimulus::alignment_for(motion, s.ground, s.com_fit.direction());
+    flight = s.flight;
   } catch (const std::exception&) {
     const auto lowest = stimulus::lowest_joint_heights(motion);
     const double ground = *std::min_element(lowest.begin(), lowest.end());
@@ -94,6 +104,8 @@ Track make_track(const stimulus::Motion& motion) {
   }
   t.com.resize(com.size());
   for (std::size_t i = 0; i < com.size(); ++i) t.com[i] = al.apply(com[i]);
+  t.sphere_radius = sphere.radius;
+  t.sphere = flight ? stimulus::sphere_path(t.com, *flight, t.frame_time, 0.0, sphere) : t.com;  // the ground is at y = 0
   t.joint_radius.assign(t.joints, 0.0);
   for (int j = 0; j < t.joints; ++j) {
     const stimulus::Joint& joint = motion.skeleton.joints[j];

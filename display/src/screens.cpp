@@ -68,25 +68,39 @@ std::optional<KeyPress> Keyboard::wait(const std::vector<int>& keys, double time
   }
 }
 
+Image text_screen_image(int width, int height, const std::vector<std::string>& lines, int font_size) {
+  OIIO::ImageBuf img(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8));
+  const float background[3] = {0.5f, 0.5f, 0.5f};
+  OIIO::ImageBufAlgo::fill(img, background);
+  const float white[3] = {1, 1, 1};
+  // Smaller type for a narrow screen: the widest line fits in 90 % of the width.
+  for (const std::string& line : lines)
+    while (font_size > 8) {
+      const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(line, font_size, "DejaVuSans");
+      if (!box.defined() || box.width() <= 0.9 * width) break;
+      font_size = font_size * 9 / 10;
+    }
+  const int line_height = font_size * 3 / 2;
+  const int top = height / 2 - static_cast<int>(lines.size()) * line_height / 2;
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    OIIO::ImageBufAlgo::render_text(img, width / 2, top + static_cast<int>(i) * line_height + line_height / 2, lines[i],
+                                    font_size, "DejaVuSans", white, OIIO::ImageBufAlgo::TextAlignX::Center,
+                                    OIIO::ImageBufAlgo::TextAlignY::Center);
+  Image out{width, height, std::vector<std::uint8_t>(static_cast<std::size_t>(width) * height * 3)};
+  img.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::UINT8, out.rgb.data());
+  return out;
+}
+
 TextScreen::TextScreen(Window& window, const std::vector<std::string>& lines, int font_size) : window_(window) {
   width_ = window.width();
   height_ = window.height();
-  OIIO::ImageBuf img(OIIO::ImageSpec(width_, height_, 4, OIIO::TypeDesc::FLOAT));
-  const float background[4] = {0.5f, 0.5f, 0.5f, 1.0f};
-  OIIO::ImageBufAlgo::fill(img, background);
-  const float white[4] = {1, 1, 1, 1};
-  const int line_height = font_size * 3 / 2;
-  const int top = height_ / 2 - static_cast<int>(lines.size()) * line_height / 2;
-  for (std::size_t i = 0; i < lines.size(); ++i)
-    OIIO::ImageBufAlgo::render_text(img, width_ / 2, top + static_cast<int>(i) * line_height + line_height / 2, lines[i],
-                                    font_size, "DejaVuSans", white, OIIO::ImageBufAlgo::TextAlignX::Center,
-                                    OIIO::ImageBufAlgo::TextAlignY::Center);
-  std::vector<float> pixels(static_cast<std::size_t>(width_) * height_ * 4);
-  img.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, pixels.data());
+  const Image img = text_screen_image(width_, height_, lines, font_size);
   gl_ = std::make_unique<Gl>();
   gl_->texture = detail::make_texture();
   glBindTexture(GL_TEXTURE_2D, gl_->texture.id());
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width_, height_, 0, GL_RGBA, GL_FLOAT, pixels.data());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, width_, height_, 0, GL_RGB, GL_UNSIGNED_BYTE, img.rgb.data());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   gl_->program = detail::link_program(detail::kVert, detail::kFrag);
@@ -111,13 +125,23 @@ void TextScreen::show() {
 
 std::vector<std::string> fixation_screen() { return {"+"}; }
 
-std::vector<std::string> yes_no_prompt(bool with_rating) {
-  if (with_rating)
-    return {"Was there an error in that jump?",
-            "0 = sure there was an error  ...  9 = sure there was none",
-            "press a key from 0 to 9"};
+std::vector<std::string> yes_no_prompt() {
   return {"Was there an error in that jump?", "E = error      N = no error"};
 }
+
+std::vector<std::string> instructions_screen(bool two_interval) {
+  return {"You will see animated jumps made from motion capture.",
+          two_interval ? "Each trial shows two jumps; one of them has an error." : "Some of them have errors in their flight.",
+          "Press any key to begin."};
+}
+
+std::vector<std::string> rating_prompt() {
+  return {"How sure are you?", "0 = sure there was an error  ...  9 = sure there was none"};
+}
+
+std::vector<std::string> break_screen(int block) { return {"Break " + std::to_string(block), "Press any key to go on."}; }
+
+std::vector<std::string> end_screen() { return {"That is the end. Thank you!"}; }
 
 std::vector<std::string> two_interval_prompt() {
   return {"Which jump had the error?", "1 = the first      2 = the second"};

@@ -1,10 +1,15 @@
 // render and play: a motion on screen or in a PNG, as a character or a sphere.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <system_error>
 
 #include "ballistic/experiment/commands.h"
+#include "ballistic/experiment/config.h"
+#include "ballistic/experiment/session.h"
 #include "ballistic/stimulus/bvh.h"
+#include "ballistic/stimulus/perturb.h"
 #include "drawing.h"
 
 namespace ballistic::experiment {
@@ -38,6 +43,27 @@ void add_display_commands(CLI::App& app) {
     cmd->add_flag("--sphere", a->sphere, "A sphere on the centre-of-mass path instead of the character");
     cmd->add_flag("--loop", a->loop, "Repeat until the window is closed");
     cmd->callback([a] { drawing().play(stimulus::read_bvh(a->file), a->sphere, a->loop); });
+  }
+  {
+    auto* cmd = app.add_subcommand("screens", "Write every screen a participant meets in run as PNGs (headless: under xvfb-run -a)");
+    struct Args { std::string config, out; };
+    auto a = std::make_shared<Args>();
+    cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
+    cmd->add_option("--out", a->out, "Folder to write them into (created if missing)")->required();
+    cmd->callback([a] {
+      const StudyConfig c = load_config(a->config);
+      const Sources sources = load_sources(c);
+      std::error_code ec;
+      std::filesystem::create_directories(a->out, ec);
+      if (ec) throw CommandError(a->out + ": cannot create folder (" + ec.message() + ")");
+      // The first jump with the first condition's training error (plainly visible), 0.1 s into
+      // its flight, where the limbs move fastest and the blur shows.
+      const stimulus::SourceJump& source = sources.jumps.front();
+      stimulus::ErrorSpec spec = c.conditions.front().error_at(c.conditions.front().training_level());
+      spec.deseam = c.deseam;
+      const double time = source.flight.start_frame * source.motion.frame_time + 0.1;
+      drawing().participant_screens(c, stimulus::apply_error(source, spec), time, a->out);
+    });
   }
 }
 

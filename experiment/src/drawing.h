@@ -36,9 +36,15 @@ struct Drawing {
   // A person at the display: opens the study's window, shows the instructions and waits for a
   // key; each respond() then shows fixation, the jump (or the two intervals) and the prompt.
   std::unique_ptr<Responder> (*human_responder)(const StudyConfig& config) = nullptr;
+  // The screens a participant meets in `run`, one PNG each into the folder `out` (which
+  // exists), in the order met: the instructions, fixation, `jump` at `time` s as the study shows
+  // it (blur, anti-aliasing, shadows; and as a sphere if a condition uses one), the prompts
+  // (yes/no, rating, 2AFC), a break, the pause, the end. Prints each path written.
+  void (*participant_screens)(const StudyConfig& config, const stimulus::Motion& jump, double time,
+                              const std::filesystem::path& out) = nullptr;
 };
 
-inline constexpr int kDrawingAbi = 1;
+inline constexpr int kDrawingAbi = 2;
 
 // The drawing library, loaded on the first call. Throws CommandError naming where it looked
 // and why it could not be loaded.

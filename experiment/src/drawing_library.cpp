@@ -1,11 +1,13 @@
 // libballistic_drawing.so: everything the program draws with, loaded by drawing() on first use.
 // Its one exported symbol is the table of entry points.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
 #include "ballistic/analysis/plot_png.h"
 #include "ballistic/display/offscreen.h"
 #include "ballistic/display/presenter.h"
+#include "ballistic/display/screens.h"
 #include "ballistic/display/window.h"
 #include "ballistic/experiment/commands.h"
 #include "drawing.h"
@@ -43,7 +45,37 @@ void play(const stimulus::Motion& m, bool sphere, bool loop) {
   } while (loop && !window.should_close());
 }
 
-const Drawing kDrawing{kDrawingAbi, analysis::write_png, render, play, make_human_responder};
+void participant_screens(const StudyConfig& c, const stimulus::Motion& jump, double time, const std::filesystem::path& out) {
+  int n = 0;
+  const auto write = [&](const display::Image& img, const std::string& name) {
+    char prefix[16];
+    std::snprintf(prefix, sizeof prefix, "%02d-", ++n);
+    const std::filesystem::path path = out / (prefix + name + ".png");
+    display::write_png(img, path);
+    std::printf("wrote %s\n", path.string().c_str());
+  };
+  const auto text = [&](const std::vector<std::string>& lines, const std::string& name, int font_size = 32) {
+    write(display::text_screen_image(c.width, c.height, lines, font_size), name);
+  };
+  text(display::instructions_screen(c.task == core::Task::TwoInterval), "instructions");
+  text(display::fixation_screen(), "fixation", 64);
+  display::SceneOptions o = scene_options(c, display::Mode::Human);
+  const display::Track track = display::make_track(jump, {c.sphere_radius});
+  display::Offscreen offscreen;
+  write(offscreen.render(track, time, c.width, c.height, o), "jump");
+  if (std::any_of(c.conditions.begin(), c.conditions.end(), [](const Condition& k) { return k.render == Render::Sphere; })) {
+    o.mode = display::Mode::Sphere;
+    write(offscreen.render(track, time, c.width, c.height, o), "sphere");
+  }
+  text(display::yes_no_prompt(), "prompt-yes-no");
+  text(display::rating_prompt(), "prompt-rating");
+  text(display::two_interval_prompt(), "prompt-2afc");
+  text(display::break_screen(1), "break");
+  text(display::pause_prompt(), "pause");
+  text(display::end_screen(), "end");
+}
+
+const Drawing kDrawing{kDrawingAbi, analysis::write_png, render, play, make_human_responder, participant_screens};
 
 }  // namespace
 }  // namespace ballistic::experiment

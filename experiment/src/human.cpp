@@ -31,23 +31,12 @@ class HumanResponder : public Responder {
  public:
   explicit HumanResponder(const StudyConfig& c)
       : c_(c), window_(window_options(c)), keyboard_(window_), fixation_(window_, fixation_screen(), 64),
-        prompt_(window_, c.task == core::Task::TwoInterval ? two_interval_prompt() : yes_no_prompt(false)),
-        rating_(window_, {"How sure are you?", "0 = sure there was an error  ...  9 = sure there was none"}),
+        prompt_(window_, c.task == core::Task::TwoInterval ? two_interval_prompt() : yes_no_prompt()),
+        rating_(window_, rating_prompt()),
         pause_(window_, pause_prompt()) {
-    SceneOptions human;
-    human.mode = Mode::Human;
-    human.blur_samples = c.blur_samples;
-    human.msaa = c.msaa;
-    human.shadow_size = c.shadow_size;
-    SceneOptions sphere = human;
-    sphere.mode = Mode::Sphere;
-    sphere.sphere_radius = c.sphere_radius;
-    human_ = std::make_unique<Renderer>(window_.width(), window_.height(), human);
-    sphere_ = std::make_unique<Renderer>(window_.width(), window_.height(), sphere);
-    TextScreen intro(window_, {"You will see animated jumps made from motion capture.",
-                         c.task == core::Task::TwoInterval ? "Each trial shows two jumps; one of them has an error." :
-                                                       "Some of them have errors in their flight.",
-                         "Press any key to begin."});
+    human_ = std::make_unique<Renderer>(window_.width(), window_.height(), scene_options(c, Mode::Human));
+    sphere_ = std::make_unique<Renderer>(window_.width(), window_.height(), scene_options(c, Mode::Sphere));
+    TextScreen intro(window_, instructions_screen(c.task == core::Task::TwoInterval));
     intro.show();
     keyboard_.clear();
     keyboard_.wait({});
@@ -67,14 +56,14 @@ class HumanResponder : public Responder {
     fixation_.show();
     pause_for(0.5);
     if (c_.task == core::Task::TwoInterval) {
-      const Track first = make_track(s.interval_with_error == 1 ? *s.modified : *s.unchanged);
-      const Track second = make_track(s.interval_with_error == 2 ? *s.modified : *s.unchanged);
+      const Track first = make_track(s.interval_with_error == 1 ? *s.modified : *s.unchanged, {c_.sphere_radius});
+      const Track second = make_track(s.interval_with_error == 2 ? *s.modified : *s.unchanged, {c_.sphere_radius});
       a.dropped_frames += present(window_, r, first, po).late_frames;
       fixation_.show();
       pause_for(0.5);
       a.dropped_frames += present(window_, r, second, po).late_frames;
     } else {
-      a.dropped_frames += present(window_, r, make_track(*s.modified), po).late_frames;
+      a.dropped_frames += present(window_, r, make_track(*s.modified, {c_.sphere_radius}), po).late_frames;
     }
     const double offset = display_time();
     prompt_.show();
@@ -104,7 +93,7 @@ class HumanResponder : public Responder {
   }
 
   void on_break(int block) override {
-    TextScreen b(window_, {"Break " + std::to_string(block), "Press any key to go on."});
+    TextScreen b(window_, break_screen(block));
     b.show();
     keyboard_.clear();
     const auto k = keyboard_.wait({});
@@ -112,7 +101,7 @@ class HumanResponder : public Responder {
   }
 
   void on_end() override {
-    TextScreen e(window_, {"That is the end. Thank you!"});
+    TextScreen e(window_, end_screen());
     e.show();
     pause_for(1.0);
   }
@@ -139,6 +128,15 @@ class HumanResponder : public Responder {
 };
 
 }  // namespace
+
+SceneOptions scene_options(const StudyConfig& c, Mode mode) {
+  SceneOptions o;
+  o.mode = mode;
+  o.blur_samples = c.blur_samples;
+  o.msaa = c.msaa;
+  o.shadow_size = c.shadow_size;
+  return o;
+}
 
 std::unique_ptr<Responder> make_human_responder(const StudyConfig& c) { return std::make_unique<HumanResponder>(c); }
 

@@ -4,9 +4,14 @@
 
 #include <memory>
 
+#include "ballistic/display/scene.h"
 #include "ballistic/experiment/session.h"
 
 namespace ballistic::experiment {
+
+// How the study's [display] draws a jump in `mode`: blur, anti-aliasing, shadows (the sphere's
+// size goes with its track: make_track(motion, {config.sphere_radius})).
+display::SceneOptions scene_options(const StudyConfig& config, display::Mode mode = display::Mode::Human);
 
 // Opens the study's window and shows the instructions, waiting for a key; then each respond()
 // shows fixation, the jump (or the two intervals), and the prompt: E / N (and 0-9 with ratings)

@@ -180,7 +180,7 @@ void add_perturb_command(CLI::App& app) {
 }
 
 void add_sphere_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("sphere", "Write the centre-of-mass path of a motion as a one-joint sphere BVH");
+  auto* cmd = app.add_subcommand("sphere", "Write the sphere stimulus of a motion (on its centre of mass in flight, at rest on the ground before and after) as a one-joint BVH");
   struct Args { std::string file, out; };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "BVH file")->required();
@@ -190,7 +190,7 @@ void add_sphere_command(CLI::App& app) {
     const stimulus::Motion m = stimulus::read_bvh(a->file);
     const stimulus::Motion s = about(a->file, [&] { return stimulus::sphere_motion(m); });
     core::write_file_atomically(a->out, stimulus::format_bvh(s));
-    std::printf("wrote %s: sphere on the centre-of-mass path, %d frames\n", a->out.c_str(), s.frames);
+    std::printf("wrote %s: sphere on the centre-of-mass path in flight, %d frames\n", a->out.c_str(), s.frames);
   });
 }
 

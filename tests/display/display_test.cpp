@@ -134,17 +134,21 @@ TEST(Render, CharacterLiesInsideItsProjectedJoints) {
   }
 }
 
-TEST(Render, SphereIsADiscAtTheProjectedCentreOfMass) {
+TEST(Render, SphereIsADiscAtTheProjectedCentreOfMassInFlightAndOnTheGroundBefore) {
   const Track track = make_track(builtin_jump(2));
   const Camera camera;
   SceneOptions ball = plain(Mode::Sphere), none = ball;
   none.draw_figure = false;
+  EXPECT_NEAR(track.sphere_at(0.4).y, track.sphere_radius, 1e-9);  // at rest on the ground before its launch
   for (double t : {0.4, 1.35, 1.5, 1.62}) {
     const Mask m = difference(render_image(track, t, kW, kH, ball), render_image(track, t, kW, kH, none));
     std::vector<glm::dvec3> pose(track.joints);
     glm::dvec3 com;
     track.pose_at(t, pose, com);
-    const glm::dvec2 c = camera.project(com, kW, kH);
+    if (t > 1.3) {
+      EXPECT_NEAR(glm::length(track.sphere_at(t) - com), 0.0, 1e-9) << t;  // in flight
+    }
+    const glm::dvec2 c = camera.project(track.sphere_at(t), kW, kH);
     EXPECT_NEAR(m.cx, c.x, 2.0) << t;
     EXPECT_NEAR(m.cy, c.y, 2.0) << t;
     // Round: its box is as wide as it is high, and filled like a disc (pi / 4).
@@ -366,4 +370,43 @@ TEST(GlObjects, ShaderFailuresCarryTheDriversLog) {
     EXPECT_NE(what.find("undeclared_thing"), std::string::npos) << "no driver log in: " << what;
   }
   EXPECT_EQ(live_gl_objects(), before);
+}
+
+// Issue 12, item 5: the checker and its lines are filtered over each pixel's footprint, so the
+// ground fades to its mean towards the horizon instead of aliasing into moire. Beyond 50 m a
+// pixel's footprint is longer than two squares (1 m), so a filtered ground is nearly uniform
+// there: neighbouring pixels differ by a small fraction of the checker's contrast near the camera,
+// where point sampling gives differences of the contrast's order.
+TEST(Render, GroundFadesToItsMeanTowardsTheHorizon) {
+  const Track track = make_track(builtin_jump(1));
+  const int w = 1280, h = 720;
+  const Camera camera;
+  const int top = static_cast<int>(std::ceil(camera.project({0.75, 0.0, -150.0}, w, h).y)) + 2;
+  const int bottom = static_cast<int>(camera.project({0.75, 0.0, -50.0}, w, h).y);
+  const int near_top = static_cast<int>(camera.project({0.75, 0.0, -1.0}, w, h).y);
+  ASSERT_GT(bottom - top, 5);
+  ASSERT_LT(near_top, h - 20);
+  for (const int msaa : {1, 4}) {
+    SCOPED_TRACE("msaa " + std::to_string(msaa));
+    SceneOptions o = plain();
+    o.draw_figure = false;
+    o.msaa = msaa;
+    const Image img = render_image(track, 0.0, w, h, o);
+    double lo = 1e9, hi = -1e9;
+    for (int y = near_top; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const double l = luminance(img, {x + 0.5, y + 0.5});
+        lo = std::min(lo, l), hi = std::max(hi, l);
+      }
+    const double contrast = hi - lo;
+    ASSERT_GT(contrast, 20);  // the checker is there near the camera
+    double step = 0;
+    int n = 0;
+    for (int y = top; y < bottom; ++y)
+      for (int x = 0; x + 1 < w; ++x, ++n) {
+        const double l = luminance(img, {x + 0.5, y + 0.5});
+        step += std::abs(luminance(img, {x + 1.5, y + 0.5}) - l) + std::abs(luminance(img, {x + 0.5, y + 1.5}) - l);
+      }
+    EXPECT_LT(step / n, 0.05 * contrast);
+  }
 }

@@ -95,13 +95,44 @@ TEST(Resample, NonIntegerRatioInterpolates) {
   EXPECT_THROW(resample(m, -30.0), std::invalid_argument);
 }
 
-TEST(Sphere, FollowsTheCentreOfMassAndIsValidBvh) {
+// Issue 12, item 7: a ball that reads as physical. In flight it is the centre of mass exactly;
+// before, it rests on the floor and is launched along the flight's parabola; after, it falls on
+// to the floor and rolls to rest. Same frames as the motion, and valid BVH.
+TEST(Sphere, FliesOnTheCentreOfMassAndRestsOnTheFloorOutsideTheFlight) {
   const Motion m = builtin_jump(2);
-  const Motion s = sphere_motion(m);
+  const SphereOptions options;
+  const Motion s = sphere_motion(m, options);
   const auto com = centre_of_mass_path(m);
+  const FlightDetection d = detect_flights(m);
+  const int T = d.main().start_frame, L = d.main().end_frame;
+  const double dt = m.frame_time, rest = d.ground + options.radius;
+  const double g = fit_ballistic(com, T, L, dt).gravity;
   ASSERT_EQ(s.frames, m.frames);
-  for (int f = 0; f < m.frames; ++f)
-    for (int a = 0; a < 3; ++a) ASSERT_DOUBLE_EQ(s.frame(f)[a], com[f][a]);
+  const auto at = [&](int f) { return glm::dvec3(s.frame(f)[0], s.frame(f)[1], s.frame(f)[2]); };
+  for (int f = T; f <= L; ++f) ASSERT_NEAR(glm::length(at(f) - com[f]), 0.0, 1e-12) << "frame " << f;
+  // Before: at rest on the floor, then launched: a parabola under the flight's gravity, its
+  // velocity running on into the flight's.
+  int launch = T;
+  while (launch > 0 && at(launch - 1).y > rest + 1e-9) --launch;
+  ASSERT_GT(launch, 5);
+  ASSERT_LT(launch, T - 5);
+  for (int f = 0; f < launch; ++f) ASSERT_NEAR(glm::length(at(f) - at(0)), 0.0, 1e-12) << "frame " << f;
+  EXPECT_NEAR(at(0).y, rest, 1e-12);
+  for (int f = launch + 1; f < T; ++f) ASSERT_NEAR((at(f + 1).y - 2 * at(f).y + at(f - 1).y) / (dt * dt), g, 1e-6) << "frame " << f;
+  const double v_in = (at(T).y - at(T - 1).y) / dt, v_out = (com[T + 1].y - com[T].y) / dt;
+  EXPECT_NEAR(v_in, v_out, std::abs(g) * dt * 1.5);  // one step of gravity apart, no kink
+  // After: down to the floor, then rolling ever slower on it.
+  int contact = L;
+  while (contact + 1 < s.frames && at(contact + 1).y > rest + 1e-9) ++contact;
+  ASSERT_LT(contact + 10, s.frames);
+  double last_speed = 1e9;
+  for (int f = contact + 1; f + 1 < s.frames; ++f) {
+    ASSERT_NEAR(at(f).y, rest, 1e-12);
+    const double speed = glm::length(at(f + 1) - at(f)) / dt;
+    ASSERT_LE(speed, last_speed + 1e-9) << "frame " << f;
+    last_speed = speed;
+  }
+  EXPECT_GT(at(s.frames - 1).x - at(L).x, 0.0);  // it went on forward
   const Motion again = parse_bvh(format_bvh(s), "sphere");
   EXPECT_EQ(again.skeleton.joints.size(), 1u);
   EXPECT_NEAR(again.frame(10)[1], s.frame(10)[1], 1e-9);

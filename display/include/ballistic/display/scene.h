@@ -11,6 +11,7 @@
 #include <glm/vec3.hpp>
 
 #include "ballistic/stimulus/motion.h"
+#include "ballistic/stimulus/sphere.h"
 
 namespace ballistic::display {
 
@@ -18,7 +19,6 @@ enum class Mode { Human, Sphere };
 
 struct SceneOptions {
   Mode mode = Mode::Human;
-  double sphere_radius = 0.12;        // m
   int blur_samples = 4;               // 120 Hz sub-frames blended into each frame: 1 (no blur), 2, 4
   double blur_span = 1.0 / 40.0;      // s between the first and last sub-frame
   int msaa = 4;                       // samples per pixel: 0 or 1 (none), 2, 4, 8, 16
@@ -47,6 +47,10 @@ struct Track {
   int joints = 0;
   std::vector<glm::dvec3> positions;  // frames * joints
   std::vector<glm::dvec3> com;        // frames
+  // Sphere mode: the ball's centre per frame (stimulus::sphere_path: the centre of mass in flight,
+  // at rest on the ground before and after) and its radius, m.
+  std::vector<glm::dvec3> sphere;
+  double sphere_radius = 0.12;
   struct Bone { int from, to; double r0, r1; };
   std::vector<Bone> bones;
   std::vector<double> joint_radius;   // per joint: the radius of the ball drawn there (0: none)
@@ -54,10 +58,13 @@ struct Track {
   double duration() const { return (frames - 1) * frame_time; }
   // Joint positions and centre of mass at time t (s), interpolated; `out` has `joints` entries.
   void pose_at(double t, std::span<glm::dvec3> out, glm::dvec3& com_out) const;
+  // The sphere's centre at time t (s), interpolated.
+  glm::dvec3 sphere_at(double t) const;
 };
 
 // Aligns the motion (flight-based when it has one) and precomputes its track. A skeleton
-// without CMU joint names gets its root as the centre of mass.
-Track make_track(const stimulus::Motion& motion);
+// without CMU joint names gets its root as the centre of mass; a motion without a flight has
+// its sphere on the centre of mass throughout.
+Track make_track(const stimulus::Motion& motion, const stimulus::SphereOptions& sphere = {});
 
 }  // namespace ballistic::display

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ballistic/display/offscreen.h"
 #include "ballistic/display/window.h"
 
 namespace ballistic::display {
@@ -47,11 +48,20 @@ class TextScreen {
   int width_ = 0, height_ = 0;
 };
 
-// Ready-made screens of a study.
+// Ready-made screens of a study, in the order a participant meets them.
+std::vector<std::string> instructions_screen(bool two_interval);  // before the first trial
 std::vector<std::string> fixation_screen();
-std::vector<std::string> yes_no_prompt(bool with_rating);   // E / N, then 0-9
+std::vector<std::string> yes_no_prompt();                   // E / N
+std::vector<std::string> rating_prompt();                   // after E / N when ratings are collected: 0-9
 std::vector<std::string> two_interval_prompt();             // 1 / 2
+std::vector<std::string> break_screen(int block);           // between blocks: any key goes on
 std::vector<std::string> pause_prompt();                    // Escape: Q quits, any other key goes on
+std::vector<std::string> end_screen();
+
+// What a text screen of `lines` looks like at width x height pixels (exactly what TextScreen
+// shows): 8-bit RGB, top row first. The type is font_size pixels, or smaller when a line would
+// not fit in 90 % of the width.
+Image text_screen_image(int width, int height, const std::vector<std::string>& lines, int font_size = 32);
 
 // The current time on the display clock, s.
 double display_time();
