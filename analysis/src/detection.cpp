@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/Dense>
 #include <ceres/autodiff_first_order_function.h>
 #include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
@@ -79,7 +80,41 @@ RocFit from_classification(const RatingData& d, int points) {
   r.points = points;
   r.d_a = dprime_yes_no(d.signal_yes, d.signal_n, d.noise_yes, d.noise_n);
   r.mu = r.d_a;
+  // Var d' = H(1 - H) / (N_s phi(z_H)^2) + F(1 - F) / (N_n phi(z_F)^2) (Macmillan & Creelman),
+  // at the log-linear rates the d' uses.
+  const auto part = [](double k, double n) {
+    const double p = (k + 0.5) / (n + 1.0), z = normal_quantile(p);
+    const double phi = std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI);
+    return p * (1.0 - p) / (n * phi * phi);
+  };
+  r.d_a_se = std::sqrt(part(d.signal_yes, d.signal_n) + part(d.noise_yes, d.noise_n));
   return r;
+}
+
+// The standard error of d_a at the fit u (mu, log sigma, criteria): the inverse of the negative
+// log-likelihood's Hessian (central differences of its exact gradient), by the delta method
+// through d_a(mu, sigma). NaN when the curvature is not positive definite.
+double d_a_standard_error(const ceres::FirstOrderFunction& nll, const double* u) {
+  constexpr int n = 11;
+  Eigen::Matrix<double, n, n> h;
+  double up[n], down[n], cost, gu[n], gd[n];
+  for (int i = 0; i < n; ++i) {
+    std::copy(u, u + n, up);
+    std::copy(u, u + n, down);
+    const double step = 1e-5 * std::max(1.0, std::abs(u[i]));
+    up[i] += step;
+    down[i] -= step;
+    if (!nll.Evaluate(up, &cost, gu) || !nll.Evaluate(down, &cost, gd)) return NAN;
+    for (int j = 0; j < n; ++j) h(i, j) = (gu[j] - gd[j]) / (2 * step);
+  }
+  h = 0.5 * (h + h.transpose()).eval();
+  const Eigen::LDLT<Eigen::Matrix<double, n, n>> ldlt(h);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !(ldlt.vectorD().array() > 0).all()) return NAN;
+  const Eigen::Matrix<double, n, n> cov = ldlt.solve(Eigen::Matrix<double, n, n>::Identity());
+  const double mu = u[0], s2 = std::exp(2 * u[1]);
+  const Eigen::Vector2d g(std::sqrt(2.0 / (1.0 + s2)), -mu * std::sqrt(2.0) * s2 * std::pow(1.0 + s2, -1.5));
+  const double var = g.dot(cov.topLeftCorner<2, 2>() * g);
+  return var > 0 ? std::sqrt(var) : NAN;
 }
 
 }  // namespace
@@ -116,7 +151,8 @@ RocFit sensitivity_from_ratings(const RatingData& d) {
   for (int k = 7; k >= 0; --k) t[k] = std::max(t[k], t[k + 1] + 0.05);
   u[2] = t[8];
   for (int k = 7; k >= 0; --k) u[3 + (7 - k)] = std::log(t[k] - t[k + 1]);
-  ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<RatingModel, 11>(new RatingModel{&d}));
+  auto* nll = new ceres::AutoDiffFirstOrderFunction<RatingModel, 11>(new RatingModel{&d});
+  ceres::GradientProblem problem(nll);  // owns nll
   ceres::GradientProblemSolver::Options options;
   options.logging_type = ceres::SILENT;
   options.max_num_iterations = 1000;
@@ -132,6 +168,7 @@ RocFit sensitivity_from_ratings(const RatingData& d) {
   r.mu = mu;
   r.sigma = sigma;
   r.d_a = mu * std::sqrt(2.0 / (1.0 + sigma * sigma));
+  r.d_a_se = d_a_standard_error(*nll, u);
   r.from_ratings = true;
   r.points = points;
   return r;

@@ -219,6 +219,13 @@ PYBIND11_MODULE(ballistic, m) {
       .def("to_json", &staircase::Staircase::to_json, "The whole state as JSON.")
       .def_static("from_json", &staircase::Staircase::from_json, py::arg("json"), "A staircase from to_json()'s text.");
 
+  py::class_<std::mt19937_64>(m, "Random",
+                              "A random stream as the C++ simulations draw from: Random(seed, run) is run `run` of\n"
+                              "`ballistic staircase-sim --seed seed` (and staircase::simulate), so a Python loop that\n"
+                              "answers with Observer.respond(level, stream) meets the same responses.")
+      .def(py::init([](std::uint64_t seed, std::uint64_t run) { return std::mt19937_64(core::derive_seed(seed, {run})); }),
+           py::arg("seed"), py::arg("run") = 0);
+
   py::class_<staircase::Observer>(m, "Observer", "A simulated observer, from the program's observer specs.")
       .def(py::init(&staircase::parse_observer), py::arg("spec"),
            "spec: e.g. 'cumnorm:alpha=0.5,beta=0.2,gamma=0.5,lambda=0.02', 'weibull:alpha=0.3,beta=3,gamma=0.5',\n"
@@ -230,7 +237,11 @@ PYBIND11_MODULE(ballistic, m) {
             std::mt19937_64 rng(core::mix_seed(rng_seed));
             return o.respond(level, rng).positive;
           },
-          py::arg("level"), py::arg("rng_seed"), "One response (True: positive) drawn from a generator seeded by rng_seed.");
+          py::arg("level"), py::arg("rng_seed"), "One response (True: positive) drawn from a generator seeded by rng_seed.")
+      .def(
+          "respond",
+          [](const staircase::Observer& o, double level, std::mt19937_64& stream) { return o.respond(level, stream).positive; },
+          py::arg("level"), py::arg("stream"), "The next response (True: positive) drawn from a Random stream.");
 
   py::class_<Fit>(m, "Fit", "A maximum-likelihood psychometric fit (see ballistic.fit).")
       .def_property_readonly("alpha", [](const Fit& f) { return f.result.params.alpha; })

@@ -1,6 +1,9 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <random>
+#include <vector>
+#include <algorithm>
 
 #include <gtest/gtest.h>
 
@@ -10,6 +13,7 @@
 #include "ballistic/stimulus/perturb.h"
 #include "ballistic/stimulus/synthetic.h"
 #include "ballistic/core/normal.h"
+#include "ballistic/core/random.h"
 #include "support.h"
 
 using namespace ballistic::stimulus;
@@ -177,4 +181,58 @@ TEST(Metric, RecoversInjectedErrors) {
       EXPECT_EQ(r.pass, e > -0.13 && e < 0.10) << "E " << e;
     }
   }
+}
+
+// Issue 11, Done 4: the rating ROC recovers a known d' without bias and reports an honest standard
+// error. Data sets of 500 signal and 500 noise trials, equal-variance binormal evidence rated on
+// nine criteria spread over both distributions; 400 of them per d' rather than the issue's 50, so
+// that the check is of the estimator and not of the seed (over 50 the mean's own standard error is
+// a third of the 0.03 allowed, and the spread's a tenth of itself).
+TEST(Ratings, FittedDprimeIsUnbiasedAndItsStandardErrorMatchesTheSpread) {
+  BALLISTIC_HEAVY_TEST();
+  for (const double dprime : {0.5, 1.0, 2.0}) {
+    SCOPED_TRACE("d' = " + std::to_string(dprime));
+    std::mt19937_64 rng(ballistic::core::derive_seed(11, {static_cast<std::uint64_t>(dprime * 10)}));
+    double t[9];
+    for (int k = 0; k < 9; ++k) t[k] = dprime + 1.0 - k * (dprime + 2.0) / 8;  // t_0 > ... > t_8
+    std::vector<double> fits, errors;
+    for (int set = 0; set < 400; ++set) {
+      RatingData d;
+      for (const bool signal : {true, false})
+        for (int trial = 0; trial < 500; ++trial) {
+          const double e = (signal ? dprime : 0.0) + ballistic::core::normal_quantile(std::clamp(ballistic::core::uniform_unit(rng), 1e-12, 1 - 1e-12));
+          int rating = 9;
+          for (int k = 0; k < 9; ++k)
+            if (e > t[k]) { rating = k; break; }
+          (signal ? d.signal : d.noise)[rating] += 1;
+          const bool yes = rating <= 4;
+          if (signal) { d.signal_n += 1; d.signal_yes += yes; } else { d.noise_n += 1; d.noise_yes += yes; }
+        }
+      const RocFit r = sensitivity_from_ratings(d);
+      ASSERT_TRUE(r.from_ratings);
+      ASSERT_TRUE(std::isfinite(r.d_a_se));
+      fits.push_back(r.d_a);
+      errors.push_back(r.d_a_se);
+    }
+    double mean = 0, mean_se = 0, var = 0;
+    for (std::size_t i = 0; i < fits.size(); ++i) { mean += fits[i] / fits.size(); mean_se += errors[i] / fits.size(); }
+    for (const double f : fits) var += (f - mean) * (f - mean) / (fits.size() - 1);
+    EXPECT_NEAR(mean, dprime, 0.03);
+    EXPECT_NEAR(mean_se, std::sqrt(var), 0.2 * std::sqrt(var));
+  }
+}
+
+TEST(Ratings, TheFallbacksStandardErrorIsTheBinomialOne) {
+  RatingData d;
+  d.signal[0] = 30; d.signal[9] = 10;
+  d.noise[0] = 8; d.noise[9] = 32;
+  d.signal_yes = 30; d.signal_n = 40; d.noise_yes = 8; d.noise_n = 40;
+  const RocFit r = sensitivity_from_ratings(d);
+  ASSERT_FALSE(r.from_ratings);
+  // Macmillan & Creelman's variance at the log-linear rates 30.5/41 and 8.5/41.
+  const auto part = [](double p, double n) {
+    const double z = ballistic::core::normal_quantile(p), phi = std::exp(-0.5 * z * z) / std::sqrt(2 * M_PI);
+    return p * (1 - p) / (n * phi * phi);
+  };
+  EXPECT_NEAR(r.d_a_se, std::sqrt(part(30.5 / 41, 40) + part(8.5 / 41, 40)), 1e-12);
 }

@@ -57,6 +57,33 @@ def test_a_python_driven_staircase_converges_on_its_target():
     assert np.mean(estimates) == pytest.approx(level_for(observer, target), abs=0.03)
 
 
+def test_a_python_loop_meets_the_same_levels_as_the_programs_simulation():
+    # Same seed, same levels: run i answers from Random(seed, i) as staircase-sim's run i does, so
+    # every run's trials and reversal levels, and hence the summary, are the program's exactly.
+    spec = "cumnorm:alpha=0.5,beta=0.15,gamma=0.5,lambda=0.02"
+    observer = ballistic.Observer(spec)
+    runs, seed = 50, 11
+    estimates, trials = [], 0
+    for run in range(runs):
+        stream = ballistic.Random(seed, run)
+        s = ballistic.Staircase(rule="1-up-3-down", start=0.9, steps=[0.16, 0.08, 0.04], min=0.0, max=2.0, reversals=14)
+        while not s.finished:
+            s.update(observer.respond(s.level, stream))
+        estimates.append(s.estimate()["mean"])
+        trials += s.trials
+    program = json.loads(run_program("staircase-sim", "--rule", "1-up-3-down", "--start", 0.9, "--steps", "0.16,0.08,0.04",
+                                     "--min", 0.0, "--max", 2.0, "--reversals", 14, "--observer", spec,
+                                     "--runs", runs, "--seed", seed, "--json"))
+    assert program["mean_trials"] * runs == trials
+    assert program["valid_runs"] == runs
+    assert program["mean_estimate"] == pytest.approx(np.mean(estimates), abs=1e-12)
+    assert program["sd_estimate"] == pytest.approx(np.std(estimates, ddof=1), abs=1e-9)
+    # A different seed meets different responses.
+    other = ballistic.Random(seed + 1, 0)
+    first = ballistic.Random(seed, 0)
+    assert [observer.respond(0.5, first) for _ in range(40)] != [observer.respond(0.5, other) for _ in range(40)]
+
+
 def test_staircase_state_round_trips_and_continues_the_same():
     s = ballistic.Staircase(rule="3-down-1-up", start=0.6, steps=[0.08, 0.04], min=0.0, trials=40, reversals=None)
     for i in range(15):

@@ -30,6 +30,9 @@ struct RatingData {
 struct RocFit {
   double mu = 0, sigma = 1;  // signal distribution N(mu, sigma) against noise N(0, 1)
   double d_a = 0;            // mu * sqrt(2 / (1 + sigma^2)), the sensitivity reported
+  // Its standard error: from the likelihood's curvature at the fit (the inverse observed
+  // information, by the delta method), or the yes/no d''s binomial one for the fallback.
+  double d_a_se = 0;
   bool from_ratings = false; // false: the ratings were degenerate and the yes/no d' is used
   int points = 0;            // interior ROC points used
 };
@@ -37,6 +40,8 @@ struct RocFit {
 // Maximum-likelihood binormal ROC fitted to the ratings (Dorfman & Alf; Macmillan & Creelman
 // ch. 3). Ratings that give fewer than two interior ROC points (a participant who marked only
 // 0s and 9s), or a fit that fails, fall back to the yes/no classification, as the paper does.
+// Over 400 simulated data sets of 500 signal and 500 noise ratings the mean d_a lies within 0.03
+// of the planted d' (0.5, 1, 2) and the mean d_a_se within 20 % of the fits' spread (test).
 RocFit sensitivity_from_ratings(const RatingData& data);
 
 struct Line { double intercept = 0, slope = 0; };
