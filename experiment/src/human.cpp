@@ -49,7 +49,7 @@ class HumanResponder : public Responder {
   }
 
   Answer respond(const Stimulus& s, std::mt19937_64& rng) override {
-    Renderer& r = s.condition && s.condition->render == Render::Sphere ? *sphere_ : *human_;
+    Renderer& r = s.render == Render::Sphere ? *sphere_ : *human_;
     PresentOptions po;
     po.content_rate = c_.content_rate;
     Answer a;

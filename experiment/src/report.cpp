@@ -1,5 +1,6 @@
 #include "ballistic/experiment/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -89,14 +90,19 @@ std::optional<double> paper_threshold(const Condition& k, double target) {
   return k.signed_value((target - l.intercept) / l.slope);
 }
 
-// The condition's test trials (and, in yes/no, every catch trial at level 0) that count.
-analysis::Data data_for(const Trials& trials, const std::string& id, bool yes_no) {
+// A catch trial is a noise trial of the conditions drawn as it was (logs without the field drew
+// every catch trial as the character).
+bool same_noise(const logging::TrialRecord& t, const Condition& k) { return t.render.value_or("human") == render_name(k.render); }
+
+// The condition's test trials (and, in yes/no, the catch trials of its render mode at level 0)
+// that count.
+analysis::Data data_for(const Trials& trials, const Condition& k, bool yes_no) {
   std::vector<double> level;
   std::vector<int> resp;
   for (const auto* r : trials) {
     if (r->put_back) continue;
-    if (r->kind == "test" && r->condition == id) { level.push_back(r->level); resp.push_back(r->positive); }
-    if (yes_no && r->kind == "catch") { level.push_back(0.0); resp.push_back(r->positive); }
+    if (r->kind == "test" && r->condition == k.id) { level.push_back(r->level); resp.push_back(r->positive); }
+    if (yes_no && r->kind == "catch" && same_noise(*r, k)) { level.push_back(0.0); resp.push_back(r->positive); }
   }
   return analysis::Data::trials(level, resp);
 }
@@ -109,7 +115,7 @@ void add_sensitivity_line(const Trials& all, const Condition& k, bool yes_no, Co
   for (const auto* t : all) {
     if (t->put_back) continue;
     if (t->kind == "test" && t->condition == k.id) tests.push_back({t->level, t->positive});
-    if (t->kind == "catch") { noise += 1; fa += t->positive; }
+    if (t->kind == "catch" && same_noise(*t, k)) { noise += 1; fa += t->positive; }
   }
   std::sort(tests.begin(), tests.end());
   std::vector<double> e, dp;
@@ -148,7 +154,7 @@ Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
 
 // The pooled fit of one condition with its bootstrap interval; its plot panel, if it fits.
 std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition& k, const Fitting& f, ConditionSummary& c) {
-  const analysis::Data d = data_for(all, k.id, f.yes_no);
+  const analysis::Data d = data_for(all, k, f.yes_no);
   for (const auto* t : all) c.n_trials += t->kind == "test" && t->condition == k.id && !t->put_back;
   try {
     const analysis::FitResult fit = analysis::fit(d, f.fit);
@@ -176,6 +182,12 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
   c.render = k.render == Render::Sphere ? "sphere" : "human";
   c.unit = k.unit();
   if (auto panel = add_pooled_fit(trials.all, k, f, c)) panels.push_back(std::move(*panel));
+  if (f.yes_no) {
+    int fa = 0;
+    for (const auto* t : trials.all)
+      if (!t->put_back && t->kind == "catch" && same_noise(*t, k)) { ++c.catch_trials; fa += t->positive; }
+    if (c.catch_trials > 0) c.false_alarm_rate = static_cast<double>(fa) / c.catch_trials;
+  }
   if (k.variety == stimulus::ErrorVariety::Composite && std::isfinite(c.threshold)) {
     const double h = c.threshold * k.composite_horizontal, v = c.threshold * k.composite_vertical;
     c.composite = ConditionSummary::Composite{h, v, analysis::composite_error(h, v)};
@@ -185,7 +197,7 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
   if (observer == "paper" && c.has_paper) { c.planted = c.paper; c.has_planted = true; }
   for (const auto& [person, mine] : trials.by_participant) {
     try {
-      const analysis::FitResult fit = analysis::fit(data_for(mine, k.id, f.yes_no), f.fit);
+      const analysis::FitResult fit = analysis::fit(data_for(mine, k, f.yes_no), f.fit);
       c.participants.push_back({person, k.signed_value(analysis::threshold(fit, f.bootstrap.target))});
     } catch (const std::exception&) {
       c.participants.push_back({person, NAN});
@@ -207,6 +219,8 @@ json condition_json(const ConditionSummary& c) {
           {"threshold", number_or_null(c.threshold)},
           {"threshold_ci", json::array({c.threshold_ci[0], c.threshold_ci[1]})},
           {"n_trials", c.n_trials},
+          {"catch_trials", c.catch_trials},
+          {"false_alarm_rate", number_or_null(c.false_alarm_rate)},
           {"paper", c.has_paper ? json(c.paper) : json(nullptr)},
           {"planted", c.has_planted ? json(c.planted) : json(nullptr)},
           {"sensitivity_line", {{"intercept", c.line_intercept}, {"slope", c.line_slope}}},
@@ -258,6 +272,19 @@ std::string thresholds_table(const std::vector<ConditionSummary>& rows) {
     const std::string paper = c.has_paper ? std::to_string(c.paper).substr(0, 7) + " " + c.unit : "-";
     md += format("| %s | %s | %.3f %s | [%.3f, %.3f] | %d | %s |\n", c.id.c_str(), c.render.c_str(), c.threshold, c.unit.c_str(),
                  c.threshold_ci[0], c.threshold_ci[1], c.n_trials, paper.c_str());
+  }
+  return md;
+}
+
+// Yes/no: each render mode's catch trials and false-alarm rate (every condition of a mode shares them).
+std::string false_alarm_table(const std::vector<ConditionSummary>& rows) {
+  std::string md;
+  std::vector<std::string> seen;
+  for (const auto& c : rows) {
+    if (c.catch_trials == 0 || std::find(seen.begin(), seen.end(), c.render) != seen.end()) continue;
+    seen.push_back(c.render);
+    if (md.empty()) md = "\n## False alarms (catch trials, by render mode)\n\n| render | catch trials | false-alarm rate |\n|---|---|---|\n";
+    md += format("| %s | %d | %.3f |\n", c.render.c_str(), c.catch_trials, c.false_alarm_rate);
   }
   return md;
 }
@@ -384,7 +411,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   std::ostringstream md;
   md << "# " << config.name << ": thresholds at d' = " << o.target_dprime << "\n\n";
   md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
-  md << thresholds_table(rows) << sensitivity_table(rows, config) << composite_table(rows) << participants_table(rows, people) << left_out_section(result.left_out);
+  md << thresholds_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << left_out_section(result.left_out);
   md << "\n![fits](fits.png)\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";
   core::write_file_atomically(out / "report.md", md.str());
   return result;

@@ -1,5 +1,6 @@
 #include "ballistic/experiment/session.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cmath>
@@ -171,6 +172,15 @@ Schedule make_schedule(const StudyConfig& c, std::uint64_t participant) {
   return s;
 }
 
+// A catch trial's render mode: the one the conditions use, or, when they use both, either at
+// random (a draw only then, so single-mode studies keep their trial sequences).
+Render catch_render(const StudyConfig& c, std::mt19937_64& rng) {
+  const bool human = std::any_of(c.conditions.begin(), c.conditions.end(), [](const Condition& k) { return k.render == Render::Human; });
+  const bool sphere = std::any_of(c.conditions.begin(), c.conditions.end(), [](const Condition& k) { return k.render == Render::Sphere; });
+  if (human && sphere) return core::uniform_unit(rng) < 0.5 ? Render::Human : Render::Sphere;
+  return sphere ? Render::Sphere : Render::Human;
+}
+
 // One trial as planned, before it is shown.
 struct Plan {
   Stimulus stimulus;
@@ -194,6 +204,7 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
     const bool open = schedule.staircases_open();
     if (c.task == core::Task::YesNo && core::uniform_unit(rng) < c.catch_proportion) {
       s.kind = "catch";
+      s.render = catch_render(c, rng);
       p.put_backs = schedule.catch_put_backs;
     } else {
       s.kind = "test";
@@ -212,6 +223,7 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
       }
     }
   }
+  if (s.condition) s.render = s.condition->render;
   s.source = static_cast<int>(core::uniform_below(rng, sources.jumps.size()));
   s.spec = s.condition && s.level > 0 ? s.condition->error_at(s.level) : stimulus::ErrorSpec::none();
   s.spec.deseam = c.deseam;
@@ -223,7 +235,7 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
 void check_replay(const logging::TrialRecord& rec, const Plan& p, const Sources& sources, const fs::path& log, int index) {
   const Stimulus& s = p.stimulus;
   if (rec.index != index || rec.kind != s.kind || rec.staircase != p.staircase || (s.kind == "test" && rec.level != s.level) ||
-      rec.source != sources.names[s.source])
+      rec.source != sources.names[s.source] || (rec.render && *rec.render != render_name(s.render)))
     throw std::runtime_error(log.string() + ":" + std::to_string(index + 1) + ": the log does not replay under this config and seed");
 }
 
@@ -252,6 +264,7 @@ logging::TrialRecord make_record(const StudyConfig& c, const Sources& sources, c
   rec.rating = a.rating;
   rec.reaction_time = a.reaction_time;
   rec.dropped_frames = a.dropped_frames;
+  rec.render = render_name(s.render);
   return rec;
 }
 

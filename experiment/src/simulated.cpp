@@ -38,8 +38,12 @@ class ModelResponder : public Responder {
   }
 
   Answer respond(const Stimulus& s, std::mt19937_64& rng) override {
-    // Catch trials go to the first condition's observer at level 0 (its false-alarm rate).
-    const std::size_t k = s.condition ? static_cast<std::size_t>(s.condition - conditions_->data()) : 0;
+    // A catch trial goes to the first condition's observer of its render mode, at level 0 (that
+    // observer's false-alarm rate).
+    std::size_t k = 0;
+    if (s.condition) k = static_cast<std::size_t>(s.condition - conditions_->data());
+    else
+      while (k + 1 < conditions_->size() && (*conditions_)[k].render != s.render) ++k;
     const Observer& o = observers_[k];
     // The models see the level, a magnitude: |E| in m/s, or |G' - core::kGravity| in m/s^2 for gravity.
     const double level = s.kind == "catch" ? 0.0 : s.level;

@@ -55,6 +55,7 @@ void for_each_field(Record& r, Visit&& visit) {
   visit("dropped_frames", r.dropped_frames);
   visit("started", r.started);
   visit("ended", r.ended);
+  visit("render", r.render);
 }
 
 // The manifest's schema, likewise.
@@ -96,6 +97,7 @@ std::string csv_field(const std::string& s) {
 std::string csv_value(const std::string& s) { return csv_field(s); }
 std::string csv_value(bool b) { return b ? "1" : "0"; }
 std::string csv_value(int i) { return std::to_string(i); }
+std::string csv_value(const std::optional<std::string>& s) { return s ? csv_field(*s) : std::string(); }
 std::string csv_value(double d) {
   std::ostringstream out;
   out.precision(17);
@@ -107,7 +109,13 @@ std::string csv_value(double d) {
 
 std::string to_json_line(const TrialRecord& r) {
   json j = json::object();
-  for_each_field(r, [&](const char* key, const auto& field) { j[key] = field; });
+  for_each_field(r, [&](const char* key, const auto& field) {
+    if constexpr (requires { field.has_value(); }) {  // an unset optional is left out
+      if (field) j[key] = *field;
+    } else {
+      j[key] = field;
+    }
+  });
   return j.dump();
 }
 

@@ -71,6 +71,12 @@ TEST(Ratings, OnlyZerosAndNinesFallBackToTheClassification) {
   const RocFit r = sensitivity_from_ratings(d);
   EXPECT_FALSE(r.from_ratings);
   EXPECT_NEAR(r.d_a, dprime_yes_no(30, 40, 8, 40), 1e-12);
+  // Its standard error: Macmillan & Creelman's variance at the log-linear rates 30.5/41 and 8.5/41.
+  const auto part = [](double p, double n) {
+    const double z = ballistic::core::normal_quantile(p), phi = std::exp(-0.5 * z * z) / std::sqrt(2 * M_PI);
+    return p * (1 - p) / (n * phi * phi);
+  };
+  EXPECT_NEAR(r.d_a_se, std::sqrt(part(30.5 / 41, 40) + part(8.5 / 41, 40)), 1e-12);
 }
 
 TEST(Regression, LineThroughThePointsPlusTheOrigin) {
@@ -220,19 +226,4 @@ TEST(Ratings, FittedDprimeIsUnbiasedAndItsStandardErrorMatchesTheSpread) {
     EXPECT_NEAR(mean, dprime, 0.03);
     EXPECT_NEAR(mean_se, std::sqrt(var), 0.2 * std::sqrt(var));
   }
-}
-
-TEST(Ratings, TheFallbacksStandardErrorIsTheBinomialOne) {
-  RatingData d;
-  d.signal[0] = 30; d.signal[9] = 10;
-  d.noise[0] = 8; d.noise[9] = 32;
-  d.signal_yes = 30; d.signal_n = 40; d.noise_yes = 8; d.noise_n = 40;
-  const RocFit r = sensitivity_from_ratings(d);
-  ASSERT_FALSE(r.from_ratings);
-  // Macmillan & Creelman's variance at the log-linear rates 30.5/41 and 8.5/41.
-  const auto part = [](double p, double n) {
-    const double z = ballistic::core::normal_quantile(p), phi = std::exp(-0.5 * z * z) / std::sqrt(2 * M_PI);
-    return p * (1 - p) / (n * phi * phi);
-  };
-  EXPECT_NEAR(r.d_a_se, std::sqrt(part(30.5 / 41, 40) + part(8.5 / 41, 40)), 1e-12);
 }

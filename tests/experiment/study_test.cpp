@@ -599,3 +599,40 @@ TEST(Study, CompositeConditionsTakeTheirPartsAsWeightsOfTheLevel) {
   EXPECT_NEAR(c["composite"]["eq8"].get<double>(), h * h + v * v, 1e-9);
   EXPECT_NE(read_file(dir / "report" / "report.md").find("eq. 8"), std::string::npos);
 }
+
+// Issue 11, Done 5: a yes/no study with a sphere condition has sphere catch trials, answered by
+// an observer of that render mode, and the report gives each mode's false-alarm rate.
+TEST(Study, EachRenderModeHasItsOwnCatchTrialsAndFalseAlarmRate) {
+  const fs::path dir = scratch("sphereyn");
+  ASSERT_EQ(run("simulate " + quoted(kConfigs / "sphere_yesno.toml") + " --participants 3 --out " + quoted(dir / "logs")).status, 0);
+  std::map<std::string, std::pair<int, int>> catches;  // render -> (trials, "error" answers)
+  for (const char* who : {"sim-001", "sim-002", "sim-003"}) {
+    std::ifstream log(session_log(dir / "logs", "sphereyn", who));
+    for (std::string line; std::getline(log, line);) {
+      const auto t = nlohmann::json::parse(line);
+      ASSERT_TRUE(t.contains("render")) << line;
+      if (t["kind"] == "test") {
+        EXPECT_EQ(t["render"], t["condition"] == "H_sphere" ? "sphere" : "human");
+      }
+      if (t["kind"] != "catch" || t["put_back"].get<bool>()) continue;
+      auto& [n, yes] = catches[t["render"].get<std::string>()];
+      ++n;
+      yes += t["positive"].get<bool>();
+    }
+  }
+  ASSERT_EQ(catches.size(), 2u);  // both modes have noise trials
+  for (const auto& [render, counts] : catches) EXPECT_GT(counts.first, 30) << render;
+  const Outcome r = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report") + " --bootstrap 20");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_file(dir / "report" / "report.json"));
+  for (const auto& c : j["conditions"]) {
+    const std::string render = c["render"];
+    const auto [n, yes] = catches[render];
+    EXPECT_EQ(c["catch_trials"], n) << render;
+    EXPECT_NEAR(c["false_alarm_rate"].get<double>(), static_cast<double>(yes) / n, 1e-12) << render;
+    // The observers' own rates, 1 - Phi(c): 0.309 (c = 0.5) and 0.115 (c = 1.2), within 3.5 SE.
+    const double p = render == "sphere" ? 0.1151 : 0.3085;
+    EXPECT_NEAR(c["false_alarm_rate"].get<double>(), p, 3.5 * std::sqrt(p * (1 - p) / n)) << render;
+  }
+  EXPECT_NE(read_file(dir / "report" / "report.md").find("## False alarms (catch trials, by render mode)"), std::string::npos);
+}

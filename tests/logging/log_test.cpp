@@ -39,6 +39,7 @@ TrialRecord sample_record() {
   r.dropped_frames = 1;
   r.started = 12.5;
   r.ended = 15.25;
+  r.render = "sphere";
   return r;
 }
 
@@ -64,7 +65,7 @@ TEST(TrialRecord, EveryFieldSurvivesAJsonLine) {
   EXPECT_EQ(back.put_back, true);
   EXPECT_EQ(back.rating, 7);
   const nlohmann::json j = nlohmann::json::parse(to_json_line(r));
-  EXPECT_EQ(j.size(), 21u);
+  EXPECT_EQ(j.size(), 22u);
   nlohmann::json missing = j;
   missing.erase("reaction_time");
   try {
@@ -89,7 +90,7 @@ TEST(TrialsCsv, PythonsCsvModuleReadsBackTheSameFields) {
   const nlohmann::json rows = nlohmann::json::parse(out);
   ASSERT_EQ(rows.size(), 2u);
   const nlohmann::json& row = rows[0];
-  EXPECT_EQ(row.size(), 24u);  // study, participant, session and the record's 21 fields
+  EXPECT_EQ(row.size(), 25u);  // study, participant, session and the record's 22 fields
   EXPECT_EQ(row["participant"], "p, \"one\"");
   EXPECT_EQ(row["source"], r.source);
   EXPECT_EQ(row["condition"], "H_accel");
@@ -99,6 +100,13 @@ TEST(TrialsCsv, PythonsCsvModuleReadsBackTheSameFields) {
   EXPECT_EQ(row["rating"], "7");
   EXPECT_EQ(rows[1]["participant"], "p2");
   EXPECT_EQ(rows[1]["source"], "");
+  EXPECT_EQ(row["render"], "sphere");
+  EXPECT_EQ(rows[1]["render"], "");  // not recorded
+  // A line from before the field reads with it unset; one written without it leaves it out.
+  const std::string line = to_json_line(TrialRecord{});
+  EXPECT_EQ(line.find("render"), std::string::npos);
+  EXPECT_FALSE(from_json_line(line).render.has_value());
+  EXPECT_EQ(from_json_line(to_json_line(r)).render, std::optional<std::string>("sphere"));
   fs::remove_all(dir);
 }
 

@@ -27,6 +27,7 @@ class ConfigError : public std::runtime_error {
 };
 
 enum class Render { Human, Sphere };
+inline const char* render_name(Render r) { return r == Render::Sphere ? "sphere" : "human"; }
 
 struct Condition {
   std::string id;

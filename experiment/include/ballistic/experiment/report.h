@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -45,6 +46,10 @@ struct ConditionSummary {
   double planted = 0;                   // the paper observer's d' = target point (simulations)
   bool has_planted = false;
   double line_intercept = 0, line_slope = 0;  // Table 1-like: d' on |E| through the origin
+  // Yes/no: the catch trials of the condition's render mode (its noise trials, shared by every
+  // condition drawn the same way) and the share answered "error"; NaN without any.
+  int catch_trials = 0;
+  double false_alarm_rate = NAN;
   std::vector<std::pair<std::string, double>> participants;  // per-participant thresholds
   // Composite conditions: the threshold's horizontal and vertical parts (m/s) and the metric's
   // eq. 8 for them (1 would put the threshold on the metric's boundary).

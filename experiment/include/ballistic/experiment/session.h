@@ -34,6 +34,9 @@ struct Stimulus {
   int source = 0;
   std::string kind;                      // test, catch, training
   int interval_with_error = 0;           // 2AFC: 1 or 2
+  // How it is drawn: its condition's mode; a catch trial, one of the modes the conditions use
+  // (drawn at random when they use both), so each mode has its own noise trials.
+  Render render = Render::Human;
   const stimulus::Motion* modified = nullptr;      // the motion with the error (the unchanged one for catch trials)
   const stimulus::Motion* unchanged = nullptr;     // the source motion
 };

@@ -40,6 +40,9 @@ struct TrialRecord {
   double reaction_time = 0;  // s from stimulus offset
   int dropped_frames = 0;
   double started = 0, ended = 0;  // s since the session began
+  // How the motion was drawn: "human" or "sphere". Unset in logs written before it was recorded,
+  // whose every trial was drawn as its condition says (catch trials as the character).
+  std::optional<std::string> render;
 };
 
 std::string to_json_line(const TrialRecord& r);  // no newline, no checksum
