@@ -307,7 +307,11 @@ bool settle(const StudyConfig& c, Schedule& schedule, const Plan& p, const loggi
   const Stimulus& s = p.stimulus;
   if (s.kind == "catch") {
     schedule.catch_put_backs = rec.put_back ? schedule.catch_put_backs + 1 : 0;
-    if (schedule.interleaver && !rec.put_back) schedule.interleaver->observe(0.0, rec.positive);
+    // A catch trial is a noise trial of the conditions drawn as it was.
+    if (schedule.interleaver && !rec.put_back)
+      schedule.interleaver->observe(0.0, rec.positive, [&](int slot) {
+        return c.conditions[schedule.slots[slot].condition].render == s.render;
+      });
     return false;
   }
   if (rec.put_back) {

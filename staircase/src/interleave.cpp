@@ -65,9 +65,10 @@ void Interleaver::respond(bool positive) {
   pending_.reset();
 }
 
-void Interleaver::observe(double level, bool positive) {
+void Interleaver::observe(double level, bool positive, const std::function<bool(int)>& to) {
   if (pending_) throw std::logic_error("interleaver: observe() while a pick is pending");
-  for (Controller& c : controllers_) c.observe(level, positive);
+  for (std::size_t i = 0; i < controllers_.size(); ++i)
+    if (!to || to(static_cast<int>(i))) controllers_[i].observe(level, positive);
 }
 
 void Interleaver::put_back() {

@@ -184,3 +184,21 @@ TEST(Interleave, StaircasesAndQuestPlusShareOneSchedule) {
   ASSERT_TRUE(fresh.next());
   EXPECT_THROW(fresh.observe(0.0, true), std::logic_error);  // a pick is pending
 }
+
+// A catch trial of one render mode reaches only the controllers of that mode's conditions.
+TEST(Interleave, AnObservationCanGoToSomeControllersOnly) {
+  QuestPlusConfig q;
+  q.stimuli = linear_grid(0.05, 1.5, 30);
+  q.threshold.values = linear_grid(0.1, 1.2, 12);
+  q.slope.values = {1.0, 2.0};
+  q.guess.values = {0.1, 0.3};
+  q.lapse.values = {0.02};
+  q.max_trials = 25;
+  Interleaver it({QuestPlus(q), QuestPlus(q)}, Order::Random, 5);
+  it.observe(0.0, true, [](int controller) { return controller == 1; });
+  EXPECT_TRUE(it.controllers()[0].quest_plus()->history().empty());
+  ASSERT_EQ(it.controllers()[1].quest_plus()->history().size(), 1u);
+  it.observe(0.0, false);  // no filter: every one
+  EXPECT_EQ(it.controllers()[0].quest_plus()->history().size(), 1u);
+  EXPECT_EQ(it.controllers()[1].quest_plus()->history().size(), 2u);
+}

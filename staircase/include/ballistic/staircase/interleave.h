@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <random>
 #include <string>
@@ -36,8 +37,9 @@ class Interleaver {
   // controller comes back at the end of the current round.
   void put_back();
   // A response no controller asked for (a yes/no catch trial at level 0), handed to every
-  // controller (Controller::observe). Throws std::logic_error while a pick is pending.
-  void observe(double level, bool positive);
+  // controller (Controller::observe), or only to those for which `to(index)` is true. Throws
+  // std::logic_error while a pick is pending.
+  void observe(double level, bool positive, const std::function<bool(int)>& to = {});
 
   // Takes a controller out of the schedule for good (its condition has converged, say).
   void retire(int controller);
