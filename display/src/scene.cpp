@@ -28,21 +28,26 @@ glm::dvec2 Camera::project(const glm::dvec3& p, int width, int height) const {
   return {(ndc.x * 0.5 + 0.5) * width, (1.0 - (ndc.y * 0.5 + 0.5)) * height};
 }
 
-void Track::pose_at(double t, std::span<glm::dvec3> out, glm::dvec3& com_out) const {
+namespace {
+// The frames either side of time t (s) in a track of `frames` frames, and the weight of the later.
+struct Between { int i0, i1; double w; };
+Between between(double t, double frame_time, int frames) {
   const double s = std::clamp(t / frame_time, 0.0, static_cast<double>(frames - 1));
   const int i0 = std::min(static_cast<int>(s), frames - 1);
-  const int i1 = std::min(i0 + 1, frames - 1);
-  const double w = s - i0;
+  return {i0, std::min(i0 + 1, frames - 1), s - i0};
+}
+}  // namespace
+
+void Track::pose_at(double t, std::span<glm::dvec3> out, glm::dvec3& com_out) const {
+  const auto [i0, i1, w] = between(t, frame_time, frames);
   for (int j = 0; j < joints; ++j)
     out[j] = positions[i0 * joints + j] + w * (positions[i1 * joints + j] - positions[i0 * joints + j]);
   com_out = com[i0] + w * (com[i1] - com[i0]);
 }
 
 glm::dvec3 Track::sphere_at(double t) const {
-  const double s = std::clamp(t / frame_time, 0.0, static_cast<double>(frames - 1));
-  const int i0 = std::min(static_cast<int>(s), frames - 1);
-  const int i1 = std::min(i0 + 1, frames - 1);
-  return sphere[i0] + (s - i0) * (sphere[i1] - sphere[i0]);
+  const auto [i0, i1, w] = between(t, frame_time, frames);
+  return sphere[i0] + w * (sphere[i1] - sphere[i0]);
 }
 
 namespace {

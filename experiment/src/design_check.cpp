@@ -11,6 +11,7 @@
 
 #include "ballistic/core/random.h"
 #include "ballistic/experiment/report.h"
+#include "formatting.h"
 
 namespace ballistic::experiment {
 namespace fs = std::filesystem;
@@ -43,12 +44,6 @@ std::vector<ConditionSummary> one_study(StudyConfig config, const Sources& sourc
   ro.seed = config.seed;
   ro.threads = 1;
   return summarise_study(dir, ro).conditions;
-}
-
-std::string format(const char* fmt, double a, double b) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, fmt, a, b);
-  return buf;
 }
 
 // One condition over every study, against the config's tolerances.

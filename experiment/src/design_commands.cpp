@@ -9,11 +9,11 @@
 
 #include "ballistic/experiment/commands.h"
 #include "ballistic/experiment/design_check.h"
+#include "formatting.h"
 
 namespace ballistic::experiment {
 namespace {
 
-nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 nlohmann::json check_json(const DesignCheck& d) {
   nlohmann::json conditions = nlohmann::json::array();

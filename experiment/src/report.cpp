@@ -17,6 +17,7 @@
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
 #include "drawing.h"
+#include "formatting.h"
 
 namespace ballistic::experiment {
 namespace {
@@ -107,16 +108,21 @@ analysis::Data data_for(const Trials& trials, const Condition& k, bool yes_no) {
   return analysis::Data::trials(level, resp);
 }
 
+// The catch trials that count for condition k (those of its render mode) and their "error" answers.
+struct NoiseTrials { int trials = 0, false_alarms = 0; };
+NoiseTrials noise_trials(const Trials& all, const Condition& k) {
+  NoiseTrials n;
+  for (const auto* t : all)
+    if (!t->put_back && t->kind == "catch" && same_noise(*t, k)) { ++n.trials; n.false_alarms += t->positive; }
+  return n;
+}
+
 // Table 1's form: d' in three bins of level (terciles of the tested levels), regressed through
 // the origin; false alarms from the catch trials (yes/no).
-void add_sensitivity_line(const Trials& all, const Condition& k, bool yes_no, ConditionSummary& c) {
+void add_sensitivity_line(const Trials& all, const Condition& k, bool yes_no, const NoiseTrials& noise, ConditionSummary& c) {
   std::vector<std::pair<double, bool>> tests;
-  double fa = 0, noise = 0;
-  for (const auto* t : all) {
-    if (t->put_back) continue;
-    if (t->kind == "test" && t->condition == k.id) tests.push_back({t->level, t->positive});
-    if (t->kind == "catch" && same_noise(*t, k)) { noise += 1; fa += t->positive; }
-  }
+  for (const auto* t : all)
+    if (!t->put_back && t->kind == "test" && t->condition == k.id) tests.push_back({t->level, t->positive});
   std::sort(tests.begin(), tests.end());
   std::vector<double> e, dp;
   for (int bin = 0; bin < 3 && tests.size() >= 9; ++bin) {
@@ -125,7 +131,7 @@ void add_sensitivity_line(const Trials& all, const Condition& k, bool yes_no, Co
     for (std::size_t i = a; i < z; ++i) { sum += tests[i].first; hits += tests[i].second; }
     const double n = static_cast<double>(z - a);
     e.push_back(sum / n);
-    dp.push_back(yes_no ? analysis::dprime_yes_no(hits, n, fa, std::max(noise, 1.0))
+    dp.push_back(yes_no ? analysis::dprime_yes_no(hits, n, noise.false_alarms, std::max(noise.trials, 1))
                         : analysis::dprime_2afc(std::clamp((hits + 0.5) / (n + 1), 0.01, 0.99)));
   }
   if (e.empty()) return;
@@ -153,7 +159,8 @@ Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
 }
 
 // The pooled fit of one condition with its bootstrap interval; its plot panel, if it fits.
-std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition& k, const Fitting& f, ConditionSummary& c) {
+std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition& k, const Fitting& f, const NoiseTrials& noise,
+                                              ConditionSummary& c) {
   const analysis::Data d = data_for(all, k, f.yes_no);
   for (const auto* t : all) c.n_trials += t->kind == "test" && t->condition == k.id && !t->put_back;
   try {
@@ -164,7 +171,7 @@ std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition
     c.threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
     analysis::Panel p = analysis::psychometric_panel(d, fit, b.threshold, b.threshold_ci, "|error| (" + c.unit + ")");
     p.title = k.id + ": " + p.title;
-    add_sensitivity_line(all, k, f.yes_no, c);
+    add_sensitivity_line(all, k, f.yes_no, noise, c);
     return p;
   } catch (const std::exception&) {
     c.threshold = NAN;
@@ -181,13 +188,10 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
                                                              : (k.sign > 0 ? "acceleration" : "deceleration");
   c.render = k.render == Render::Sphere ? "sphere" : "human";
   c.unit = k.unit();
-  if (auto panel = add_pooled_fit(trials.all, k, f, c)) panels.push_back(std::move(*panel));
-  if (f.yes_no) {
-    int fa = 0;
-    for (const auto* t : trials.all)
-      if (!t->put_back && t->kind == "catch" && same_noise(*t, k)) { ++c.catch_trials; fa += t->positive; }
-    if (c.catch_trials > 0) c.false_alarm_rate = static_cast<double>(fa) / c.catch_trials;
-  }
+  const NoiseTrials noise = noise_trials(trials.all, k);  // none in 2AFC
+  if (auto panel = add_pooled_fit(trials.all, k, f, noise, c)) panels.push_back(std::move(*panel));
+  c.catch_trials = noise.trials;
+  if (noise.trials > 0) c.false_alarm_rate = static_cast<double>(noise.false_alarms) / noise.trials;
   if (k.variety == stimulus::ErrorVariety::Composite && std::isfinite(c.threshold)) {
     const double h = c.threshold * k.composite_horizontal, v = c.threshold * k.composite_vertical;
     c.composite = ConditionSummary::Composite{h, v, analysis::composite_error(h, v)};
@@ -206,7 +210,6 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
   return c;
 }
 
-json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 json condition_json(const ConditionSummary& c) {
   json pj = json::array();
@@ -260,11 +263,6 @@ std::vector<analysis::Panel> track_panels(const Session& s) {
   return panels;
 }
 
-std::string format(const char* fmt, auto... args) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, fmt, args...);
-  return buf;
-}
 
 std::string thresholds_table(const std::vector<ConditionSummary>& rows) {
   std::string md = "## Thresholds (Table 2's terms)\n\n| condition | render | threshold | 95 % interval | trials | paper (Table 2) |\n|---|---|---|---|---|---|\n";

@@ -1,0 +1,22 @@
+// Small helpers the experiment module's reports and checks share (private to the module).
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace ballistic::experiment {
+
+// printf-style formatting into a string (at most 255 characters).
+inline std::string format(const char* fmt, auto... args) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  return buf;
+}
+
+// A number for JSON, or null when it is not finite (JSON has no NaN).
+inline nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+}  // namespace ballistic::experiment
