@@ -3,6 +3,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET GLOBAL epoxy)  # GLOBAL: the display tests use it too
 # Debian's OpenImageIO CMake config names a missing opencv4 folder; its pkg-config module works.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)  # the window's X error handler
 
 ballistic_add_module(display
   SOURCES
@@ -14,4 +15,4 @@ ballistic_add_module(display
     src/offscreen.cpp
     src/screens.cpp
   PUBLIC ballistic::core ballistic::stimulus glm::glm
-  PRIVATE glfw PkgConfig::EPOXY PkgConfig::OIIO)
+  PRIVATE glfw PkgConfig::EPOXY PkgConfig::OIIO PkgConfig::X11)

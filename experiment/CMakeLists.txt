@@ -19,6 +19,7 @@ ballistic_add_module(experiment
     src/design_commands.cpp
     src/design_check.cpp
     src/config.cpp
+    src/participant_texts.cpp
     src/session.cpp
     src/simulated.cpp
     src/report.cpp

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkgconf git ccache python3
   clang libclang-rt-14-dev
   libglm-dev libeigen3-dev libceres-dev
-  libglfw3-dev libepoxy-dev libopenimageio-dev fonts-dejavu-core
+  libglfw3-dev libx11-dev libepoxy-dev libopenimageio-dev fonts-dejavu-core
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth xdotool

@@ -68,6 +68,12 @@ add_test(NAME Screens.EveryParticipantScreenAsAPng
 set_tests_properties(Screens.EveryParticipantScreenAsAPng PROPERTIES
                      ENVIRONMENT "BALLISTIC_EXE=$<TARGET_FILE:ballistic>;ASAN_OPTIONS=detect_leaks=0")
 
+# A person's sessions driven by xdotool: answer schemes, keys, pauses, quitting, a destroyed window.
+add_test(NAME Human.SessionKeysEndInTheLog
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/human_session_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Human.SessionKeysEndInTheLog PROPERTIES RUN_SERIAL TRUE TIMEOUT 900
+                     ENVIRONMENT "BALLISTIC_EXE=$<TARGET_FILE:ballistic>;ASAN_OPTIONS=detect_leaks=0")
+
 # The installed package: cmake --install into a temporary prefix, examples/consumer built against
 # it with find_package alone, pkg-config, the installed program. Not in the sanitizer build (its
 # libraries would need the sanitizers in every consumer).

@@ -52,6 +52,14 @@ void Keyboard::clear() {
   queues()[window_.handle()].clear();
 }
 
+std::vector<KeyPress> Keyboard::drain() {
+  window_.poll();
+  auto& q = queues()[window_.handle()];
+  std::vector<KeyPress> out(q.begin(), q.end());
+  q.clear();
+  return out;
+}
+
 std::optional<KeyPress> Keyboard::wait(const std::vector<int>& keys, double timeout) {
   const double until = timeout < 0 ? -1.0 : glfwGetTime() + timeout;
   auto& q = queues()[window_.handle()];
@@ -61,7 +69,7 @@ std::optional<KeyPress> Keyboard::wait(const std::vector<int>& keys, double time
       q.pop_front();
       if (keys.empty() || k.key == GLFW_KEY_ESCAPE || std::find(keys.begin(), keys.end(), k.key) != keys.end()) return k;
     }
-    if (window_.should_close()) return KeyPress{GLFW_KEY_ESCAPE, glfwGetTime()};
+    if (window_.should_close()) return std::nullopt;
     const double left = until < 0 ? 0.05 : std::min(0.05, until - glfwGetTime());
     if (until >= 0 && left <= 0) return std::nullopt;
     glfwWaitEventsTimeout(left);
@@ -74,6 +82,8 @@ Image text_screen_image(int width, int height, const std::vector<std::string>& l
   OIIO::ImageBufAlgo::fill(img, background);
   const float white[3] = {1, 1, 1};
   // Smaller type for a narrow screen: the widest line fits in 90 % of the width.
+  // ... and all lines fit in 90 % of the height.
+  while (font_size > 8 && static_cast<int>(lines.size()) * font_size * 3 / 2 > 0.9 * height) font_size = font_size * 9 / 10;
   for (const std::string& line : lines)
     while (font_size > 8) {
       const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(line, font_size, "DejaVuSans");
@@ -123,32 +133,14 @@ void TextScreen::show() {
   window_.poll();
 }
 
-std::vector<std::string> fixation_screen() { return {"+"}; }
-
-std::vector<std::string> yes_no_prompt() {
-  return {"Was there an error in that jump?", "E = error      N = no error"};
-}
-
-std::vector<std::string> instructions_screen(bool two_interval) {
-  return {"You will see animated jumps made from motion capture.",
-          two_interval ? "Each trial shows two jumps; one of them has an error." : "Some of them have errors in their flight.",
-          "Press any key to begin."};
-}
-
-std::vector<std::string> rating_prompt() {
-  return {"How sure are you?", "0 = sure there was an error  ...  9 = sure there was none"};
-}
-
-std::vector<std::string> break_screen(int block) { return {"Break " + std::to_string(block), "Press any key to go on."}; }
-
-std::vector<std::string> end_screen() { return {"That is the end. Thank you!"}; }
-
-std::vector<std::string> two_interval_prompt() {
-  return {"Which jump had the error?", "1 = the first      2 = the second"};
-}
-
-std::vector<std::string> pause_prompt() {
-  return {"Paused", "Q = quit (your answers so far are saved)", "any other key = go on"};
+std::string key_name(int key) {
+  if (key >= GLFW_KEY_A && key <= GLFW_KEY_Z) return std::string(1, static_cast<char>('A' + (key - GLFW_KEY_A)));
+  if (key >= GLFW_KEY_0 && key <= GLFW_KEY_9) return std::string(1, static_cast<char>('0' + (key - GLFW_KEY_0)));
+  if (key >= GLFW_KEY_KP_0 && key <= GLFW_KEY_KP_9) return "KP_" + std::to_string(key - GLFW_KEY_KP_0);
+  if (key == GLFW_KEY_ESCAPE) return "Escape";
+  if (key == GLFW_KEY_SPACE) return "Space";
+  if (key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) return "Enter";
+  return "key" + std::to_string(key);
 }
 
 }  // namespace ballistic::display

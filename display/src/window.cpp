@@ -2,9 +2,14 @@
 
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
+#include <X11/Xlib.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <mutex>
+
+// GLFW's X11 native access (glfw3native.h would need the Xrandr headers for this one line).
+extern "C" Display* glfwGetX11Display(void);
 
 namespace ballistic::display {
 namespace {
@@ -18,6 +23,33 @@ bool ensure_glfw() {
     if (ok) std::atexit(glfwTerminate);
   });
   return ok;
+}
+
+// A window the window system destroyed (not asked to close: destroyed, as `xdotool windowclose`
+// or a crashed window manager does) makes every later request on it fail with BadWindow,
+// BadDrawable or a GLX error, and Xlib's default handler ends the process. This handler notes it instead; the
+// window then reads as closed, so the session quits cleanly with its data.
+std::atomic<bool> window_lost{false};
+XErrorHandler previous_handler = nullptr;
+int glx_opcode = -1;  // GLX's requests (GLXBadWindow, GLXBadDrawable when the window went)
+
+int on_x_error(Display* display, XErrorEvent* e) {
+  if (e->error_code == BadWindow || e->error_code == BadDrawable || e->request_code == glx_opcode) {
+    window_lost = true;
+    return 0;
+  }
+  return previous_handler ? previous_handler(display, e) : 0;
+}
+
+// GLFW restores Xlib's default handler after its own requests that may fail (window creation),
+// so this is installed after each window is made.
+void install_x_error_handler() {
+  Display* display = glfwGetX11Display();
+  if (!display) return;  // not on X11
+  int event = 0, error = 0;
+  if (glx_opcode < 0 && !XQueryExtension(display, "GLX", &glx_opcode, &event, &error)) glx_opcode = -1;
+  const XErrorHandler old = XSetErrorHandler(on_x_error);
+  if (old != on_x_error) previous_handler = old;
 }
 }  // namespace
 
@@ -42,6 +74,7 @@ Window::Window(const WindowOptions& o) {
   if (!window_) throw DisplayError("cannot open an OpenGL 3.3 core window");
   glfwMakeContextCurrent(window_);
   glfwSwapInterval(1);
+  install_x_error_handler();
 }
 
 void Window::make_current() { glfwMakeContextCurrent(window_); }
@@ -60,8 +93,13 @@ double Window::refresh_rate() const {
   return mode && mode->refreshRate > 0 ? mode->refreshRate : 60.0;
 }
 
-void Window::swap() { glfwSwapBuffers(window_); }
+void Window::swap() {
+  if (!window_lost) glfwSwapBuffers(window_);
+}
 void Window::poll() { glfwPollEvents(); }
-bool Window::should_close() const { return glfwWindowShouldClose(window_); }
+bool Window::should_close() const { return window_lost || glfwWindowShouldClose(window_); }
+void Window::set_title(const std::string& title) {
+  if (!window_lost) glfwSetWindowTitle(window_, title.c_str());
+}
 
 }  // namespace ballistic::display

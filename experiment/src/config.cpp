@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "ballistic/core/constants.h"
+#include "ballistic/experiment/participant_texts.h"
 #include "ballistic/logging/log.h"
 #include "ballistic/staircase/observer.h"
 
@@ -191,9 +192,19 @@ void read_study(const Reader& r, const toml::table& root, StudyConfig& c) {
 void read_task(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::table* t = r.table(root, "task", "");
   if (!t) return;
-  r.only(*t, "task", {"kind", "rating", "catch_proportion"});
+  if (const toml::node* old = t->get("rating"))
+    r.fail(*old, "task.rating", "replaced by response = \"rating\" (the paper's one 0-9 scale) or \"yesno+confidence\" (E/N, then how sure)");
+  r.only(*t, "task", {"kind", "response", "min_rt", "reject_fast", "catch_proportion"});
   c.task = core::parse_task(r.string(*t, "kind", "task.", std::string(core::task_name(c.task)), {"yesno", "2afc"}));
-  c.rating = r.boolean(*t, "rating", "task.", c.rating);
+  if (c.task == core::Task::TwoInterval) {
+    c.response = ResponseScheme::TwoInterval;
+    r.string(*t, "response", "task.", "2afc", {"2afc"});
+  } else {
+    const std::string scheme = r.string(*t, "response", "task.", "yesno", {"yesno", "rating", "yesno+confidence"});
+    c.response = scheme == "rating" ? ResponseScheme::Rating : scheme == "yesno+confidence" ? ResponseScheme::YesNoConfidence : ResponseScheme::YesNo;
+  }
+  c.min_rt = r.number(*t, "min_rt", "task.", c.min_rt, 0.0, 10.0);
+  c.reject_fast = r.boolean(*t, "reject_fast", "task.", c.reject_fast);
   c.catch_proportion = r.number(*t, "catch_proportion", "task.", c.task == core::Task::YesNo ? c.catch_proportion : 0.0, 0.0, 0.9);
   if (c.task == core::Task::TwoInterval && c.catch_proportion > 0) r.fail(*t, "task.catch_proportion", "two-interval tasks have no catch trials");
   if (c.task == core::Task::YesNo && c.catch_proportion <= 0) r.fail(*t, "task.catch_proportion", "yes/no needs catch trials for the false-alarm rate");
@@ -374,7 +385,8 @@ void read_conditions(const Reader& r, const toml::table& root, StudyConfig& c) {
 
 void read_training_and_breaks(const Reader& r, const toml::table& root, StudyConfig& c) {
   if (const toml::table* t = r.table(root, "training", "")) {
-    r.only(*t, "training", {"trials", "error_fraction"});
+    r.only(*t, "training", {"trials", "error_fraction", "feedback"});
+    c.training_feedback = r.boolean(*t, "feedback", "training.", c.training_feedback);
     c.training_trials = r.integer(*t, "trials", "training.", c.training_trials, 0, 1000);
     c.training_error_fraction = r.number(*t, "error_fraction", "training.", c.training_error_fraction, 0.0, 1.0);
   }
@@ -401,6 +413,34 @@ void read_display(const Reader& r, const toml::table& root, StudyConfig& c) {
   c.sphere_radius = r.number(*t, "sphere_radius", "display.", c.sphere_radius, 0.01, 1.0);
   c.repeat_dropped = r.boolean(*t, "repeat_dropped", "display.", c.repeat_dropped);
   c.max_put_backs = r.integer(*t, "max_put_backs", "display.", c.max_put_backs, 0, 100);
+}
+
+// [instructions]: each key a screen's text, a string or a list of lines.
+void read_instructions(const Reader& r, const toml::table& root, StudyConfig& c) {
+  const toml::table* t = r.table(root, "instructions", "");
+  if (!t) return;
+  for (const auto& [key, node] : *t) {
+    const std::string name(key.str());
+    const std::vector<std::string>& names = participant_text_names();
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      std::string list;
+      for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+      r.fail(node, "instructions." + name, "unknown screen (the screens are " + list + ")");
+    }
+    std::vector<std::string> lines;
+    if (auto s = node.value_exact<std::string>()) lines.push_back(*s);
+    else if (const toml::array* a = node.as_array()) {
+      for (const toml::node& e : *a) {
+        auto s = e.value_exact<std::string>();
+        if (!s) r.fail(e, "instructions." + name, "must hold strings (one per line)");
+        lines.push_back(*s);
+      }
+    } else {
+      r.fail(node, "instructions." + name, "must be a string or a list of lines");
+    }
+    if (lines.empty() || lines.size() > 16) r.fail(node, "instructions." + name, "must have 1 to 16 lines");
+    c.instructions[name] = std::move(lines);
+  }
 }
 
 // [check]: check-design's tolerances.
@@ -482,7 +522,7 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   c.path = path;
   c.text = text;
   r.only(root, "", {"study", "task", "motions", "condition", "staircase_order", "training", "breaks", "display", "simulation", "analysis",
-                    "check"});
+                    "check", "instructions"});
   read_study(r, root, c);
   read_task(r, root, c);
   read_motions(r, root, path, c);
@@ -493,6 +533,7 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   read_training_and_breaks(r, root, c);
   read_display(r, root, c);
   read_check(r, root, c);
+  read_instructions(r, root, c);
   return c;
 }
 
@@ -503,6 +544,16 @@ StudyConfig load_config(const std::filesystem::path& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_config(ss.str(), path);
+}
+
+const char* response_scheme_name(ResponseScheme s) {
+  switch (s) {
+    case ResponseScheme::Rating: return "rating";
+    case ResponseScheme::YesNoConfidence: return "yesno+confidence";
+    case ResponseScheme::TwoInterval: return "2afc";
+    case ResponseScheme::YesNo: break;
+  }
+  return "yesno";
 }
 
 }  // namespace ballistic::experiment

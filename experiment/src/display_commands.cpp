@@ -62,7 +62,7 @@ void add_display_commands(CLI::App& app) {
       stimulus::ErrorSpec spec = c.conditions.front().error_at(c.conditions.front().training_level());
       spec.deseam = c.deseam;
       const double time = source.flight.start_frame * source.motion.frame_time + 0.1;
-      drawing().participant_screens(c, stimulus::apply_error(source, spec), time, a->out);
+      drawing().participant_screens(c, participant_texts(c), stimulus::apply_error(source, spec), time, a->out);
     });
   }
 }

@@ -11,6 +11,7 @@
 
 #include "ballistic/analysis/plot.h"
 #include "ballistic/experiment/config.h"
+#include "ballistic/experiment/participant_texts.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/stimulus/motion.h"
 
@@ -33,18 +34,20 @@ struct Drawing {
   void (*render)(const stimulus::Motion& motion, const RenderRequest& request) = nullptr;
   // The play command's work: the motion in a window at 30 Hz, once or until the window closes.
   void (*play)(const stimulus::Motion& motion, bool sphere, bool loop) = nullptr;
-  // A person at the display: opens the study's window, shows the instructions and waits for a
-  // key; each respond() then shows fixation, the jump (or the two intervals) and the prompt.
-  std::unique_ptr<Responder> (*human_responder)(const StudyConfig& config) = nullptr;
-  // The screens a participant meets in `run`, one PNG each into the folder `out` (which
-  // exists), in the order met: the instructions, fixation, `jump` at `time` s as the study shows
-  // it (blur, anti-aliasing, shadows; and as a sphere if a condition uses one), the prompts
-  // (yes/no, rating, 2AFC), a break, the pause, the end. Prints each path written.
-  void (*participant_screens)(const StudyConfig& config, const stimulus::Motion& jump, double time,
-                              const std::filesystem::path& out) = nullptr;
+  // A person at the display (make_human_responder in human.h): opens the study's window and
+  // shows `texts`.
+  std::unique_ptr<Responder> (*human_responder)(const StudyConfig& config, const ParticipantTexts& texts) = nullptr;
+  // The screens a participant of the study meets in `run`, one PNG each into the folder `out`
+  // (which exists), in the order met: the welcome, practice and its end (when the study has
+  // practice), fixation, `jump` at `time` s as the study shows it (blur, anti-aliasing, shadows;
+  // and as a sphere if a condition uses one), the answer prompt of the study's scheme, the
+  // confidence prompts (yesno+confidence), practice feedback (when asked for), a break, the
+  // pause, the quit question, the end. Prints each path written.
+  void (*participant_screens)(const StudyConfig& config, const ParticipantTexts& texts, const stimulus::Motion& jump,
+                              double time, const std::filesystem::path& out) = nullptr;
 };
 
-inline constexpr int kDrawingAbi = 2;
+inline constexpr int kDrawingAbi = 3;
 
 // The drawing library, loaded on the first call. Throws CommandError naming where it looked
 // and why it could not be loaded.

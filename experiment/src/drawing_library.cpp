@@ -45,7 +45,8 @@ void play(const stimulus::Motion& m, bool sphere, bool loop) {
   } while (loop && !window.should_close());
 }
 
-void participant_screens(const StudyConfig& c, const stimulus::Motion& jump, double time, const std::filesystem::path& out) {
+void participant_screens(const StudyConfig& c, const ParticipantTexts& t, const stimulus::Motion& jump, double time,
+                         const std::filesystem::path& out) {
   int n = 0;
   const auto write = [&](const display::Image& img, const std::string& name) {
     char prefix[16];
@@ -57,8 +58,9 @@ void participant_screens(const StudyConfig& c, const stimulus::Motion& jump, dou
   const auto text = [&](const std::vector<std::string>& lines, const std::string& name, int font_size = 32) {
     write(display::text_screen_image(c.width, c.height, lines, font_size), name);
   };
-  text(display::instructions_screen(c.task == core::Task::TwoInterval), "instructions");
-  text(display::fixation_screen(), "fixation", 64);
+  text(t.welcome, "welcome");
+  if (c.training_trials > 0) text(t.practice, "practice");
+  text(t.fixation, "fixation", 64);
   display::SceneOptions o = scene_options(c, display::Mode::Human);
   const display::Track track = display::make_track(jump, {c.sphere_radius});
   display::Offscreen offscreen;
@@ -67,12 +69,20 @@ void participant_screens(const StudyConfig& c, const stimulus::Motion& jump, dou
     o.mode = display::Mode::Sphere;
     write(offscreen.render(track, time, c.width, c.height, o), "sphere");
   }
-  text(display::yes_no_prompt(), "prompt-yes-no");
-  text(display::rating_prompt(), "prompt-rating");
-  text(display::two_interval_prompt(), "prompt-2afc");
-  text(display::break_screen(1), "break");
-  text(display::pause_prompt(), "pause");
-  text(display::end_screen(), "end");
+  text(t.answer, "answer");
+  if (c.response == ResponseScheme::YesNoConfidence) {
+    text(t.confidence_error, "confidence-error");
+    text(t.confidence_no_error, "confidence-no-error");
+  }
+  if (c.training_trials > 0 && c.training_feedback) {
+    text(t.feedback_right, "feedback-right");
+    text(fill(t.feedback_wrong, "truth", "that jump had an error"), "feedback-wrong");
+  }
+  if (c.training_trials > 0) text(t.test, "test");
+  text(fill(t.breaks, "block", "1"), "break");
+  text(t.pause, "pause");
+  text(t.quit, "quit");
+  text(t.end, "end");
 }
 
 const Drawing kDrawing{kDrawingAbi, analysis::write_png, render, play, make_human_responder, participant_screens};

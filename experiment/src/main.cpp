@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const ballistic::experiment::SessionStopped&) {
+    return ballistic::experiment::kExitStopped;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ballistic: error: %s\n", e.what());
     return 1;

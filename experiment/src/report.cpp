@@ -336,6 +336,38 @@ void write_trials(const std::vector<Session>& sessions, const fs::path& path) {
 }
 
 
+std::vector<SessionSummary> session_summaries(const std::vector<Session>& sessions) {
+  std::vector<SessionSummary> out;
+  for (const Session& s : sessions)
+    out.push_back({s.manifest.participant, s.manifest.session, s.manifest.state,
+                   s.manifest.response_scheme.value_or(response_scheme_name(s.config.response)), count_trials(s.trials)});
+  return out;
+}
+
+json sessions_json(const std::vector<SessionSummary>& sessions) {
+  json out = json::array();
+  for (const SessionSummary& s : sessions)
+    out.push_back({{"participant", s.participant}, {"session", s.session}, {"state", s.state}, {"response_scheme", s.response_scheme},
+                   {"trials", s.counts.trials}, {"put_backs", s.counts.put_backs}, {"shown_late", s.counts.shown_late},
+                   {"fast", s.counts.fast}, {"anticipated", s.counts.anticipated}, {"reshown", s.counts.reshown}});
+  return out;
+}
+
+std::string sessions_table(const std::vector<SessionSummary>& sessions) {
+  std::string md = "\n## Sessions\n\nPut back: shown again later (late frames, or a fast answer with reject_fast). Late: counted "
+                   "although late. Fast: answered before min_rt. Anticipated: keys pressed during the stimulus. Reshown: the "
+                   "stimulus shown again after a pause.\n\n"
+                   "| participant | session | state | answers | trials | put back | late | fast | anticipated | reshown |\n"
+                   "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const SessionSummary& s : sessions) {
+    const TrialCounts& n = s.counts;
+    md += "| " + s.participant + " | " + s.session + " | " + s.state + " | " + s.response_scheme + " | " + std::to_string(n.trials) +
+          " | " + std::to_string(n.put_backs) + " | " + std::to_string(n.shown_late) + " | " + std::to_string(n.fast) + " | " +
+          std::to_string(n.anticipated) + " | " + std::to_string(n.reshown) + " |\n";
+  }
+  return md;
+}
+
 std::string left_out_section(const std::vector<LeftOut>& left_out) {
   if (left_out.empty()) return "";
   std::string md = "\n## Left out\n\nSessions the report did not use whole: unfinished ones (--include-incomplete uses them), "
@@ -369,6 +401,7 @@ Report summarise_study(const fs::path& dir, const ReportOptions& o) {
   std::vector<analysis::Panel> unused;
   const StudyTrials trials = gather(sessions);
   for (const Condition& k : config.conditions) result.conditions.push_back(summarise(trials, config, k, f, unused));
+  result.sessions = session_summaries(sessions);
   return result;
 }
 
@@ -395,6 +428,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   if (!tracks.empty()) drawing().write_plot(tracks, out / "staircases.png", 900, 320);
 
   const auto& people = trials.by_participant;
+  result.sessions = session_summaries(sessions);
   json left = json::array();
   for (const LeftOut& l : result.left_out)
     left.push_back({{"session", l.session}, {"problem", l.problem}, {"records_used", l.used}, {"left_out", l.dropped}});
@@ -404,12 +438,14 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
                     {"participants", people.size()},
                     {"sessions", sessions.size()},
                     {"conditions", conditions},
+                    {"by_session", sessions_json(result.sessions)},
                     {"left_out", left}};
   core::write_file_atomically(out / "report.json", report.dump(2) + "\n");
   std::ostringstream md;
   md << "# " << config.name << ": thresholds at d' = " << o.target_dprime << "\n\n";
   md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
-  md << thresholds_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << left_out_section(result.left_out);
+  md << thresholds_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << sessions_table(result.sessions)
+     << left_out_section(result.left_out);
   md << "\n![fits](fits.png)\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";
   core::write_file_atomically(out / "report.md", md.str());
   return result;

@@ -74,6 +74,43 @@ void check_new_participant(const StudyConfig& c, const SessionOptions& o) {
 
 namespace {
 
+// What refuses a resume unless forced: another seed or config, a log that does not verify.
+void check_resumable(const StudyConfig& c, const logging::SessionCheck& check, bool force) {
+  const fs::path manifest = check.dir / "manifest.json";
+  const std::string hash = logging::fnv1a_hex(c.text);
+  if (check.manifest.seed != c.seed && !force)
+    throw std::runtime_error(manifest.string() + ": the session was run with seed " + std::to_string(check.manifest.seed) + ", not " +
+                             std::to_string(c.seed) + "; use --force to resume anyway");
+  if (check.manifest.config_hash != hash && !force)
+    throw std::runtime_error(manifest.string() + ": the session was run with another config (hash " + check.manifest.config_hash +
+                             ", now " + hash + "); use --force to resume anyway");
+  if (!check.ok() && !force)
+    throw std::runtime_error(check.problem + "; nothing was changed. `ballistic verify` checks every session of a folder; "
+                             "--resume --force keeps the records that verify and runs the rest again");
+}
+
+}  // namespace
+
+void check_before_run(const StudyConfig& c, const SessionOptions& o) {
+  if (!logging::valid_participant_id(o.participant))
+    throw std::invalid_argument("participant id '" + o.participant + "' may hold only letters, digits, '-' and '_' (1-64 of them)");
+  check_new_participant(c, o);
+  if (!o.resume) return;
+  const auto dir = logging::latest_session(o.out, c.name, o.participant);
+  std::error_code ec;
+  if (!dir || !fs::exists(*dir / "manifest.json", ec)) return;  // nothing to resume yet: it starts
+  const logging::SessionCheck check = logging::check_session(*dir);
+  check_resumable(c, check, o.force);
+  if (check.manifest.state == "complete") {
+    char next[32];
+    std::snprintf(next, sizeof next, "session-%03zu", logging::sessions(o.out, c.name, o.participant).size() + 1);
+    throw std::runtime_error(dir->string() + " is complete (" + std::to_string(check.manifest.trials) +
+                             " trials): nothing to resume; --new-session starts " + next);
+  }
+}
+
+namespace {
+
 // A new session folder, or with o.resume the newest one (checked against the config's seed
 // and hash and verified, its torn tail cut off).
 OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
@@ -92,17 +129,8 @@ OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
   if (!fs::exists(manifest, ec)) return s;  // killed before its manifest (and so before any trial): start in place
   s.fresh = false;
   const logging::SessionCheck check = logging::check_session(s.dir);
+  check_resumable(c, check, o.force);
   s.manifest = check.manifest;
-  const std::string hash = logging::fnv1a_hex(c.text);
-  if (s.manifest.seed != c.seed && !o.force)
-    throw std::runtime_error(manifest.string() + ": the session was run with seed " + std::to_string(s.manifest.seed) + ", not " +
-                             std::to_string(c.seed) + "; use --force to resume anyway");
-  if (s.manifest.config_hash != hash && !o.force)
-    throw std::runtime_error(manifest.string() + ": the session was run with another config (hash " + s.manifest.config_hash +
-                             ", now " + hash + "); use --force to resume anyway");
-  if (!check.ok() && !o.force)
-    throw std::runtime_error(check.problem + "; nothing was changed. `ballistic verify` checks every session of a folder; "
-                             "--resume --force keeps the records that verify and runs the rest again");
   if (!check.ok()) repair(s, check);
   else if (check.log.torn) {
     logging::truncate_log(s.dir / "trials.jsonl", check.log.valid_bytes);
@@ -256,15 +284,21 @@ logging::TrialRecord make_record(const StudyConfig& c, const Sources& sources, c
   rec.source = sources.names[s.source];
   rec.kind = s.kind;
   rec.interval_with_error = s.interval_with_error;
-  // Late frames put a test or catch trial back, up to max_put_backs times; then it counts, and
-  // its dropped_frames flag it.
-  rec.put_back = a.dropped_frames > 0 && c.repeat_dropped && s.kind != "training" && p.put_backs < c.max_put_backs;
+  // A person's answer faster than min_rt is flagged.
+  if (a.reshown) rec.fast = a.reaction_time < c.min_rt;
+  // Late frames (and with reject_fast, a fast answer) put a test or catch trial back, up to
+  // max_put_backs times; then it counts, and its dropped_frames (or fast) flag it.
+  const bool late = a.dropped_frames > 0 && c.repeat_dropped;
+  const bool rejected = rec.fast.value_or(false) && c.reject_fast;
+  rec.put_back = (late || rejected) && s.kind != "training" && p.put_backs < c.max_put_backs;
   rec.response = a.response;
   rec.positive = a.positive;
   rec.rating = a.rating;
   rec.reaction_time = a.reaction_time;
   rec.dropped_frames = a.dropped_frames;
   rec.render = render_name(s.render);
+  if (a.anticipations) rec.anticipations = a.anticipations;
+  rec.reshown = a.reshown;
   return rec;
 }
 
@@ -337,7 +371,7 @@ struct Presenter {
   const StudyConfig& c;
   const Sources& sources;
   Responder& responder;
-  std::chrono::steady_clock::time_point session_start;
+  std::chrono::steady_clock::time_point session_start;  // a resumed session's clock goes on from its last trial
   stimulus::Motion modified{};
   stimulus::StimulusWorkspace workspace{};
 
@@ -364,6 +398,28 @@ struct Presenter {
   }
 };
 
+// The session's end: its counts into the result and the manifest, the log closed (on disk
+// before the manifest that vouches for it), the manifest written complete or aborted.
+void close_session(OpenSession& session, logging::TrialLog& log, SessionResult& result) {
+  const TrialCounts counts = count_trials(session.logged);
+  result.trials = counts.trials;
+  result.put_backs = counts.put_backs;
+  result.shown_late = counts.shown_late;
+  result.fast = counts.fast;
+  result.anticipated = counts.anticipated;
+  result.reshown = counts.reshown;
+  result.complete = !result.aborted;
+  logging::Manifest& manifest = session.manifest;
+  manifest.put_backs = result.put_backs;
+  manifest.shown_late = result.shown_late;
+  manifest.state = result.aborted ? "aborted" : "complete";
+  manifest.ended = logging::utc_now();
+  manifest.trials = result.trials;
+  manifest.log_crc = logging::crc_hex(log.last_crc());
+  log.close();
+  logging::write_manifest(session.dir / "manifest.json", manifest);
+}
+
 }  // namespace
 
 std::vector<StaircaseSlot> staircase_slots(const StudyConfig& c) {
@@ -385,6 +441,19 @@ std::vector<StaircaseSlot> staircase_slots(const StudyConfig& c) {
     }
   }
   return slots;
+}
+
+TrialCounts count_trials(const std::vector<logging::TrialRecord>& log) {
+  TrialCounts n;
+  n.trials = static_cast<int>(log.size());
+  for (const logging::TrialRecord& r : log) {
+    n.put_backs += r.put_back;
+    n.shown_late += !r.put_back && r.dropped_frames > 0 && r.kind != "training";
+    n.fast += r.fast.value_or(false);
+    n.anticipated += r.anticipations && !r.anticipations->empty();
+    n.reshown += r.reshown.value_or(0) > 0;
+  }
+  return n;
 }
 
 std::uint64_t participant_stream(std::string_view id) {
@@ -440,6 +509,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   // A session from before 0.2 records no stream: its draws followed the participant's index.
   const std::uint64_t stream = manifest.participant_stream.value_or(static_cast<std::uint64_t>(o.participant_index));
   manifest.participant_stream = stream;
+  manifest.response_scheme = response_scheme_name(c.response);
   manifest.state = "running";
   logging::write_manifest(session.dir / "manifest.json", manifest);
   // People's answers are fsync'd one by one; a simulation's log once, at the end (README).
@@ -448,8 +518,12 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   std::vector<logging::TrialRecord>& logged = session.logged;
 
   Schedule schedule = make_schedule(c, stream);
-  Presenter presenter{c, sources, responder, std::chrono::steady_clock::now()};
+  const double earlier = logged.empty() ? 0.0 : logged.back().ended;
+  Presenter presenter{c, sources, responder,
+                      std::chrono::steady_clock::now() - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                            std::chrono::duration<double>(earlier))};
   int test_trials = 0;
+  bool started = false;
   for (int index = 0; index < c.max_trials; ++index) {
     std::mt19937_64 rng = trial_rng(c.seed, stream, index);
     std::optional<Plan> plan = plan_trial(c, sources, schedule, index, rng);
@@ -458,6 +532,10 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
     if (replay) {
       check_replay(logged[index], *plan, sources, session.dir / "trials.jsonl", index);
     } else {
+      if (!started && !(started = responder.on_start())) {
+        result.aborted = true;
+        break;
+      }
       std::optional<logging::TrialRecord> rec = presenter.show(*plan, index, test_trials, rng);
       if (!rec) {
         result.aborted = true;
@@ -471,22 +549,12 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
     if (++test_trials % c.block_trials != 0) continue;
     const int block = test_trials / c.block_trials;
     retire_converged(c, logged, schedule, block, index);
-    if (!replay && c.breaks) responder.on_break(block);
+    if (!replay && c.breaks && !responder.on_break(block)) {
+      result.aborted = true;
+      break;
+    }
   }
-  result.trials = static_cast<int>(logged.size());
-  for (const logging::TrialRecord& r : logged) {
-    result.put_backs += r.put_back;
-    result.shown_late += !r.put_back && r.dropped_frames > 0 && r.kind != "training";
-  }
-  manifest.put_backs = result.put_backs;
-  manifest.shown_late = result.shown_late;
-  result.complete = !result.aborted;
-  manifest.state = result.aborted ? "aborted" : "complete";
-  manifest.ended = logging::utc_now();
-  manifest.trials = result.trials;
-  manifest.log_crc = logging::crc_hex(log.last_crc());
-  log.close();  // on disk before the manifest that vouches for it
-  logging::write_manifest(session.dir / "manifest.json", manifest);
+  close_session(session, log, result);
   if (result.complete) responder.on_end();
   return result;
 }

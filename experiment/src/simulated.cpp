@@ -17,7 +17,7 @@ using staircase::Observer;
 
 class ModelResponder : public Responder {
  public:
-  ModelResponder(const StudyConfig& c, int participant) : task_(c.task), rating_(c.rating) {
+  ModelResponder(const StudyConfig& c, int participant) : task_(c.task), rating_(c.rating()) {
     std::mt19937_64 rng = trial_rng(c.seed, participant, -1);
     const double u = std::clamp(core::uniform_unit(rng), 1e-12, 1 - 1e-12);
     const double z = core::normal_quantile(u);  // this participant's sensitivity, in spreads
@@ -28,7 +28,7 @@ class ModelResponder : public Responder {
         const core::PaperCondition pc = k.paper_condition().value_or(core::PaperCondition::HorizontalAcceleration);
         staircase::SignalDetection sd = staircase::paper_observer(pc, c.task, c.observer_spread, z);
         sd.criterion = c.criterion;
-        if (c.rating) for (int i = 0; i < 9; ++i) sd.rating_criteria.push_back(c.criterion - 2.0 + 0.5 * i);
+        if (c.rating()) for (int i = 0; i < 9; ++i) sd.rating_criteria.push_back(c.criterion - 2.0 + 0.5 * i);
         observers_.emplace_back(sd);
       } else {
         observers_.push_back(staircase::parse_observer(spec));

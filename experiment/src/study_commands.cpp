@@ -10,6 +10,7 @@
 
 #include "ballistic/experiment/commands.h"
 #include "ballistic/experiment/config.h"
+#include "ballistic/experiment/participant_texts.h"
 #include "ballistic/experiment/report.h"
 #include "ballistic/experiment/session.h"
 #include "drawing.h"
@@ -110,8 +111,6 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--new-session", a->new_session, "Start a further session for a participant who has one")->excludes(resume);
   cmd->add_flag("--force", a->force, "Resume even if the config changed");
   cmd->callback([a] {
-    if (!logging::valid_participant_id(a->participant))
-      throw CommandError("participant id '" + a->participant + "' may hold only letters, digits, '-' and '_' (1-64 of them)");
     const StudyConfig c = load(a->config);
     const Sources sources = load_sources(c);
     SessionOptions o;
@@ -121,12 +120,15 @@ void add_run_command(CLI::App& app) {
     o.new_session = a->new_session;
     o.force = a->force;
     o.mode = "run";
-    check_new_participant(c, o);  // before the window opens
-    auto responder = drawing().human_responder(c);
+    check_before_run(c, o);  // what can be refused is, before the window opens
+    auto responder = drawing().human_responder(c, participant_texts(c));
     const auto r = run_session(c, sources, *responder, o);
     if (!r.warning.empty()) std::fprintf(stderr, "warning: %s\n", r.warning.c_str());
-    std::printf("%s: %d trials (%d put back for late frames, %d counted although late), %s\n", r.dir.string().c_str(), r.trials,
-                r.put_backs, r.shown_late, r.aborted ? "stopped by the participant (resume with --resume)" : "complete");
+    std::printf("%s: %d trials (%d put back, %d counted although late, %d answered faster than %.2f s, %d with keys during the "
+                "stimulus, %d shown again after a pause), %s\n",
+                r.dir.string().c_str(), r.trials, r.put_backs, r.shown_late, r.fast, c.min_rt, r.anticipated, r.reshown,
+                r.aborted ? "stopped by the participant (resume with --resume)" : "complete");
+    if (r.aborted) throw SessionStopped();
   });
 }
 
@@ -150,6 +152,11 @@ void add_report_command(CLI::App& app) {
       std::printf("%-10s %-7s %14.3f %-7s [%9.3f, %9.3f] %8d %12s\n", c.id.c_str(), c.render.c_str(), c.threshold, c.unit.c_str(),
                   c.threshold_ci[0], c.threshold_ci[1], c.n_trials, paper);
     }
+    std::printf("\n%-12s %-12s %-9s %7s %9s %5s %5s %12s %8s\n", "participant", "session", "state", "trials", "put back", "late", "fast",
+                "anticipated", "reshown");
+    for (const SessionSummary& s : report.sessions)
+      std::printf("%-12s %-12s %-9s %7d %9d %5d %5d %12d %8d\n", s.participant.c_str(), s.session.c_str(), s.state.c_str(), s.counts.trials,
+                  s.counts.put_backs, s.counts.shown_late, s.counts.fast, s.counts.anticipated, s.counts.reshown);
     for (const LeftOut& l : report.left_out)
       std::fprintf(stderr, "warning: %s: used %d records, left out %d (%s)\n", l.session.c_str(), l.used, l.dropped, l.problem.c_str());
     std::printf("report written to %s (report.md, report.json, fits.png, staircases.png, trials.csv)\n", a->out.c_str());

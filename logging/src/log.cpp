@@ -56,6 +56,9 @@ void for_each_field(Record& r, Visit&& visit) {
   visit("started", r.started);
   visit("ended", r.ended);
   visit("render", r.render);
+  visit("anticipations", r.anticipations);
+  visit("fast", r.fast);
+  visit("reshown", r.reshown);
 }
 
 // The manifest's schema, likewise.
@@ -80,6 +83,7 @@ void for_each_field_of_manifest(M& m, Visit&& visit) {
   visit("participant_stream", m.participant_stream);
   visit("put_backs", m.put_backs);
   visit("shown_late", m.shown_late);
+  visit("response_scheme", m.response_scheme);
 }
 
 // One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break, with quotes
@@ -97,15 +101,26 @@ std::string csv_field(const std::string& s) {
 std::string csv_value(const std::string& s) { return csv_field(s); }
 std::string csv_value(bool b) { return b ? "1" : "0"; }
 std::string csv_value(int i) { return std::to_string(i); }
-std::string csv_value(const std::optional<std::string>& s) { return s ? csv_field(*s) : std::string(); }
 std::string csv_value(double d) {
   std::ostringstream out;
   out.precision(17);
   out << d;
   return out.str();
 }
+// Key presses as KEY@TIME;KEY@TIME (time in s).
+std::string csv_value(const std::vector<KeyEvent>& keys) {
+  std::string out;
+  for (const KeyEvent& k : keys) out += (out.empty() ? "" : ";") + k.key + "@" + csv_value(k.time);
+  return csv_field(out);
+}
+template <class T>
+std::string csv_value(const std::optional<T>& v) {
+  return v ? csv_value(*v) : std::string();
+}
 
 }  // namespace
+
+void to_json(json& j, const KeyEvent& k) { j = json{{"key", k.key}, {"time", k.time}}; }
 
 std::string to_json_line(const TrialRecord& r) {
   json j = json::object();
@@ -162,6 +177,18 @@ bool read_value(const json& v, std::vector<std::string>& out) {
   for (const json& e : v) {
     if (!e.is_string()) return false;
     out.push_back(e.get<std::string>());
+  }
+  return true;
+}
+
+bool read_value(const json& v, std::vector<KeyEvent>& out) {
+  if (!v.is_array()) return false;
+  out.clear();
+  for (const json& e : v) {
+    KeyEvent k;
+    if (!e.is_object() || !e.contains("key") || !e.contains("time") || !read_value(e["key"], k.key) || !read_value(e["time"], k.time))
+      return false;
+    out.push_back(std::move(k));
   }
   return true;
 }

@@ -64,8 +64,8 @@ def main():
         subprocess.run(["bash", source / "scripts" / "participant-screens.sh",
                         source / "tests" / "data" / "configs" / "screens.toml", out], check=True)
         names = sorted(p.name for p in out.glob("*.png"))
-        expected = ["instructions", "fixation", "jump", "sphere", "prompt-yes-no", "prompt-rating", "prompt-2afc",
-                    "break", "pause", "end"]
+        expected = ["welcome", "practice", "fixation", "jump", "sphere", "answer", "confidence-error", "confidence-no-error",
+                    "feedback-right", "feedback-wrong", "test", "break", "pause", "quit", "end"]
         assert names == [f"{i + 1:02d}-{n}.png" for i, n in enumerate(expected)], names
         images = {n: read_png(out / n) for n in names}
         for n, img in images.items():
@@ -79,7 +79,7 @@ def main():
                 differ = np.any(images[a] != images[b], axis=2).mean()
                 assert differ > 0.001, f"{a} and {b} are alike ({differ:.4%} of pixels differ)"
         # The jump frame is a scene (sky above, ground below), the sphere frame the same scene.
-        jump = images[names[2]]
+        jump = images[next(n for n in names if n.endswith("-jump.png"))]
         assert jump[5, :, 2].mean() > jump[5, :, 1].mean(), "no sky at the top of the jump frame"
         assert jump[-5, :, 1].mean() > jump[-5, :, 2].mean(), "no ground at the bottom of the jump frame"
     print(f"{len(names)} screens, none blank, no two alike")

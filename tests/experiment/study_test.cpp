@@ -490,9 +490,19 @@ TEST(Study, AnExistingParticipantIsRefusedWithoutResumeAndNothingIsWritten) {
   const std::string saved = display ? display : "";
   ::unsetenv("DISPLAY");
   const Outcome person = run("run " + cfg + " --participant sim-001 --out " + quoted(dir));
+  // So is a resume of a complete session, or of one run with another config.
+  const Outcome finished = run("run " + cfg + " --participant sim-001 --resume --out " + quoted(dir));
+  const fs::path changed = dir.parent_path() / (dir.filename().string() + "-changed.toml");
+  std::ofstream(changed) << read_file(kConfigs / "good.toml") << "\n# changed\n";
+  const Outcome other = run("run " + quoted(changed) + " --participant sim-001 --resume --out " + quoted(dir));
   if (!saved.empty()) ::setenv("DISPLAY", saved.c_str(), 1);
   EXPECT_EQ(person.status, 1);
   EXPECT_NE(person.err.find("already has sessions"), std::string::npos) << person.err;
+  EXPECT_EQ(finished.status, 1);
+  EXPECT_NE(finished.err.find("session-001 is complete"), std::string::npos) << finished.err;
+  EXPECT_NE(finished.err.find("--new-session starts session-002"), std::string::npos) << finished.err;
+  EXPECT_EQ(other.status, 1);
+  EXPECT_NE(other.err.find("was run with another config"), std::string::npos) << other.err;
   EXPECT_EQ(snapshot(dir), before);
 
   EXPECT_NE(run("simulate " + cfg + " --participants 1 --resume --new-session --out " + quoted(dir)).status, 0);  // one or the other

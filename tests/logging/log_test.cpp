@@ -40,6 +40,9 @@ TrialRecord sample_record() {
   r.started = 12.5;
   r.ended = 15.25;
   r.render = "sphere";
+  r.anticipations = std::vector<KeyEvent>{{"X", 0.25}, {"KP_3", 1.5}};
+  r.fast = true;
+  r.reshown = 1;
   return r;
 }
 
@@ -65,7 +68,14 @@ TEST(TrialRecord, EveryFieldSurvivesAJsonLine) {
   EXPECT_EQ(back.put_back, true);
   EXPECT_EQ(back.rating, 7);
   const nlohmann::json j = nlohmann::json::parse(to_json_line(r));
-  EXPECT_EQ(j.size(), 22u);
+  EXPECT_EQ(j.size(), 25u);
+  EXPECT_EQ(back.anticipations, r.anticipations);  // a person's keys during the stimulus, with their times
+  EXPECT_EQ(back.fast, std::optional<bool>(true));
+  EXPECT_EQ(back.reshown, std::optional<int>(1));
+  EXPECT_EQ(j["anticipations"][1]["key"], "KP_3");
+  nlohmann::json bad_keys = j;
+  bad_keys["anticipations"] = nlohmann::json::array({{{"key", "X"}}});  // no time
+  EXPECT_THROW(from_json_line(bad_keys.dump()), std::invalid_argument);
   nlohmann::json missing = j;
   missing.erase("reaction_time");
   try {
@@ -90,7 +100,11 @@ TEST(TrialsCsv, PythonsCsvModuleReadsBackTheSameFields) {
   const nlohmann::json rows = nlohmann::json::parse(out);
   ASSERT_EQ(rows.size(), 2u);
   const nlohmann::json& row = rows[0];
-  EXPECT_EQ(row.size(), 25u);  // study, participant, session and the record's 22 fields
+  EXPECT_EQ(row.size(), 28u);  // study, participant, session and the record's 25 fields
+  EXPECT_EQ(row["anticipations"], "X@0.25;KP_3@1.5");
+  EXPECT_EQ(row["fast"], "1");
+  EXPECT_EQ(row["reshown"], "1");
+  EXPECT_EQ(rows[1]["fast"], "");  // not a person's trial
   EXPECT_EQ(row["participant"], "p, \"one\"");
   EXPECT_EQ(row["source"], r.source);
   EXPECT_EQ(row["condition"], "H_accel");

@@ -8,5 +8,6 @@
 #include "ballistic/experiment/commands.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/design_check.h"
+#include "ballistic/experiment/participant_texts.h"
 #include "ballistic/experiment/report.h"
 #include "ballistic/experiment/session.h"

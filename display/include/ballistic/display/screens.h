@@ -23,10 +23,12 @@ class Keyboard {
  public:
   explicit Keyboard(Window& window);
   ~Keyboard();
-  // The first press of one of `keys` (any key if empty) after now, or nothing after `timeout` s
-  // (< 0: wait for ever). Escape is always returned, so the caller can pause and ask.
+  // The first press of one of `keys` (any key if empty) since the last clear() or drain(), or
+  // nothing after `timeout` s (< 0: wait for ever) or once the window should close. Escape is
+  // always returned, so the caller can pause and ask.
   std::optional<KeyPress> wait(const std::vector<int>& keys, double timeout = -1.0);
-  void clear();  // forget presses so far
+  void clear();                   // forget presses so far
+  std::vector<KeyPress> drain();  // the presses so far, oldest first, forgotten
 
  private:
   Window& window_;
@@ -48,19 +50,13 @@ class TextScreen {
   int width_ = 0, height_ = 0;
 };
 
-// Ready-made screens of a study, in the order a participant meets them.
-std::vector<std::string> instructions_screen(bool two_interval);  // before the first trial
-std::vector<std::string> fixation_screen();
-std::vector<std::string> yes_no_prompt();                   // E / N
-std::vector<std::string> rating_prompt();                   // after E / N when ratings are collected: 0-9
-std::vector<std::string> two_interval_prompt();             // 1 / 2
-std::vector<std::string> break_screen(int block);           // between blocks: any key goes on
-std::vector<std::string> pause_prompt();                    // Escape: Q quits, any other key goes on
-std::vector<std::string> end_screen();
+// A key's name for logs: "A"-"Z", "0"-"9", "KP_0"-"KP_9", "Escape", "Space", "Enter", others
+// "key<GLFW code>".
+std::string key_name(int key);
 
 // What a text screen of `lines` looks like at width x height pixels (exactly what TextScreen
 // shows): 8-bit RGB, top row first. The type is font_size pixels, or smaller when a line would
-// not fit in 90 % of the width.
+// not fit in 90 % of the width or the lines in 90 % of the height.
 Image text_screen_image(int width, int height, const std::vector<std::string>& lines, int font_size = 32);
 
 // The current time on the display clock, s.

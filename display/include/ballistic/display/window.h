@@ -39,7 +39,10 @@ class Window {
   // Makes this window's context the calling thread's current one (a new window's already is).
   void make_current();
   void poll();
+  // True once the user or the window system asked the window to close, or the window system
+  // destroyed it (its later requests then fail quietly and swap() does nothing).
   bool should_close() const;
+  void set_title(const std::string& title);
 
  private:
   GLFWwindow* window_ = nullptr;

@@ -1,6 +1,10 @@
 // The `ballistic` program's subcommands. Each registers itself on a CLI11 app; its callback
 // does the work and throws CommandError (or a library exception) for bad input, which main()
 // prints as one line on stderr before exiting with status 1.
+//
+// Exit status: 0 done (a session complete); 1 an error, said on stderr; 3 `run` stopped by the
+// participant (Q, or the window closed), everything answered kept: --resume goes on; CLI11's
+// own codes (105-109) for a command line it cannot parse.
 #pragma once
 
 #include <stdexcept>
@@ -13,6 +17,13 @@ class CommandError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// `run` ended because the participant stopped it: main() exits with kExitStopped.
+class SessionStopped : public std::exception {
+ public:
+  const char* what() const noexcept override { return "stopped by the participant"; }
+};
+inline constexpr int kExitStopped = 3;
 
 // synth, inspect, perturb, sphere: motion files in and out.
 void add_motion_commands(CLI::App& app);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -27,6 +28,16 @@ class ConfigError : public std::runtime_error {
 };
 
 enum class Render { Human, Sphere };
+
+// How a participant answers ([task] response):
+//   YesNo            E or N.
+//   Rating           the paper's one 0-9 scale: 0 most confident an error is present, 9 most
+//                    confident it is not; 0-4 counts as "error".
+//   YesNoConfidence  E or N, then how sure, 1 (guessing) to 5 (certain), for that answer; logged
+//                    on the 0-9 scale (E with confidence k is 5 - k, N with k is 4 + k).
+//   TwoInterval      1 or 2 (the 2AFC task's only scheme).
+enum class ResponseScheme { YesNo, Rating, YesNoConfidence, TwoInterval };
+const char* response_scheme_name(ResponseScheme s);
 inline const char* render_name(Render r) { return r == Render::Sphere ? "sphere" : "human"; }
 
 struct Condition {
@@ -75,7 +86,10 @@ struct StudyConfig {
   std::string name = "study";
   std::uint64_t seed = 1;
   core::Task task = core::Task::YesNo;
-  bool rating = false;
+  ResponseScheme response = ResponseScheme::YesNo;
+  bool rating() const { return response == ResponseScheme::Rating || response == ResponseScheme::YesNoConfidence; }
+  double min_rt = 0.2;          // s: a person's faster answers are flagged (fast) ...
+  bool reject_fast = false;     // ... and with this, put back like a trial with late frames
   double catch_proportion = 0.3;  // yes/no: unchanged motions mixed in
   std::vector<int> builtin_motions;           // 1-7
   std::vector<std::filesystem::path> motion_files;
@@ -86,6 +100,7 @@ struct StudyConfig {
   staircase::Order order = staircase::Order::Random;
   int training_trials = 0;
   double training_error_fraction = 0.5;
+  bool training_feedback = false;  // tell the participant after each practice trial whether they were right
   int block_trials = 40;        // trials between running fits (and breaks)
   bool breaks = true;
   bool repeat_dropped = true;   // put back trials with late frames ...
@@ -100,6 +115,9 @@ struct StudyConfig {
   int blur_samples = 4;         // 120 Hz sub-frames blended per frame: 1 (none), 2 or 4
   int msaa = 4;                 // anti-aliasing samples per pixel: 0 (none), 1, 2, 4, 8 or 16
   int shadow_size = 256;        // shadow map texels across the figure's light box
+  // [instructions]: texts that replace the participant screens' defaults, one list of lines per
+  // screen (see participant_texts.h for the names).
+  std::map<std::string, std::vector<std::string>> instructions;
   // simulation
   std::string observer = "paper";  // paper | metric | an observer spec (see staircase-sim)
   double observer_spread = 0.15;   // between participants (paper observer)

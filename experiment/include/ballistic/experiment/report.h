@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ballistic/core/constants.h"
+#include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
 
 namespace ballistic::experiment {
@@ -61,9 +62,17 @@ struct ConditionSummary {
 // are none.
 std::vector<logging::SessionCheck> check_sessions(const std::filesystem::path& dir);
 
+// How one session used went: its trials, put-backs, late, fast and anticipated answers, and
+// stimuli shown again after a pause (the last three for people's sessions).
+struct SessionSummary {
+  std::string participant, session, state, response_scheme;
+  TrialCounts counts;
+};
+
 struct Report {
   std::vector<ConditionSummary> conditions;
-  std::vector<LeftOut> left_out;  // with force: what was not used
+  std::vector<SessionSummary> sessions;  // those used, in folder order
+  std::vector<LeftOut> left_out;         // what was not used whole, and why
 };
 
 // The per-condition summaries of every session under `dir`, as write_report finds them, with

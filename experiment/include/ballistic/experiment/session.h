@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <random>
 #include <string>
 #include <string_view>
@@ -44,18 +45,24 @@ struct Stimulus {
 struct Answer {
   bool positive = false;     // correct (2AFC) or "error" (yes/no)
   std::string response;
-  int rating = -1;
-  double reaction_time = 0;  // s from stimulus offset
+  int rating = -1;           // 0-9 on the paper's scale, -1 without ratings
+  double reaction_time = 0;  // s from stimulus offset to the deciding key
   int dropped_frames = 0;
   bool quit = false;         // the participant stopped the session (the trial is not logged)
+  // A person's: keys pressed during the stimulus, and how often it was shown again after a pause.
+  std::optional<std::vector<logging::KeyEvent>> anticipations;
+  std::optional<int> reshown;
 };
 
 class Responder {
  public:
   virtual ~Responder() = default;
+  // Before the first trial shown (the welcome). False: the participant quit.
+  virtual bool on_start() { return true; }
   // rng: this trial's own generator (simulated observers draw from it).
   virtual Answer respond(const Stimulus& s, std::mt19937_64& rng) = 0;
-  virtual void on_break(int /*block*/) {}
+  // Between blocks. False: the participant quit.
+  virtual bool on_break(int /*block*/) { return true; }
   virtual void on_end() {}
   virtual bool simulated() const { return true; }
   virtual std::string display() const { return "none"; }
@@ -78,14 +85,35 @@ struct SessionResult {
   int resumed_from = 0;        // trials found in the log
   int put_backs = 0;           // trials shown with late frames and put back
   int shown_late = 0;          // trials that counted although late: after max_put_backs, or with repeat_dropped off
+  int fast = 0;                // a person's trials answered faster than min_rt
+  int anticipated = 0;         // ... with keys pressed during the stimulus
+  int reshown = 0;             // ... whose stimulus was shown again after a pause
   bool complete = false, aborted = false;
   std::string warning;         // e.g. a torn last line that was dropped
 };
+
+// How a session's trials went, from its log.
+struct TrialCounts {
+  int trials = 0;       // logged, put-back ones included
+  int put_backs = 0;    // put back (late frames; fast answers with reject_fast)
+  int shown_late = 0;   // counted although late (after max_put_backs, or with repeat_dropped off)
+  int fast = 0;         // a person's answers faster than min_rt
+  int anticipated = 0;  // ... trials with keys pressed during the stimulus
+  int reshown = 0;      // ... trials whose stimulus was shown again after a pause
+};
+TrialCounts count_trials(const std::vector<logging::TrialRecord>& log);
 
 // Without resume or new_session, a participant who already has a session is refused: throws
 // std::runtime_error naming the sessions (with their states) and the two ways on. Nothing is
 // written. run_session checks it too; `run` calls it before it opens the window.
 void check_new_participant(const StudyConfig& config, const SessionOptions& options);
+
+// Everything that refuses a person's session, checked before its window opens, changing
+// nothing: a bad participant id, an existing participant without resume or new_session, and for
+// resume a session run with another seed or config, a log that does not verify (both unless
+// force), or one that is complete. (A session another process holds is refused when it opens.) Throws std::runtime_error
+// (std::invalid_argument for the id) with a one-line message.
+void check_before_run(const StudyConfig& config, const SessionOptions& options);
 
 // Runs (or resumes) a session. Throws std::runtime_error for a log that does not belong to
 // this config (hash) or does not replay, std::invalid_argument for a bad participant id.

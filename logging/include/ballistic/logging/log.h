@@ -19,6 +19,14 @@
 
 namespace ballistic::logging {
 
+// A key pressed while a stimulus was on the screen (an anticipation): its name ("E", "KP_3",
+// "Escape") and when, in s from the stimulus onset.
+struct KeyEvent {
+  std::string key;
+  double time = 0;
+  bool operator==(const KeyEvent&) const = default;
+};
+
 // One trial as logged. Levels are in their own unit (m/s or m/s^2); the error spec is what the
 // stimulus generator was given.
 struct TrialRecord {
@@ -43,6 +51,12 @@ struct TrialRecord {
   // How the motion was drawn: "human" or "sphere". Unset in logs written before it was recorded,
   // whose every trial was drawn as its condition says (catch trials as the character).
   std::optional<std::string> render;
+  // A person's trials (unset in simulated ones and in older logs): the keys pressed
+  // during the stimulus, whether the answer came faster than the study's min_rt, and how many
+  // times the stimulus was shown again after a pause before it was answered.
+  std::optional<std::vector<KeyEvent>> anticipations;
+  std::optional<bool> fast;
+  std::optional<int> reshown;
 };
 
 std::string to_json_line(const TrialRecord& r);  // no newline, no checksum
@@ -123,6 +137,8 @@ struct Manifest {
   // Complete or aborted: trials put back for late frames, and trials that counted although late.
   // Absent in manifests written before 0.2.
   std::optional<int> put_backs, shown_late;
+  // How answers were taken: "yesno", "rating", "yesno+confidence" or "2afc". Absent in older manifests.
+  std::optional<std::string> response_scheme;
 };
 
 void write_manifest(const std::filesystem::path& path, const Manifest& m);  // atomic
