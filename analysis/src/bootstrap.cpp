@@ -73,7 +73,9 @@ BootstrapResult bootstrap(const Data& data, const FitOptions& options, const Fit
   });
   std::vector<double> th, al, be, la;
   int exceed = 0;
+  out.threshold_samples.reserve(samples.size());
   for (const Sample& s : samples) {
+    out.threshold_samples.push_back(s.ok ? s.threshold : NAN);
     if (!s.ok) continue;
     th.push_back(s.threshold);
     al.push_back(s.alpha);
@@ -90,6 +92,35 @@ BootstrapResult bootstrap(const Data& data, const FitOptions& options, const Fit
   out.lambda_ci = {quantile(la, lo), quantile(la, hi)};
   out.deviance_p = (1.0 + exceed) / (1.0 + out.used);
   return out;
+}
+
+double sign_flip_p(const std::vector<double>& d, std::uint64_t seed) {
+  std::vector<double> x;
+  for (double v : d)
+    if (std::isfinite(v)) x.push_back(v);
+  const std::size_t n = x.size();
+  if (n < 2) return 1.0;
+  double observed = 0;
+  for (double v : x) observed += v;
+  observed = std::abs(observed) * (1 - 1e-12);  // ties with the observed pattern count
+  const bool exact = n <= 20;
+  const std::uint64_t patterns = exact ? (std::uint64_t{1} << n) : (std::uint64_t{1} << 20);
+  std::mt19937_64 rng(seed);
+  std::uint64_t reach = 0;
+  for (std::uint64_t p = 0; p < patterns; ++p) {
+    double sum = 0;
+    if (exact) {
+      for (std::size_t i = 0; i < n; ++i) sum += (p >> i) & 1 ? -x[i] : x[i];
+    } else {
+      std::uint64_t bits = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (i % 64 == 0) bits = rng();
+        sum += (bits >> (i % 64)) & 1 ? -x[i] : x[i];
+      }
+    }
+    reach += std::abs(sum) >= observed;
+  }
+  return static_cast<double>(reach) / static_cast<double>(patterns);
 }
 
 double chi_squared_sf(double x, int df) {

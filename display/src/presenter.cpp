@@ -2,18 +2,52 @@
 
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <thread>
 
 namespace ballistic::display {
+
+namespace {
+int hold_for(double refresh, double content_rate) { return std::max(1, static_cast<int>(std::lround(refresh / content_rate))); }
+}  // namespace
+
+TimingCheck check_timing(double content_rate, double refresh_rate, const std::function<void()>& draw_frame, int frames,
+                         const PresentClock& clock) {
+  TimingCheck t;
+  t.refresh_rate = refresh_rate;
+  t.hold = hold_for(refresh_rate, content_rate);
+  t.presented_rate = refresh_rate / t.hold;
+  const auto now = [&clock] { return clock.now ? clock.now() : glfwGetTime(); };
+  draw_frame();  // warm-up: shader variants compile on the first draws
+  std::vector<double> took(static_cast<std::size_t>(std::max(1, frames)));
+  for (double& d : took) {
+    const double start = now();
+    draw_frame();
+    d = now() - start;
+  }
+  std::nth_element(took.begin(), took.begin() + took.size() / 2, took.end());
+  const double median = took[took.size() / 2];
+  t.drawn_rate = median > 0 ? 1.0 / median : INFINITY;
+  char why[256] = "";
+  if (std::abs(t.presented_rate - content_rate) > 0.01 * content_rate)
+    std::snprintf(why, sizeof why, "the display refreshes at %.1f Hz, so %.1f Hz content would be shown at %.1f Hz (give a content rate of %.1f / n Hz)",
+                  refresh_rate, content_rate, t.presented_rate, refresh_rate);
+  else if (t.drawn_rate < 0.95 * content_rate)
+    std::snprintf(why, sizeof why, "a frame takes %.1f ms to draw and flip, %.0f frames/s, below the content's %.1f Hz (a smaller window, "
+                  "fewer blur_samples, less msaa or a smaller shadow_size draw faster)", 1e3 * median, t.drawn_rate, content_rate);
+  t.problem = why;
+  return t;
+}
 
 PresentationReport present(Window& window, Renderer& renderer, const Track& track, const PresentOptions& o) {
   PresentationReport rep;
   const double refresh = o.refresh_rate > 0 ? o.refresh_rate : window.refresh_rate();
   const double ri = 1.0 / refresh;
   rep.refresh_interval = ri;
-  const int hold = std::max(1, static_cast<int>(std::lround(refresh / o.content_rate)));
+  const int hold = hold_for(refresh, o.content_rate);
   const int frames = static_cast<int>(std::floor(track.duration() * o.content_rate + 1e-9)) + 1;
   rep.flip_times.reserve(frames);
   const int w = window.width(), h = window.height();

@@ -340,7 +340,7 @@ void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Con
 Condition read_condition(const Reader& r, const toml::table& t, const StudyConfig& c, std::set<std::string>& ids) {
   const std::string w = "condition.";
   r.only(t, "condition", {"id", "error", "direction", "render", "method", "staircase", "quest", "observer", "stop_ci_width", "levels",
-                          "repeats", "composite"});
+                          "repeats", "composite", "threshold_scale"});
   Condition k;
   k.id = r.string(t, "id", w, "", {}, true);
   if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), "condition.id", "letters, digits, '-' and '_' only");
@@ -354,6 +354,7 @@ Condition read_condition(const Reader& r, const toml::table& t, const StudyConfi
   read_composite(r, t, k);
   k.observer = r.string(t, "observer", w, k.observer);
   check_observer(r, t, "observer", w, k.observer, "");
+  k.threshold_scale = r.number(t, "threshold_scale", w, k.threshold_scale, 0.01, 100.0);
   k.stop_ci_width = r.number(t, "stop_ci_width", w, k.stop_ci_width, 0.0, 100.0);
   k.fixed_levels = r.numbers(t, "levels", w);
   for (double v : k.fixed_levels)
@@ -400,7 +401,7 @@ void read_training_and_breaks(const Reader& r, const toml::table& root, StudyCon
 void read_display(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::table* t = r.table(root, "display", "");
   if (!t) return;
-  r.only(*t, "display", {"width", "height", "fullscreen", "monitor", "content_rate", "sphere_radius", "repeat_dropped", "max_put_backs",
+  r.only(*t, "display", {"width", "height", "fullscreen", "monitor", "content_rate", "sphere_radius", "repeat_dropped", "max_put_backs", "timing_check",
                          "blur_samples", "msaa", "shadow_size"});
   c.blur_samples = r.one_of(*t, "blur_samples", "display.", c.blur_samples, {1, 2, 4});
   c.msaa = r.one_of(*t, "msaa", "display.", c.msaa, {0, 1, 2, 4, 8, 16});
@@ -412,6 +413,7 @@ void read_display(const Reader& r, const toml::table& root, StudyConfig& c) {
   c.content_rate = r.number(*t, "content_rate", "display.", c.content_rate, 1.0, 240.0);
   c.sphere_radius = r.number(*t, "sphere_radius", "display.", c.sphere_radius, 0.01, 1.0);
   c.repeat_dropped = r.boolean(*t, "repeat_dropped", "display.", c.repeat_dropped);
+  c.timing_check = r.string(*t, "timing_check", "display.", c.timing_check, {"warn", "refuse", "off"});
   c.max_put_backs = r.integer(*t, "max_put_backs", "display.", c.max_put_backs, 0, 100);
 }
 
@@ -443,6 +445,25 @@ void read_instructions(const Reader& r, const toml::table& root, StudyConfig& c)
   }
 }
 
+// compare = [["A", "B"], ...]: pairs of distinct condition ids.
+void read_comparisons(const Reader& r, const toml::table& root, StudyConfig& c) {
+  const toml::node* n = root.get("compare");
+  if (!n) return;
+  const toml::array* pairs = n->as_array();
+  if (!pairs) r.fail(*n, "compare", "must be a list of pairs of condition ids, [[\"A\", \"B\"]]");
+  for (const toml::node& e : *pairs) {
+    const toml::array* pair = e.as_array();
+    std::optional<std::string> a, b;
+    if (pair && pair->size() == 2) { a = (*pair)[0].value_exact<std::string>(); b = (*pair)[1].value_exact<std::string>(); }
+    if (!a || !b) r.fail(e, "compare", "each entry is a pair of condition ids, [\"A\", \"B\"]");
+    for (const std::string& id : {*a, *b})
+      if (std::none_of(c.conditions.begin(), c.conditions.end(), [&](const Condition& k) { return k.id == id; }))
+        r.fail(e, "compare", "no condition '" + id + "'");
+    if (*a == *b) r.fail(e, "compare", "'" + *a + "' compared with itself");
+    c.comparisons.emplace_back(*a, *b);
+  }
+}
+
 // [check]: check-design's tolerances.
 void read_check(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::table* t = r.table(root, "check", "");
@@ -455,7 +476,9 @@ void read_check(const Reader& r, const toml::table& root, StudyConfig& c) {
 
 void read_simulation_and_analysis(const Reader& r, const toml::table& root, StudyConfig& c) {
   if (const toml::table* t = r.table(root, "simulation", "")) {
-    r.only(*t, "simulation", {"observer", "spread", "criterion", "metric_noise"});
+    r.only(*t, "simulation", {"observer", "spread", "criterion", "criterion_spread", "sphere_threshold_scale", "metric_noise"});
+    c.criterion_spread = r.number(*t, "criterion_spread", "simulation.", c.criterion_spread, 0.0, 5.0);
+    c.sphere_threshold_scale = r.number(*t, "sphere_threshold_scale", "simulation.", c.sphere_threshold_scale, 0.01, 100.0);
     c.observer = r.string(*t, "observer", "simulation.", c.observer);
     check_observer(r, *t, "observer", "simulation.", c.observer, " (or paper, metric)");
     c.observer_spread = r.number(*t, "spread", "simulation.", c.observer_spread, 0.0, 2.0);
@@ -522,7 +545,7 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   c.path = path;
   c.text = text;
   r.only(root, "", {"study", "task", "motions", "condition", "staircase_order", "training", "breaks", "display", "simulation", "analysis",
-                    "check", "instructions"});
+                    "check", "instructions", "compare"});
   read_study(r, root, c);
   read_task(r, root, c);
   read_motions(r, root, path, c);
@@ -534,6 +557,7 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   read_display(r, root, c);
   read_check(r, root, c);
   read_instructions(r, root, c);
+  read_comparisons(r, root, c);
   return c;
 }
 

@@ -5,12 +5,15 @@
 #include <GLFW/glfw3.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <memory>
 #include <thread>
 
 #include "ballistic/display/presenter.h"
 #include "ballistic/display/screens.h"
 #include "ballistic/display/window.h"
+#include "ballistic/stimulus/synthetic.h"
 #include "human.h"
 
 namespace ballistic::experiment {
@@ -58,12 +61,15 @@ class HumanResponder : public Responder {
         confidence_no_error_(window_, t.confidence_no_error), pause_(window_, t.pause), quit_(window_, t.quit) {
     human_ = std::make_unique<Renderer>(window_.width(), window_.height(), scene_options(c, Mode::Human));
     sphere_ = std::make_unique<Renderer>(window_.width(), window_.height(), scene_options(c, Mode::Sphere));
+    if (c.timing_check != "off") check_display();
   }
 
   bool simulated() const override { return false; }
   std::string display() const override {
-    return std::to_string(window_.width()) + "x" + std::to_string(window_.height()) + " @ " +
-           std::to_string(static_cast<int>(window_.refresh_rate())) + " Hz";
+    std::string d = std::to_string(window_.width()) + "x" + std::to_string(window_.height()) + " @ " +
+                    std::to_string(static_cast<int>(window_.refresh_rate())) + " Hz";
+    if (drawn_rate_ > 0) d += ", " + std::to_string(static_cast<int>(drawn_rate_)) + " frames/s drawn";
+    return d;
   }
 
   bool on_start() override { return message(t_.welcome, "welcome"); }
@@ -106,6 +112,24 @@ class HumanResponder : public Responder {
   }
 
  private:
+  // Before anything is shown: can the display present the study's content rate? A built-in
+  // jump drawn as the study draws it (into the renderer, while the screen says "Getting ready"),
+  // each frame timed. "refuse" throws DisplayError, "warn" says so on stderr.
+  void check_display() {
+    TextScreen ready(window_, {"Getting ready ..."});
+    window_.set_title("ballistic: " + c_.name + " [timing]");
+    const Track track = make_track(stimulus::builtin_jump(1), {c_.sphere_radius});
+    int frame = 0;
+    const TimingCheck t = check_timing(c_.content_rate, window_.refresh_rate(), [&] {
+      human_->draw(track, std::fmod(frame++ / c_.content_rate, track.duration()));
+      ready.show();
+    });
+    drawn_rate_ = t.drawn_rate;
+    if (t.ok()) return;
+    if (c_.timing_check == "refuse") throw DisplayError(t.problem + " ([display] timing_check = \"warn\" runs anyway)");
+    std::fprintf(stderr, "warning: %s\n", t.problem.c_str());
+  }
+
   // Shows a screen and names it in the title once the keys before it are forgotten: a key that
   // a script sends on seeing the title belongs to this screen.
   void show(TextScreen& screen, const char* name) {
@@ -273,6 +297,7 @@ class HumanResponder : public Responder {
   std::unique_ptr<Renderer> human_, sphere_;
   bool in_practice_ = false, shown_practice_ = false;
   double onset_ = 0;  // the stimulus onset on the display clock, s
+  double drawn_rate_ = 0;  // frames/s the timing check drew (0: not checked)
 };
 
 }  // namespace

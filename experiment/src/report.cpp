@@ -13,6 +13,7 @@
 #include "ballistic/analysis/metric.h"
 #include "ballistic/analysis/plot.h"
 #include "ballistic/core/atomic_file.h"
+#include "ballistic/core/random.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
@@ -169,6 +170,7 @@ std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition
     c.threshold = k.signed_value(b.threshold);
     const double lo = k.signed_value(b.threshold_ci[0]), hi = k.signed_value(b.threshold_ci[1]);
     c.threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
+    c.threshold_samples = b.threshold_samples;
     analysis::Panel p = analysis::psychometric_panel(d, fit, b.threshold, b.threshold_ci, "|error| (" + c.unit + ")");
     p.title = k.id + ": " + p.title;
     add_sensitivity_line(all, k, f.yes_no, noise, c);
@@ -198,7 +200,10 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
   }
   if (const auto p = paper_threshold(k, f.bootstrap.target.value)) { c.paper = *p; c.has_paper = true; }
   const std::string observer = k.observer.empty() ? config.observer : k.observer;
-  if (observer == "paper" && c.has_paper) { c.planted = c.paper; c.has_planted = true; }
+  if (observer == "paper" && c.has_paper) {  // Table 2's threshold, scaled as the simulation scales it
+    c.planted = k.signed_value(planted_scale(config, k) * std::abs(c.paper - k.signed_value(0.0)));
+    c.has_planted = true;
+  }
   for (const auto& [person, mine] : trials.by_participant) {
     try {
       const analysis::FitResult fit = analysis::fit(data_for(mine, k, f.yes_no), f.fit);
@@ -210,6 +215,122 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
   return c;
 }
 
+
+// The pairs the report compares, as condition indices: every two conditions that differ only in
+// render mode (the human one first), then the config's pairs not among them.
+std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(const StudyConfig& c) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  const auto& ks = c.conditions;
+  for (std::size_t i = 0; i < ks.size(); ++i)
+    for (std::size_t j = i + 1; j < ks.size(); ++j)
+      if (ks[i].variety == ks[j].variety && ks[i].sign == ks[j].sign && ks[i].render != ks[j].render &&
+          ks[i].composite_horizontal == ks[j].composite_horizontal && ks[i].composite_vertical == ks[j].composite_vertical)
+        out.push_back(ks[i].render == Render::Human ? std::pair{i, j} : std::pair{j, i});
+  const auto index = [&](const std::string& id) {
+    return static_cast<std::size_t>(std::find_if(ks.begin(), ks.end(), [&](const Condition& k) { return k.id == id; }) - ks.begin());
+  };
+  for (const auto& [a, b] : c.comparisons) {
+    const std::size_t i = index(a), j = index(b);
+    if (std::none_of(out.begin(), out.end(), [&](const auto& p) { return (p.first == i && p.second == j) || (p.first == j && p.second == i); }))
+      out.push_back({i, j});
+  }
+  return out;
+}
+
+double magnitude(const Condition& k, double signed_value) { return std::abs(signed_value - k.signed_value(0.0)); }
+
+// The 2.5 % and 97.5 % points of finite values (NaN for fewer than 10).
+std::array<double, 2> interval95(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.size() < 10) return {NAN, NAN};
+  std::sort(v.begin(), v.end());
+  const auto at = [&](double q) { return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))]; };
+  return {at(0.025), at(0.975)};
+}
+
+// Both conditions' fitted functions over their data in one panel (a in blue, b in green).
+analysis::Panel comparison_panel(const analysis::Data& da, const analysis::Data& db, const analysis::ComparisonResult& r,
+                                 const ConditionSummary& ca, const ConditionSummary& cb, const Condition& ka, const Condition& kb,
+                                 const ComparisonSummary& s) {
+  const auto panel = [](const analysis::Data& d, const analysis::FitResult& fit, const ConditionSummary& c, const Condition& k) {
+    const double lo = magnitude(k, c.threshold_ci[0]), hi = magnitude(k, c.threshold_ci[1]);
+    return analysis::psychometric_panel(d, fit, magnitude(k, c.threshold), {std::min(lo, hi), std::max(lo, hi)}, "|error| (" + c.unit + ")");
+  };
+  analysis::Panel p = panel(da, r.a, ca, ka);
+  for (auto& series : p.series) series.label = ka.id + " " + series.label;
+  for (auto& m : p.markers) m.label = ka.id + " " + m.label;
+  analysis::Panel q = panel(db, r.b, cb, kb);
+  for (auto& series : q.series) { series.label = kb.id + " " + series.label; series.colour = analysis::kGreen; }
+  for (auto& m : q.markers) { m.label = kb.id + " " + m.label; m.colour = analysis::kGreen; }
+  p.series.insert(p.series.end(), q.series.begin(), q.series.end());
+  p.markers.insert(p.markers.end(), q.markers.begin(), q.markers.end());
+  char title[160];
+  std::snprintf(title, sizeof title, "%s vs %s: threshold ratio %.2f, p (LR) = %.3g", ka.id.c_str(), kb.id.c_str(), s.ratio, s.p_lr);
+  p.title = title;
+  return p;
+}
+
+// One pair compared: thresholds and their ratio with its interval, the likelihood-ratio test of
+// one shared function, and the paired test across participants; its panel into `panels`.
+ComparisonSummary compare_pair(const StudyTrials& trials, const Condition& ka, const Condition& kb, const ConditionSummary& ca,
+                               const ConditionSummary& cb, const Fitting& f, const ReportOptions& o,
+                               std::vector<analysis::Panel>& panels) {
+  ComparisonSummary s;
+  s.a = ka.id;
+  s.b = kb.id;
+  s.threshold_a = ca.threshold;
+  s.threshold_b = cb.threshold;
+  s.ratio = magnitude(kb, cb.threshold) / magnitude(ka, ca.threshold);
+  std::vector<double> ratios;
+  for (std::size_t i = 0; i < std::min(ca.threshold_samples.size(), cb.threshold_samples.size()); ++i)
+    ratios.push_back(cb.threshold_samples[i] / ca.threshold_samples[i]);
+  s.ratio_ci = interval95(ratios);
+  const analysis::Data da = data_for(trials.all, ka, f.yes_no), db = data_for(trials.all, kb, f.yes_no);
+  try {
+    analysis::ComparisonOptions co;
+    co.samples = o.bootstrap;
+    co.seed = core::mix_seed(o.seed + 0xC0);
+    co.threads = o.threads;
+    const analysis::ComparisonResult r = analysis::compare_conditions(da, db, f.fit, co);
+    s.p_lr = r.p_monte_carlo;
+    s.p_lr_asymptotic = r.p_asymptotic;
+    panels.push_back(comparison_panel(da, db, r, ca, cb, ka, kb, s));
+  } catch (const std::exception&) {
+    // a condition too thin to fit: no test
+  }
+  std::map<std::string, double> mine;
+  for (const auto& [person, t] : ca.participants) mine[person] = magnitude(ka, t);
+  std::vector<double> log_ratios;
+  for (const auto& [person, t] : cb.participants) {
+    const auto it = mine.find(person);
+    const double b = magnitude(kb, t);
+    if (it != mine.end() && it->second > 0 && b > 0 && std::isfinite(it->second) && std::isfinite(b)) log_ratios.push_back(std::log(b / it->second));
+  }
+  s.participants = static_cast<int>(log_ratios.size());
+  if (s.participants >= 2) s.p_paired = analysis::sign_flip_p(log_ratios, o.seed);
+  return s;
+}
+
+json comparison_json(const ComparisonSummary& s) {
+  return {{"a", s.a}, {"b", s.b}, {"threshold_a", number_or_null(s.threshold_a)}, {"threshold_b", number_or_null(s.threshold_b)},
+          {"ratio", number_or_null(s.ratio)}, {"ratio_ci", {number_or_null(s.ratio_ci[0]), number_or_null(s.ratio_ci[1])}},
+          {"p_lr", number_or_null(s.p_lr)}, {"p_lr_asymptotic", number_or_null(s.p_lr_asymptotic)},
+          {"p_paired", number_or_null(s.p_paired)}, {"participants", s.participants}};
+}
+
+std::string comparisons_table(const std::vector<ComparisonSummary>& rows) {
+  if (rows.empty()) return "";
+  std::string md = "\n## Comparisons\n\nThe ratio is b's threshold over a's (as magnitudes), its interval from the two bootstraps. "
+                   "p (LR): the likelihood-ratio test of one psychometric function for both conditions against one each, on "
+                   "every trial (Monte Carlo). p (paired): the sign-flip test of the participants' log threshold ratios.\n\n"
+                   "| a | b | threshold a | threshold b | ratio | 95 % interval | p (LR) | p (paired) | participants |\n"
+                   "|---|---|---|---|---|---|---|---|---|\n";
+  for (const ComparisonSummary& s : rows)
+    md += "| " + s.a + " | " + s.b + " | " + format("%.3f", s.threshold_a) + " | " + format("%.3f", s.threshold_b) + " | " +
+          format("%.2f", s.ratio) + " | [" + format("%.2f", s.ratio_ci[0]) + ", " + format("%.2f", s.ratio_ci[1]) + "] | " +
+          format("%.3g", s.p_lr) + " | " + format("%.3g", s.p_paired) + " | " + std::to_string(s.participants) + " |\n";
+  return md;
+}
 
 json condition_json(const ConditionSummary& c) {
   json pj = json::array();
@@ -401,6 +522,9 @@ Report summarise_study(const fs::path& dir, const ReportOptions& o) {
   std::vector<analysis::Panel> unused;
   const StudyTrials trials = gather(sessions);
   for (const Condition& k : config.conditions) result.conditions.push_back(summarise(trials, config, k, f, unused));
+  for (const auto& [i, j] : comparison_pairs(config))
+    result.comparisons.push_back(compare_pair(trials, config.conditions[i], config.conditions[j], result.conditions[i],
+                                              result.conditions[j], f, o, unused));
   result.sessions = session_summaries(sessions);
   return result;
 }
@@ -423,8 +547,15 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
     rows.push_back(summarise(trials, config, k, f, fit_panels));
     conditions.push_back(condition_json(rows.back()));
   }
+  std::vector<analysis::Panel> comparison_panels;
+  json comparisons = json::array();
+  for (const auto& [i, j] : comparison_pairs(config)) {
+    result.comparisons.push_back(compare_pair(trials, config.conditions[i], config.conditions[j], rows[i], rows[j], f, o, comparison_panels));
+    comparisons.push_back(comparison_json(result.comparisons.back()));
+  }
   const std::vector<analysis::Panel> tracks = track_panels(sessions.front());
   if (!fit_panels.empty()) drawing().write_plot(fit_panels, out / "fits.png", 900, 420);
+  if (!comparison_panels.empty()) drawing().write_plot(comparison_panels, out / "comparisons.png", 900, 420);
   if (!tracks.empty()) drawing().write_plot(tracks, out / "staircases.png", 900, 320);
 
   const auto& people = trials.by_participant;
@@ -438,13 +569,15 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
                     {"participants", people.size()},
                     {"sessions", sessions.size()},
                     {"conditions", conditions},
+                    {"comparisons", comparisons},
                     {"by_session", sessions_json(result.sessions)},
                     {"left_out", left}};
   core::write_file_atomically(out / "report.json", report.dump(2) + "\n");
   std::ostringstream md;
   md << "# " << config.name << ": thresholds at d' = " << o.target_dprime << "\n\n";
   md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
-  md << thresholds_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << sessions_table(result.sessions)
+  md << thresholds_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << comparisons_table(result.comparisons)
+     << (comparison_panels.empty() ? "" : "\n![comparisons](comparisons.png)\n") << sessions_table(result.sessions)
      << left_out_section(result.left_out);
   md << "\n![fits](fits.png)\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";
   core::write_file_atomically(out / "report.md", md.str());

@@ -21,14 +21,17 @@ class ModelResponder : public Responder {
     std::mt19937_64 rng = trial_rng(c.seed, participant, -1);
     const double u = std::clamp(core::uniform_unit(rng), 1e-12, 1 - 1e-12);
     const double z = core::normal_quantile(u);  // this participant's sensitivity, in spreads
+    const double v = std::clamp(core::uniform_unit(rng), 1e-12, 1 - 1e-12);
+    const double criterion = c.criterion + c.criterion_spread * core::normal_quantile(v);  // and criterion
     for (const Condition& k : c.conditions) {
       const std::string spec = k.observer.empty() ? c.observer : k.observer;
       if (spec == "paper") {
         // composite: the horizontal line, the more visible part
         const core::PaperCondition pc = k.paper_condition().value_or(core::PaperCondition::HorizontalAcceleration);
         staircase::SignalDetection sd = staircase::paper_observer(pc, c.task, c.observer_spread, z);
-        sd.criterion = c.criterion;
-        if (c.rating()) for (int i = 0; i < 9; ++i) sd.rating_criteria.push_back(c.criterion - 2.0 + 0.5 * i);
+        sd.alpha *= planted_scale(c, k);  // d' = intercept + (E / alpha)^beta: thresholds scale with alpha
+        sd.criterion = criterion;
+        if (c.rating()) for (int i = 0; i < 9; ++i) sd.rating_criteria.push_back(criterion - 2.0 + 0.5 * i);
         observers_.emplace_back(sd);
       } else {
         observers_.push_back(staircase::parse_observer(spec));

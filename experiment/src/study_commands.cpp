@@ -152,6 +152,9 @@ void add_report_command(CLI::App& app) {
       std::printf("%-10s %-7s %14.3f %-7s [%9.3f, %9.3f] %8d %12s\n", c.id.c_str(), c.render.c_str(), c.threshold, c.unit.c_str(),
                   c.threshold_ci[0], c.threshold_ci[1], c.n_trials, paper);
     }
+    for (const ComparisonSummary& s : report.comparisons)
+      std::printf("%s vs %s: threshold ratio %.2f [%.2f, %.2f], p (LR) = %.3g, p (paired, %d participants) = %.3g\n", s.a.c_str(),
+                  s.b.c_str(), s.ratio, s.ratio_ci[0], s.ratio_ci[1], s.p_lr, s.participants, s.p_paired);
     std::printf("\n%-12s %-12s %-9s %7s %9s %5s %5s %12s %8s\n", "participant", "session", "state", "trials", "put back", "late", "fast",
                 "anticipated", "reshown");
     for (const SessionSummary& s : report.sessions)

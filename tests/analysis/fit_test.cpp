@@ -204,6 +204,38 @@ TEST(Comparison, ChiSquaredSurvival) {
   EXPECT_NEAR(chi_squared_sf(30.0, 3), 1.3800570312932e-06, 1e-12);
 }
 
+// The sign-flip test against counts of sign patterns: n equal differences reach their |mean|
+// only with all signs alike (2 of 2^n); a zero mean is reached by every pattern; {3, 1, 1}
+// (sum 5) only by +++ and --- (flipping any one leaves at most 3): 2 of 8.
+TEST(Comparison, SignFlipCountsSignPatterns) {
+  EXPECT_DOUBLE_EQ(sign_flip_p({1, 1, 1, 1}), 2.0 / 16);
+  EXPECT_DOUBLE_EQ(sign_flip_p(std::vector<double>(10, 0.3)), 2.0 / 1024);
+  EXPECT_DOUBLE_EQ(sign_flip_p({1, -1}), 1.0);
+  EXPECT_DOUBLE_EQ(sign_flip_p({3, 1, 1}), 2.0 / 8);
+  EXPECT_DOUBLE_EQ(sign_flip_p({1, 1, 0}), 4.0 / 8);  // the zero's sign does not matter: ties count
+  EXPECT_DOUBLE_EQ(sign_flip_p({0.5, NAN, 0.5}), 2.0 / 4);  // NaN left out
+  EXPECT_DOUBLE_EQ(sign_flip_p({0.7}), 1.0);
+  // Beyond 20, sampled: 24 equal differences are reached by 2 of 2^24 patterns, so almost never.
+  EXPECT_LT(sign_flip_p(std::vector<double>(24, 1.0)), 1e-4);
+}
+
+TEST(Bootstrap, ThresholdSamplesPairByIndex) {
+  std::mt19937_64 rng(9);
+  const Data d = simulated(Family::CumulativeNormal, Task::TwoInterval, {0.25, 0.1, 0.0, 0.5}, 0.5, 30, rng);
+  FitOptions o;
+  BootstrapOptions b;
+  b.samples = 50;
+  b.target = Target::probability(0.75);
+  const BootstrapResult r = bootstrap(d, o, fit(d, o), b);
+  ASSERT_EQ(r.threshold_samples.size(), 50u);
+  EXPECT_EQ(std::count_if(r.threshold_samples.begin(), r.threshold_samples.end(), [](double t) { return std::isfinite(t); }), r.used);
+  std::vector<double> finite;
+  for (double t : r.threshold_samples)
+    if (std::isfinite(t)) finite.push_back(t);
+  EXPECT_GE(*std::max_element(finite.begin(), finite.end()), r.threshold_ci[1]);
+  EXPECT_LE(*std::min_element(finite.begin(), finite.end()), r.threshold_ci[0]);
+}
+
 TEST(Fit, AgreesWithPsignifit) {
   // psignifit 2.5.6 (Debian's package, Hill & Wichmann's engine) on these data with a cumulative
   // Gaussian, 2AFC, lapse rate in [0, 0.05] printed alpha 0.176575, beta 0.0939039,

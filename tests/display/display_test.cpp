@@ -264,6 +264,36 @@ TEST(Present, FramesAndDurationFollowTheContent) {
   EXPECT_NEAR(late.flip_times[6] - late.flip_times[4], 0.1, 1e-9);
 }
 
+// The timing check against closed forms on a simulated clock: a content rate that is not the
+// refresh rate over a whole number is refused with the rate it would play at; frames that take
+// longer to draw than the content's frame time are refused; otherwise it passes.
+TEST(Present, TimingCheckRefusesWhatTheDisplayCannotShow) {
+  double t = 0, cost = 0.010;
+  PresentClock clock;
+  clock.now = [&t] { return t; };
+  const auto draw = [&] { t += cost; };
+  const TimingCheck ok = check_timing(30.0, 60.0, draw, 30, clock);
+  EXPECT_TRUE(ok.ok()) << ok.problem;
+  EXPECT_EQ(ok.hold, 2);
+  EXPECT_DOUBLE_EQ(ok.presented_rate, 30.0);
+  EXPECT_NEAR(ok.drawn_rate, 100.0, 1e-6);
+  const TimingCheck uneven = check_timing(25.0, 60.0, draw, 30, clock);  // held 2 refreshes: 30 Hz
+  EXPECT_FALSE(uneven.ok());
+  EXPECT_DOUBLE_EQ(uneven.presented_rate, 30.0);
+  EXPECT_NE(uneven.problem.find("25.0 Hz content would be shown at 30.0 Hz"), std::string::npos) << uneven.problem;
+  const TimingCheck fast = check_timing(120.0, 60.0, draw, 30, clock);  // faster than the refresh
+  EXPECT_FALSE(fast.ok());
+  EXPECT_NE(fast.problem.find("shown at 60.0 Hz"), std::string::npos) << fast.problem;
+  cost = 0.050;  // 20 frames/s against 30 Hz content
+  const TimingCheck slow = check_timing(30.0, 60.0, draw, 30, clock);
+  EXPECT_FALSE(slow.ok());
+  EXPECT_NEAR(slow.drawn_rate, 20.0, 1e-6);
+  EXPECT_NE(slow.problem.find("50.0 ms to draw"), std::string::npos) << slow.problem;
+  cost = 0.030;  // 33 frames/s: enough
+  EXPECT_TRUE(check_timing(30.0, 60.0, draw, 30, clock).ok());
+  EXPECT_TRUE(check_timing(24.0, 72.0, draw, 30, clock).ok());  // film on a 72 Hz display: held 3
+}
+
 TEST(Render, BadSizesAreRefused) {
   const Track track = make_track(builtin_jump(1));
   EXPECT_THROW(render_image(track, 0.0, 0, 100, {}), std::invalid_argument);

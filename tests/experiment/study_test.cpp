@@ -461,6 +461,21 @@ TEST(Study, HumanSessionDrivenBySyntheticKeys) {
   EXPECT_GE(trials, 3);
 }
 
+// A display that cannot show the study's content rate (25 Hz held on a 60 Hz refresh plays at
+// 30 Hz) is refused with timing_check = "refuse", before anything is shown or written.
+TEST(Study, ADisplayThatCannotShowTheContentRateIsRefused) {
+  if (!std::getenv("DISPLAY")) {
+    if (std::getenv("CI")) FAIL() << "no DISPLAY: run the tests under xvfb-run -a";
+    GTEST_SKIP() << "no DISPLAY";
+  }
+  const fs::path dir = scratch("uneven");
+  const Outcome r = run("run " + quoted(kConfigs / "human_uneven_rate.toml") + " --participant P01 --out " + quoted(dir));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("25.0 Hz content would be shown at 30.0 Hz"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "human-uneven")) << "nothing is written";
+}
+
 namespace {
 // Every file under a folder with its contents: what a refused command must leave as it was.
 std::map<std::string, std::string> snapshot(const fs::path& dir) {
@@ -645,4 +660,43 @@ TEST(Study, EachRenderModeHasItsOwnCatchTrialsAndFalseAlarmRate) {
     EXPECT_NEAR(c["false_alarm_rate"].get<double>(), p, 3.5 * std::sqrt(p * (1 - p) / n)) << render;
   }
   EXPECT_NE(read_file(dir / "report" / "report.md").find("## False alarms (catch trials, by render mode)"), std::string::npos);
+}
+
+// Human vs sphere, simulated both ways from the yes/no example (6 participants; over 20 seeds
+// of 12, scripts/compare-power.sh): with the sphere's thresholds planted 1.5 times the human's,
+// the report's comparison finds the difference (likelihood-ratio p < 0.05, a ratio interval
+// that holds 1.5 and not 1); with none planted, it finds none. Each condition's planted
+// threshold in the report follows the scale.
+TEST(Study, TheReportComparesHumanAndSphereConditions) {
+  BALLISTIC_HEAVY_TEST();
+  const std::string example = read_file(fs::path(BALLISTIC_SOURCE_DIR) / "examples" / "human-vs-sphere-yesno.toml");
+  ASSERT_NE(example.find("sphere_threshold_scale = 1.5"), std::string::npos);
+  const auto compare = [&](const std::string& name, double scale) {
+    const fs::path dir = scratch(name);
+    const fs::path cfg = dir / "study.toml";
+    std::string text = example;
+    text.replace(text.find("sphere_threshold_scale = 1.5"), 28, "sphere_threshold_scale = " + std::to_string(scale));
+    std::ofstream(cfg) << text;
+    EXPECT_EQ(run("simulate " + quoted(cfg) + " --participants 6 --out " + quoted(dir / "logs")).status, 0);
+    const Outcome r = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report") + " --bootstrap 200");
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("H_accel_human vs H_accel_sphere: threshold ratio"), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(read_file(dir / "report" / "report.json"));
+    EXPECT_NEAR(j["conditions"][1]["planted"].get<double>() / j["conditions"][0]["planted"].get<double>(), scale, 1e-9);
+    EXPECT_TRUE(fs::exists(dir / "report" / "comparisons.png"));
+    EXPECT_EQ(j["comparisons"].size(), 1u);
+    return j["comparisons"][0];
+  };
+  const auto planted = compare("compare-planted", 1.5);
+  EXPECT_EQ(planted["a"], "H_accel_human");
+  EXPECT_EQ(planted["b"], "H_accel_sphere");
+  EXPECT_LT(planted["p_lr"].get<double>(), 0.05) << planted;
+  EXPECT_LT(planted["ratio_ci"][0].get<double>(), 1.5) << planted;
+  EXPECT_GT(planted["ratio_ci"][1].get<double>(), 1.5) << planted;
+  EXPECT_GT(planted["ratio_ci"][0].get<double>(), 1.0) << planted;
+  EXPECT_EQ(planted["participants"], 6);
+  EXPECT_GE(planted["p_paired"].get<double>(), 2.0 / 64) << planted;  // 6 participants: at best 2 of 64 sign patterns
+  EXPECT_LE(planted["p_paired"].get<double>(), 1.0) << planted;
+  const auto none = compare("compare-none", 1.0);
+  EXPECT_GT(none["p_lr"].get<double>(), 0.05) << none;
 }

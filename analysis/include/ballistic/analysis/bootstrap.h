@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "ballistic/analysis/fit.h"
 
@@ -24,6 +25,9 @@ struct BootstrapResult {
   Interval threshold_ci{}, alpha_ci{}, beta_ci{}, lambda_ci{};
   double deviance_p = 1;         // P(bootstrap deviance >= observed): goodness of fit
   int samples = 0, used = 0;     // refits that converged and reached the target
+  // Each sample's refitted threshold in sample order, NaN where the refit failed: sample i of two
+  // bootstraps pairs them (a ratio's interval, say).
+  std::vector<double> threshold_samples;
 };
 
 // Simulates `samples` data sets from the fitted function at the data's levels and counts,
@@ -47,6 +51,11 @@ struct ComparisonResult {
 // Likelihood-ratio test of "both conditions share threshold and slope (one function)" against
 // "each has its own" (human vs sphere, say).
 ComparisonResult compare_conditions(const Data& a, const Data& b, const FitOptions& options, const ComparisonOptions& c);
+
+// Two-sided sign-flip (permutation) test that paired differences `d` have mean zero: the share
+// of the 2^n sign patterns whose |mean| reaches the observed one. Exact up to n = 20; beyond, 2^20
+// patterns drawn from `seed`. NaNs are left out; fewer than 2 differences give 1.
+double sign_flip_p(const std::vector<double>& d, std::uint64_t seed = 1);
 
 // Survival function of the chi-squared distribution with df degrees of freedom.
 double chi_squared_sf(double x, int df);

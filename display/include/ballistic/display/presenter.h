@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "ballistic/display/renderer.h"
@@ -34,6 +35,22 @@ struct PresentationReport {
   double refresh_interval = 0;  // s
   std::vector<double> flip_times;  // s since the first flip, one per content frame
 };
+
+// Whether the display can present content at `content_rate` Hz. present() holds each content
+// frame for a whole number of refreshes, so the content rate must be the refresh rate over a
+// whole number (within 1 %), and drawing and flipping a frame must keep up with it.
+// `draw_frame` draws one frame as a stimulus would be drawn and flips; it is called once to warm
+// up, then `frames` times, each timed on `clock` (empty: GLFW's).
+struct TimingCheck {
+  double refresh_rate = 0;    // Hz
+  int hold = 0;               // refreshes per content frame
+  double presented_rate = 0;  // refresh_rate / hold: the rate present() shows content at, Hz
+  double drawn_rate = 0;      // frames drawn and flipped per second (from the median frame), Hz
+  std::string problem;        // empty when the content can be presented; else why not, one line
+  bool ok() const { return problem.empty(); }
+};
+TimingCheck check_timing(double content_rate, double refresh_rate, const std::function<void()>& draw_frame, int frames = 30,
+                         const PresentClock& clock = {});
 
 // Shows the whole track once. Flip deadlines are kept on the display's clock; a frame whose flip
 // comes late is shown late (never skipped) and counted.

@@ -59,6 +59,7 @@ struct Condition {
   double low_start = 0;
   double stop_ci_width = 0;     // > 0: stop once the running fit's interval is this narrow
   std::string observer;         // simulation: this condition's observer spec ("" = the study's)
+  double threshold_scale = 1.0; // simulation: the paper observer's thresholds here are this many times Table 2's
   std::vector<double> fixed_levels;  // method of constant stimuli instead of a staircase
   int repeats = 0;                   // with fixed_levels: trials per level
   // A composite error's components per unit of level: `composite = { horizontal = 1.0,
@@ -97,6 +98,9 @@ struct StudyConfig {
   // stimulus::Deseam): "paper" (default, the appendix's stimuli) or "after-landing".
   stimulus::Deseam deseam = stimulus::Deseam::Paper;
   std::vector<Condition> conditions;
+  // `compare = [["A", "B"], ...]`: pairs of condition ids the report compares, beside every pair
+  // that differs only in render mode (compared anyway).
+  std::vector<std::pair<std::string, std::string>> comparisons;
   staircase::Order order = staircase::Order::Random;
   int training_trials = 0;
   double training_error_fraction = 0.5;
@@ -111,6 +115,9 @@ struct StudyConfig {
   bool fullscreen = false;
   int monitor = 0;
   double content_rate = 30.0;
+  // Before a person's first trial the display is checked (display::check_timing): "warn" says
+  // on stderr when it cannot present content_rate, "refuse" stops there, "off" skips it.
+  std::string timing_check = "warn";
   double sphere_radius = 0.12;
   int blur_samples = 4;         // 120 Hz sub-frames blended per frame: 1 (none), 2 or 4
   int msaa = 4;                 // anti-aliasing samples per pixel: 0 (none), 1, 2, 4, 8 or 16
@@ -121,7 +128,9 @@ struct StudyConfig {
   // simulation
   std::string observer = "paper";  // paper | metric | an observer spec (see staircase-sim)
   double observer_spread = 0.15;   // between participants (paper observer)
-  double criterion = 0.5;          // yes/no criterion of simulated observers
+  double criterion = 0.5;          // yes/no criterion of simulated observers ...
+  double criterion_spread = 0.0;   // ... each participant's drawn around it with this standard deviation
+  double sphere_threshold_scale = 1.0;  // the paper observer's thresholds in sphere conditions, times the human's
   double metric_noise = 0.3;       // metric observer's internal noise
   // analysis
   double target_dprime = core::kPaperTargetDprime;
@@ -134,6 +143,12 @@ struct StudyConfig {
     double min_coverage = 0;     // share of 95 % intervals holding the planted threshold
   } check;
 };
+
+// The factor on condition k's planted thresholds in simulation: its threshold_scale, times
+// sphere_threshold_scale when it is drawn as a sphere.
+inline double planted_scale(const StudyConfig& c, const Condition& k) {
+  return k.threshold_scale * (k.render == Render::Sphere ? c.sphere_threshold_scale : 1.0);
+}
 
 // Reads and validates; throws ConfigError.
 StudyConfig load_config(const std::filesystem::path& path);

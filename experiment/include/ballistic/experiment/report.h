@@ -56,6 +56,22 @@ struct ConditionSummary {
   // eq. 8 for them (1 would put the threshold on the metric's boundary).
   struct Composite { double horizontal = 0, vertical = 0, eq8 = 0; };
   std::optional<Composite> composite;
+  std::vector<double> threshold_samples;  // the bootstrap's refitted levels (magnitudes), NaN where one failed; not written
+};
+
+// Two conditions compared: every pair that differs only in render mode (human vs sphere), and
+// the config's `compare` pairs.
+struct ComparisonSummary {
+  std::string a, b;                          // condition ids
+  double threshold_a = NAN, threshold_b = NAN;  // Table 2's terms, as their ConditionSummary
+  double ratio = NAN;                        // b's threshold over a's, as magnitudes (levels)
+  std::array<double, 2> ratio_ci{NAN, NAN};  // 95 %, from the two bootstraps sample by sample
+  // Likelihood-ratio test of one psychometric function (SDT line) for both against one each, on
+  // every trial: Monte Carlo p (ReportOptions::bootstrap samples under the shared fit) and the
+  // chi-squared approximation.
+  double p_lr = NAN, p_lr_asymptotic = NAN;
+  double p_paired = NAN;                     // sign-flip test of the participants' log threshold ratios
+  int participants = 0;                      // ... those with both thresholds
 };
 
 // Every session under `dir`, verified (in folder order). Throws std::runtime_error when there
@@ -71,6 +87,7 @@ struct SessionSummary {
 
 struct Report {
   std::vector<ConditionSummary> conditions;
+  std::vector<ComparisonSummary> comparisons;
   std::vector<SessionSummary> sessions;  // those used, in folder order
   std::vector<LeftOut> left_out;         // what was not used whole, and why
 };
