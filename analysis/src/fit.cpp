@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 #include <Eigen/Dense>
@@ -373,6 +374,25 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
 }  // namespace
 
 FitResult fit(const Data& data, const FitOptions& o) { return fit_impl(data, o, nullptr, true); }
+
+FitResult fit_best(const Data& data, FitOptions options, const std::vector<core::Family>& families, const Target* reaching) {
+  std::optional<FitResult> best;
+  std::string why;
+  for (core::Family family : families) {
+    options.family = family;
+    try {
+      FitResult r = fit(data, options);
+      if (r.converged && reaching) (void)threshold(r, *reaching);  // throws std::domain_error when it never gets there
+      if (r.converged && (!best || r.loglik > best->loglik)) best = std::move(r);
+    } catch (const std::invalid_argument& e) {
+      why = e.what();
+    } catch (const std::domain_error& e) {
+      why = e.what();
+    }
+  }
+  if (!best) throw std::invalid_argument("fit_best: no family fits" + (why.empty() ? std::string() : " (" + why + ")"));
+  return *best;
+}
 
 FitResult refit(const Data& data, const FitOptions& o, const FitResult& start, bool standard_errors) {
   return fit_impl(data, o, &start, standard_errors);

@@ -43,4 +43,48 @@ double normal_quantile(double p) {
   return x;
 }
 
+namespace {
+
+// Student's t CDF for integer df, by the closed forms of Abramowitz & Stegun 26.7.3-4 (theta =
+// atan(t / sqrt(df)); A = P(|T| <= |t|) is a finite sum in cos(theta)).
+double student_t_cdf(double t, int df) {
+  const double theta = std::atan(std::abs(t) / std::sqrt(static_cast<double>(df)));
+  const double s = std::sin(theta), c2 = std::cos(theta) * std::cos(theta);
+  double a;
+  if (df % 2 == 0) {
+    double term = 1, sum = 1;
+    for (int k = 2; k <= df - 2; k += 2) { term *= c2 * (k - 1) / k; sum += term; }
+    a = s * sum;
+  } else {
+    double term = std::cos(theta), sum = df > 1 ? term : 0;
+    for (int k = 3; k <= df - 2; k += 2) { term *= c2 * (k - 1) / k; sum += term; }
+    a = 2 / std::numbers::pi * (theta + s * sum);
+  }
+  return t >= 0 ? 0.5 + 0.5 * a : 0.5 - 0.5 * a;
+}
+
+double student_t_pdf(double t, int df) {
+  const double n = df;
+  return std::exp(std::lgamma((n + 1) / 2) - std::lgamma(n / 2) - 0.5 * std::log(n * std::numbers::pi) -
+                  (n + 1) / 2 * std::log1p(t * t / n));
+}
+
+}  // namespace
+
+double student_t_quantile(double p, int df) {
+  if (!(p > 0.0 && p < 1.0) || df < 1) throw std::domain_error("student_t_quantile: p must lie in (0, 1) and df be at least 1");
+  if (df == 1) return std::tan(std::numbers::pi * (p - 0.5));
+  if (df == 2) return (2 * p - 1) / std::sqrt(2 * p * (1 - p));
+  // The Cornish-Fisher start (Abramowitz & Stegun 26.7.5), then Newton on the exact CDF.
+  const double z = normal_quantile(p), z2 = z * z, n = df;
+  double t = z + (z2 + 1) * z / (4 * n) + ((5 * z2 + 16) * z2 + 3) * z / (96 * n * n);
+  if (df > 100000) return t;  // the CDF's sum would be long; the expansion is exact to 1e-12 here
+  for (int i = 0; i < 50; ++i) {
+    const double step = (student_t_cdf(t, df) - p) / student_t_pdf(t, df);
+    t -= step;
+    if (std::abs(step) < 1e-12 * std::max(1.0, std::abs(t))) break;
+  }
+  return t;
+}
+
 }  // namespace ballistic::core

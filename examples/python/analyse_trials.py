@@ -1,6 +1,6 @@
 """Reads a report's trials.csv (one row per trial, RFC 4180) with the standard library, pools each
-condition's test trials with the catch trials, and fits the signal-detection model with ballistic:
-the threshold at d' = 0.25 per condition. pandas reads the same file: pandas.read_csv(path).
+condition's test trials with the catch trials, and fits it with ballistic as the report does (the
+model of highest likelihood): the threshold at d' = 0.25 per condition. pandas reads the same file: pandas.read_csv(path).
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/analyse_trials.py REPORT_DIR/trials.csv
 """
@@ -30,8 +30,17 @@ def main(path):
         levels = [0.0] + sorted(by_level)
         k = [catch[0]] + [by_level[x][0] for x in levels[1:]]
         n = [catch[1]] + [by_level[x][1] for x in levels[1:]]
-        fit = ballistic.fit(levels, k, n, task="yesno", family="sdt")
-        print(f"{condition}: {sum(n) - catch[1]} trials, threshold at d' = 0.25: {fit.threshold(dprime=0.25):.3f}")
+        # As the report does: the model of highest likelihood among those that reach d' = 0.25.
+        best = None
+        for family in ("sdt", "sdt-linear", "weibull"):
+            try:
+                fit = ballistic.fit(levels, k, n, task="yesno", family=family)
+                threshold = fit.threshold(dprime=0.25)
+            except (ValueError, ArithmeticError):
+                continue
+            if fit.converged and (best is None or fit.loglik > best[0].loglik):
+                best = (fit, family, threshold)
+        print(f"{condition}: {sum(n) - catch[1]} trials ({best[1]}), threshold at d' = 0.25: {best[2]:.3f}")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@
 #include "ballistic/analysis/metric.h"
 #include "ballistic/analysis/plot.h"
 #include "ballistic/core/atomic_file.h"
+#include "ballistic/core/normal.h"
 #include "ballistic/core/random.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/session.h"
@@ -145,6 +146,7 @@ struct Fitting {
   analysis::FitOptions fit;
   analysis::BootstrapOptions bootstrap;
   bool yes_no = true;
+  std::vector<core::Family> families;  // the models a condition's pooled fit chooses among
 };
 
 Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
@@ -156,6 +158,9 @@ Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
   f.bootstrap.seed = o.seed;
   f.bootstrap.threads = o.threads;
   f.bootstrap.target = analysis::Target::dprime(o.target_dprime);
+  // Cumulative normal and logistic are not among them: in yes/no they explain the catch trials'
+  // false alarms by their own lower tail instead of a guess rate, which makes their d' nonsense.
+  f.families = {core::Family::SignalDetection, core::Family::SignalDetectionLinear, core::Family::Weibull};
   return f;
 }
 
@@ -164,21 +169,71 @@ std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition
                                               ConditionSummary& c) {
   const analysis::Data d = data_for(all, k, f.yes_no);
   for (const auto* t : all) c.n_trials += t->kind == "test" && t->condition == k.id && !t->put_back;
+  analysis::FitResult fit;
   try {
-    const analysis::FitResult fit = analysis::fit(d, f.fit);
-    const analysis::BootstrapResult b = analysis::bootstrap(d, f.fit, fit, f.bootstrap);
-    c.threshold = k.signed_value(b.threshold);
+    fit = analysis::fit_best(d, f.fit, f.families, &f.bootstrap.target);
+  } catch (const std::exception&) {
+    c.threshold = NAN;  // no model fits these data and reaches the target
+    return std::nullopt;
+  }
+  c.family = std::string(core::family_name(fit.family));
+  const double level = analysis::threshold(fit, f.bootstrap.target);
+  c.threshold = k.signed_value(level);
+  c.threshold_ci = {NAN, NAN};
+  std::array<double, 2> ci{level, level};
+  try {
+    analysis::FitOptions chosen = f.fit;
+    chosen.family = fit.family;
+    const analysis::BootstrapResult b = analysis::bootstrap(d, chosen, fit, f.bootstrap);
     const double lo = k.signed_value(b.threshold_ci[0]), hi = k.signed_value(b.threshold_ci[1]);
     c.threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
     c.threshold_samples = b.threshold_samples;
-    analysis::Panel p = analysis::psychometric_panel(d, fit, b.threshold, b.threshold_ci, "|error| (" + c.unit + ")");
-    p.title = k.id + ": " + p.title;
-    add_sensitivity_line(all, k, f.yes_no, noise, c);
-    return p;
+    ci = b.threshold_ci;
   } catch (const std::exception&) {
-    c.threshold = NAN;
-    return std::nullopt;
+    // too few refits reach the target: the threshold stands without an interval
   }
+  analysis::Panel p = analysis::psychometric_panel(d, fit, level, ci, "|error| (" + c.unit + ")");
+  p.title = k.id + ": " + p.title;
+  add_sensitivity_line(all, k, f.yes_no, noise, c);
+  return p;
+}
+
+// Each participant's threshold with its interval (a smaller bootstrap: a fifth of the pooled
+// one's samples, at least 20), under the pooled fit's family; then the group's mean, standard
+// error and t interval.
+void add_participants(const StudyTrials& trials, const Condition& k, const Fitting& f, ConditionSummary& c) {
+  analysis::FitOptions fo = f.fit;
+  if (!c.family.empty()) fo.family = core::parse_family(c.family);
+  analysis::BootstrapOptions bo = f.bootstrap;
+  bo.samples = std::max(20, bo.samples / 5);
+  std::vector<double> finite;
+  for (const auto& [person, mine] : trials.by_participant) {
+    ConditionSummary::Participant p;
+    p.id = person;
+    for (const auto* t : mine) p.n_trials += t->kind == "test" && t->condition == k.id && !t->put_back;
+    try {
+      const analysis::Data d = data_for(mine, k, f.yes_no);
+      const analysis::FitResult fit = analysis::fit(d, fo);
+      p.threshold = k.signed_value(analysis::threshold(fit, f.bootstrap.target));
+      const analysis::BootstrapResult b = analysis::bootstrap(d, fo, fit, bo);
+      const double lo = k.signed_value(b.threshold_ci[0]), hi = k.signed_value(b.threshold_ci[1]);
+      p.threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
+    } catch (const std::exception&) {
+      // too few trials to fit, or a fit that never reaches the target: NaN
+    }
+    if (std::isfinite(p.threshold)) finite.push_back(p.threshold);
+    c.participants.push_back(p);
+  }
+  c.group_n = static_cast<int>(finite.size());
+  if (c.group_n < 2) return;
+  double mean = 0, ss = 0;
+  for (double t : finite) mean += t;
+  mean /= c.group_n;
+  for (double t : finite) ss += (t - mean) * (t - mean);
+  c.group_mean = mean;
+  c.group_sem = std::sqrt(ss / (c.group_n - 1) / c.group_n);
+  const double t975 = core::student_t_quantile(0.975, c.group_n - 1);
+  c.group_ci = {mean - t975 * c.group_sem, mean + t975 * c.group_sem};
 }
 
 ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config, const Condition& k, const Fitting& f,
@@ -204,14 +259,7 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
     c.planted = k.signed_value(planted_scale(config, k) * std::abs(c.paper - k.signed_value(0.0)));
     c.has_planted = true;
   }
-  for (const auto& [person, mine] : trials.by_participant) {
-    try {
-      const analysis::FitResult fit = analysis::fit(data_for(mine, k, f.yes_no), f.fit);
-      c.participants.push_back({person, k.signed_value(analysis::threshold(fit, f.bootstrap.target))});
-    } catch (const std::exception&) {
-      c.participants.push_back({person, NAN});
-    }
-  }
+  add_participants(trials, k, f, c);
   return c;
 }
 
@@ -291,7 +339,9 @@ ComparisonSummary compare_pair(const StudyTrials& trials, const Condition& ka, c
     co.samples = o.bootstrap;
     co.seed = core::mix_seed(o.seed + 0xC0);
     co.threads = o.threads;
-    const analysis::ComparisonResult r = analysis::compare_conditions(da, db, f.fit, co);
+    analysis::FitOptions fo = f.fit;  // the first condition's model for both
+    if (!ca.family.empty()) fo.family = core::parse_family(ca.family);
+    const analysis::ComparisonResult r = analysis::compare_conditions(da, db, fo, co);
     s.p_lr = r.p_monte_carlo;
     s.p_lr_asymptotic = r.p_asymptotic;
     panels.push_back(comparison_panel(da, db, r, ca, cb, ka, kb, s));
@@ -299,11 +349,11 @@ ComparisonSummary compare_pair(const StudyTrials& trials, const Condition& ka, c
     // a condition too thin to fit: no test
   }
   std::map<std::string, double> mine;
-  for (const auto& [person, t] : ca.participants) mine[person] = magnitude(ka, t);
+  for (const auto& p : ca.participants) mine[p.id] = magnitude(ka, p.threshold);
   std::vector<double> log_ratios;
-  for (const auto& [person, t] : cb.participants) {
-    const auto it = mine.find(person);
-    const double b = magnitude(kb, t);
+  for (const auto& p : cb.participants) {
+    const auto it = mine.find(p.id);
+    const double b = magnitude(kb, p.threshold);
     if (it != mine.end() && it->second > 0 && b > 0 && std::isfinite(it->second) && std::isfinite(b)) log_ratios.push_back(std::log(b / it->second));
   }
   s.participants = static_cast<int>(log_ratios.size());
@@ -334,14 +384,22 @@ std::string comparisons_table(const std::vector<ComparisonSummary>& rows) {
 
 json condition_json(const ConditionSummary& c) {
   json pj = json::array();
-  for (const auto& [who, t] : c.participants) pj.push_back({{"participant", who}, {"threshold", number_or_null(t)}});
+  for (const auto& p : c.participants)
+    pj.push_back({{"participant", p.id}, {"threshold", number_or_null(p.threshold)},
+                  {"threshold_ci", {number_or_null(p.threshold_ci[0]), number_or_null(p.threshold_ci[1])}}, {"n_trials", p.n_trials}});
   return {{"id", c.id},
           {"error", c.error},
           {"direction", c.direction},
           {"render", c.render},
           {"unit", c.unit},
           {"threshold", number_or_null(c.threshold)},
-          {"threshold_ci", json::array({c.threshold_ci[0], c.threshold_ci[1]})},
+          {"threshold_ci", json::array({number_or_null(c.threshold_ci[0]), number_or_null(c.threshold_ci[1])})},
+          {"pooled", number_or_null(c.threshold)},
+          {"family", c.family},
+          {"group_mean", number_or_null(c.group_mean)},
+          {"group_sem", number_or_null(c.group_sem)},
+          {"group_ci", {number_or_null(c.group_ci[0]), number_or_null(c.group_ci[1])}},
+          {"group_n", c.group_n},
           {"n_trials", c.n_trials},
           {"catch_trials", c.catch_trials},
           {"false_alarm_rate", number_or_null(c.false_alarm_rate)},
@@ -351,7 +409,7 @@ json condition_json(const ConditionSummary& c) {
           {"composite", c.composite ? json{{"horizontal", c.composite->horizontal}, {"vertical", c.composite->vertical},
                                            {"eq8", c.composite->eq8}}
                                     : json(nullptr)},
-          {"participants", pj}};
+          {"per_participant", pj}};
 }
 
 // The staircase tracks of the first session, each replayed through its staircase so that the
@@ -386,11 +444,16 @@ std::vector<analysis::Panel> track_panels(const Session& s) {
 
 
 std::string thresholds_table(const std::vector<ConditionSummary>& rows) {
-  std::string md = "## Thresholds (Table 2's terms)\n\n| condition | render | threshold | 95 % interval | trials | paper (Table 2) |\n|---|---|---|---|---|---|\n";
+  std::string md = "## Thresholds (Table 2's terms)\n\nPooled: one fit of every participant's trials, with its bootstrap "
+                   "interval. Group: the mean of the participants' own thresholds with its standard error and 95 % t interval "
+                   "(the paper's way). Model: the family of highest likelihood on the pooled data.\n\n"
+                   "| condition | render | pooled | 95 % interval | group mean ± s.e. | group 95 % interval | model | trials | paper (Table 2) |\n"
+                   "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : rows) {
     const std::string paper = c.has_paper ? std::to_string(c.paper).substr(0, 7) + " " + c.unit : "-";
-    md += format("| %s | %s | %.3f %s | [%.3f, %.3f] | %d | %s |\n", c.id.c_str(), c.render.c_str(), c.threshold, c.unit.c_str(),
-                 c.threshold_ci[0], c.threshold_ci[1], c.n_trials, paper.c_str());
+    md += format("| %s | %s | %.3f %s | [%.3f, %.3f] | %.3f ± %.3f (%d) | [%.3f, %.3f] | %s | %d | %s |\n", c.id.c_str(), c.render.c_str(),
+                 c.threshold, c.unit.c_str(), c.threshold_ci[0], c.threshold_ci[1], c.group_mean, c.group_sem, c.group_n, c.group_ci[0],
+                 c.group_ci[1], c.family.empty() ? "-" : c.family.c_str(), c.n_trials, paper.c_str());
   }
   return md;
 }
@@ -443,7 +506,7 @@ std::string participants_table(const std::vector<ConditionSummary>& rows, const 
   md += "\n";
   for (const auto& c : rows) {
     md += "| " + c.id + " |";
-    for (const auto& [who, t] : c.participants) md += format(" %.3f |", t);
+    for (const auto& p : c.participants) md += format(" %.3f [%.3f, %.3f] |", p.threshold, p.threshold_ci[0], p.threshold_ci[1]);
     md += "\n";
   }
   return md;

@@ -236,6 +236,40 @@ TEST(Bootstrap, ThresholdSamplesPairByIndex) {
   EXPECT_LE(*std::min_element(finite.begin(), finite.end()), r.threshold_ci[0]);
 }
 
+// fit_best against a known truth: yes/no counts expected from an SDT line with an intercept
+// (d' = -0.25 + 2 |E|, criterion 0.5: P(yes) = Phi(d' - 0.5), Table 1's V_accel form) are fitted
+// best by the line, whose threshold at d' = 0.25 is the closed form (0.25 + 0.25) / 2 = 0.25;
+// the power law through the origin fits them worse; and the best fit's likelihood is at least
+// every family's own.
+TEST(Fit, BestFamilyIsTheOneOfHighestLikelihood) {
+  std::vector<double> level = {0.0, 0.2, 0.4, 0.6, 0.8, 1.0}, k, n;
+  for (double e : level) {
+    const double d = e > 0 ? -0.25 + 2 * e : 0.0;  // the catch trials (E = 0) are noise: d' = 0
+    n.push_back(4000);
+    k.push_back(std::round(4000 * normal_cdf(d - 0.5)));
+  }
+  const Data data = Data::grouped(level, k, n);
+  FitOptions o;
+  o.task = Task::YesNo;
+  o.lambda_max = 0.0;
+  const std::vector<Family> families = {Family::SignalDetection, Family::SignalDetectionLinear, Family::CumulativeNormal,
+                                        Family::Logistic, Family::Weibull};
+  const FitResult best = fit_best(data, o, families);
+  EXPECT_EQ(best.family, Family::SignalDetectionLinear);
+  EXPECT_NEAR(threshold(best, Target::dprime(0.25)), 0.25, 0.01);
+  for (Family f : families) {
+    o.family = f;
+    try {
+      const FitResult own = fit(data, o);
+      if (own.converged) EXPECT_GE(best.loglik, own.loglik - 1e-9) << family_name(f);
+    } catch (const std::invalid_argument&) {
+    }
+  }
+  o.family = Family::SignalDetection;
+  EXPECT_LT(fit(data, o).loglik, best.loglik - 1.0);  // clearly worse
+  EXPECT_THROW(fit_best(data, o, {}), std::invalid_argument);
+}
+
 TEST(Fit, AgreesWithPsignifit) {
   // psignifit 2.5.6 (Debian's package, Hill & Wichmann's engine) on these data with a cumulative
   // Gaussian, 2AFC, lapse rate in [0, 0.05] printed alpha 0.176575, beta 0.0939039,

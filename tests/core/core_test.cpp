@@ -16,6 +16,23 @@ using namespace ballistic::core;
 using namespace ballistic::testing;
 namespace fs = std::filesystem;
 
+// Student's t quantiles against printed tables (97.5 % and 99.5 % points).
+TEST(StudentT, QuantilesMatchTheTables) {
+  EXPECT_NEAR(student_t_quantile(0.975, 1), 12.7062047, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.975, 2), 4.3026527, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.975, 3), 3.1824463, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.975, 4), 2.7764451, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.975, 5), 2.5705818, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.975, 11), 2.2009852, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.975, 30), 2.0422725, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.995, 10), 3.1692727, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.95, 7), 1.8945786, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.025, 11), -2.2009852, 1e-6);  // symmetric
+  EXPECT_NEAR(student_t_quantile(0.975, 1000000), normal_quantile(0.975), 1e-5);
+  EXPECT_THROW(student_t_quantile(0.975, 0), std::domain_error);
+  EXPECT_THROW(student_t_quantile(1.0, 5), std::domain_error);
+}
+
 TEST(Normal, QuantileInvertsTheCdf) {
   for (double p : {1e-10, 1e-4, 0.01, 0.02425, 0.1, 0.31, 0.5, 0.69, 0.9, 0.99, 1 - 1e-6}) {
     const double z = normal_quantile(p);

@@ -61,6 +61,15 @@ struct FitResult {
 // solver does not converge. Never returns NaN parameters.
 FitResult fit(const Data& data, const FitOptions& options = {});
 
+struct Target;
+// The converged fit of highest likelihood among `families` (each fitted with `options`
+// otherwise; the result's family says which). Every family here has the same free parameters
+// (location, scale, guess or criterion, lapse), so this is also the choice by AIC. Families
+// that cannot be fitted, do not converge or (given `reaching`) never reach that target are
+// passed over; throws std::invalid_argument when none is left.
+FitResult fit_best(const Data& data, FitOptions options, const std::vector<core::Family>& families,
+                   const Target* reaching = nullptr);
+
 // A refit starting from an earlier fit (a bootstrap sample, say): no grid, and no standard
 // errors unless asked for.
 FitResult refit(const Data& data, const FitOptions& options, const FitResult& start, bool standard_errors = false);

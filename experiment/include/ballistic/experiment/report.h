@@ -51,7 +51,22 @@ struct ConditionSummary {
   // condition drawn the same way) and the share answered "error"; NaN without any.
   int catch_trials = 0;
   double false_alarm_rate = NAN;
-  std::vector<std::pair<std::string, double>> participants;  // per-participant thresholds
+  // The model: the family of highest likelihood on the pooled data among the power-law SDT
+  // ("sdt"), the SDT line with an intercept ("sdt-linear", Table 1's form) and Weibull, of those
+  // that reach the target; the per-participant fits use it too.
+  std::string family;
+  // The paper's way: each participant's threshold with its bootstrap interval, then the group
+  // mean of the finite ones with its standard error and 95 % t interval (NaN for fewer than 2).
+  struct Participant {
+    std::string id;
+    double threshold = NAN;
+    std::array<double, 2> threshold_ci{NAN, NAN};
+    int n_trials = 0;
+  };
+  std::vector<Participant> participants;
+  double group_mean = NAN, group_sem = NAN;
+  std::array<double, 2> group_ci{NAN, NAN};
+  int group_n = 0;
   // Composite conditions: the threshold's horizontal and vertical parts (m/s) and the metric's
   // eq. 8 for them (1 would put the threshold on the metric's boundary).
   struct Composite { double horizontal = 0, vertical = 0, eq8 = 0; };
