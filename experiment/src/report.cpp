@@ -142,6 +142,82 @@ void add_sensitivity_line(const Trials& all, const Condition& k, bool yes_no, co
   c.line_slope = line.slope;
 }
 
+// With ratings: the condition's test trials in three bands of level (terciles, as the Table 1
+// line), each band's binormal rating ROC against the catch trials of its render mode.
+void add_roc(const Trials& all, const Condition& k, ConditionSummary& c) {
+  std::vector<const logging::TrialRecord*> tests;
+  analysis::RatingData noise;
+  for (const auto* t : all) {
+    if (t->put_back || t->rating < 0 || t->rating > 9) continue;
+    if (t->kind == "test" && t->condition == k.id) tests.push_back(t);
+    if (t->kind == "catch" && same_noise(*t, k)) {
+      noise.noise[t->rating] += 1;
+      noise.noise_n += 1;
+      noise.noise_yes += t->positive;
+    }
+  }
+  if (tests.size() < 30 || noise.noise_n < 10) return;
+  std::sort(tests.begin(), tests.end(), [](const auto* a, const auto* b) { return a->level < b->level; });
+  for (int band = 0; band < 3; ++band) {
+    analysis::RatingData d = noise;
+    ConditionSummary::RocBand r;
+    const std::size_t from = tests.size() * band / 3, to = tests.size() * (band + 1) / 3;
+    double sum = 0;
+    for (std::size_t i = from; i < to; ++i) {
+      d.signal[tests[i]->rating] += 1;
+      d.signal_n += 1;
+      d.signal_yes += tests[i]->positive;
+      sum += tests[i]->level;
+    }
+    r.trials = static_cast<int>(to - from);
+    r.level = sum / r.trials;
+    const analysis::RocFit fit = analysis::sensitivity_from_ratings(d);
+    r.dprime = fit.d_a;
+    r.dprime_se = fit.d_a_se;
+    r.from_ratings = fit.from_ratings;
+    r.mu = fit.mu;
+    r.sigma = fit.sigma;
+    r.yes_no_dprime = analysis::dprime_yes_no(d.signal_yes, d.signal_n, d.noise_yes, d.noise_n);
+    double hits = 0, fas = 0;
+    for (int rating = 0; rating < 10; ++rating) {
+      hits += d.signal[rating];
+      fas += d.noise[rating];
+      r.hit[rating] = hits / d.signal_n;
+      r.false_alarm[rating] = fas / d.noise_n;
+    }
+    c.roc.push_back(r);
+  }
+}
+
+// The condition's rating ROCs in one panel: each band's points and its fitted binormal curve.
+analysis::Panel roc_panel(const ConditionSummary& c) {
+  analysis::Panel p;
+  p.title = c.id + ": rating ROC by level";
+  p.x_label = "P(rating <= r | no error)";
+  p.y_label = "P(rating <= r | error)";
+  const analysis::Colour colours[] = {analysis::kGrey, analysis::kBlue, analysis::kGreen};
+  for (std::size_t b = 0; b < c.roc.size(); ++b) {
+    const auto& r = c.roc[b];
+    analysis::Series points;
+    points.style = analysis::Series::Style::Points;
+    points.colour = colours[b % 3];
+    points.label = format("|E| %.2f: d' %.2f", r.level, r.dprime);
+    points.x.assign(r.false_alarm.begin(), r.false_alarm.end() - 1);  // the last point is (1, 1)
+    points.y.assign(r.hit.begin(), r.hit.end() - 1);
+    analysis::Series curve;
+    curve.colour = colours[b % 3];
+    for (int i = 1; i < 100; ++i) {
+      const double fa = i / 100.0;
+      curve.x.push_back(fa);
+      curve.y.push_back(core::normal_cdf((r.mu + core::normal_quantile(fa)) / r.sigma));
+    }
+    p.series.push_back(std::move(points));
+    p.series.push_back(std::move(curve));
+  }
+  p.y_from_zero = true;
+  return p;
+}
+
 struct Fitting {
   analysis::FitOptions fit;
   analysis::BootstrapOptions bootstrap;
@@ -260,6 +336,7 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
     c.has_planted = true;
   }
   add_participants(trials, k, f, c);
+  if (config.rating() && f.yes_no) add_roc(trials.all, k, c);
   return c;
 }
 
@@ -382,6 +459,27 @@ std::string comparisons_table(const std::vector<ComparisonSummary>& rows) {
   return md;
 }
 
+json roc_json(const ConditionSummary& c) {
+  json out = json::array();
+  for (const auto& r : c.roc)
+    out.push_back({{"level", r.level}, {"trials", r.trials}, {"dprime", number_or_null(r.dprime)}, {"dprime_se", number_or_null(r.dprime_se)},
+                   {"yes_no_dprime", number_or_null(r.yes_no_dprime)}, {"from_ratings", r.from_ratings}});
+  return out;
+}
+
+std::string roc_table(const std::vector<ConditionSummary>& rows) {
+  std::string md;
+  for (const auto& c : rows)
+    for (const auto& r : c.roc)
+      md += format("| %s | %.3f %s | %d | %.2f ± %.2f | %.2f | %s |\n", c.id.c_str(), r.level, c.unit.c_str(), r.trials, r.dprime, r.dprime_se,
+                   r.yes_no_dprime, r.from_ratings ? "ratings" : "yes/no (degenerate ratings)");
+  if (md.empty()) return "";
+  return "\n## Rating ROC\n\nEach third of a condition's test trials by level against its render mode's catch trials: the "
+         "binormal ROC fitted to the 0-9 ratings (d_a with its standard error), beside the yes/no d' of the same trials.\n\n"
+         "| condition | mean level | trials | d' (ratings) | d' (yes/no) | from |\n|---|---|---|---|---|---|\n" + md +
+         "\n![rating ROCs](roc.png)\n";
+}
+
 json condition_json(const ConditionSummary& c) {
   json pj = json::array();
   for (const auto& p : c.participants)
@@ -409,7 +507,8 @@ json condition_json(const ConditionSummary& c) {
           {"composite", c.composite ? json{{"horizontal", c.composite->horizontal}, {"vertical", c.composite->vertical},
                                            {"eq8", c.composite->eq8}}
                                     : json(nullptr)},
-          {"per_participant", pj}};
+          {"per_participant", pj},
+          {"roc", roc_json(c)}};
 }
 
 // The staircase tracks of the first session, each replayed through its staircase so that the
@@ -619,6 +718,10 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   const std::vector<analysis::Panel> tracks = track_panels(sessions.front());
   if (!fit_panels.empty()) drawing().write_plot(fit_panels, out / "fits.png", 900, 420);
   if (!comparison_panels.empty()) drawing().write_plot(comparison_panels, out / "comparisons.png", 900, 420);
+  std::vector<analysis::Panel> roc_panels;
+  for (const ConditionSummary& c : rows)
+    if (!c.roc.empty()) roc_panels.push_back(roc_panel(c));
+  if (!roc_panels.empty()) drawing().write_plot(roc_panels, out / "roc.png", 900, 420);
   if (!tracks.empty()) drawing().write_plot(tracks, out / "staircases.png", 900, 320);
 
   const auto& people = trials.by_participant;
@@ -639,7 +742,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   std::ostringstream md;
   md << "# " << config.name << ": thresholds at d' = " << o.target_dprime << "\n\n";
   md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
-  md << thresholds_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << comparisons_table(result.comparisons)
+  md << thresholds_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << roc_table(rows) << comparisons_table(result.comparisons)
      << (comparison_panels.empty() ? "" : "\n![comparisons](comparisons.png)\n") << sessions_table(result.sessions)
      << left_out_section(result.left_out);
   md << "\n![fits](fits.png)\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";

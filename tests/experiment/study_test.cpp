@@ -734,3 +734,39 @@ TEST(Study, TheReportComparesHumanAndSphereConditions) {
   const auto none = compare("compare-none", 1.0);
   EXPECT_GT(none["p_lr"].get<double>(), 0.05) << none;
 }
+
+// With the paper's 0-9 ratings (the constant-stimuli example, 30 showings per level), the report
+// gives each condition's binormal rating ROC by level band: d' rising with the level, near the
+// planted observer's, which is Table 1's line (read from the reference TSV), within its
+// standard error and the participants' spread; and the ROC plot.
+TEST(Study, TheReportFitsRatingRocsByLevelBand) {
+  BALLISTIC_HEAVY_TEST();
+  std::map<std::string, std::pair<double, double>> table1;  // condition -> intercept, slope
+  const fs::path reference = shared_dir() / "reference" / "table1_sensitivity.tsv";
+  ASSERT_TRUE(fs::exists(reference)) << reference << " (../shared is needed)";
+  for (const auto& row : read_tsv(reference)) table1[row.at("condition")] = {std::stod(row.at("intercept")), std::stod(row.at("slope"))};
+  const fs::path dir = scratch("roc");
+  std::string text = read_file(fs::path(BALLISTIC_SOURCE_DIR) / "examples" / "constant-stimuli.toml");
+  for (std::size_t at; (at = text.find("repeats = 3\n")) != std::string::npos;) text.replace(at, 12, "repeats = 30\n");
+  std::ofstream(dir / "study.toml") << text;
+  ASSERT_EQ(run("simulate " + quoted(dir / "study.toml") + " --participants 8 --out " + quoted(dir / "logs")).status, 0);
+  const Outcome r = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report") + " --bootstrap 20");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_file(dir / "report" / "report.json"));
+  for (const auto& c : j["conditions"]) {
+    const auto& roc = c["roc"];
+    ASSERT_EQ(roc.size(), 3u) << c["id"];
+    const auto [intercept, slope] = table1.at(c["id"].get<std::string>());
+    for (std::size_t b = 0; b < 3; ++b) {
+      const double level = roc[b]["level"].get<double>(), d = roc[b]["dprime"].get<double>(), se = roc[b]["dprime_se"].get<double>();
+      EXPECT_TRUE(roc[b]["from_ratings"].get<bool>()) << c["id"];
+      EXPECT_GT(se, 0.0) << c["id"];
+      EXPECT_LT(se, 0.3) << c["id"];
+      EXPECT_NEAR(d, intercept + slope * level, 0.2 + 3 * se) << c["id"] << " band " << b;
+      if (b > 0) EXPECT_GT(level, roc[b - 1]["level"].get<double>()) << c["id"];
+    }
+    EXPECT_GT(roc[2]["dprime"].get<double>(), roc[0]["dprime"].get<double>()) << c["id"];
+  }
+  EXPECT_TRUE(fs::exists(dir / "report" / "roc.png"));
+  EXPECT_NE(read_file(dir / "report" / "report.md").find("## Rating ROC"), std::string::npos);
+}

@@ -72,6 +72,18 @@ struct ConditionSummary {
   struct Composite { double horizontal = 0, vertical = 0, eq8 = 0; };
   std::optional<Composite> composite;
   std::vector<double> threshold_samples;  // the bootstrap's refitted levels (magnitudes), NaN where one failed; not written
+  // With ratings: the binormal rating ROC (analysis::sensitivity_from_ratings) of each third of
+  // the test trials by level against the mode's catch trials, beside the band's yes/no d'.
+  struct RocBand {
+    double level = 0;            // the band's mean |E|, in the condition's unit
+    int trials = 0;              // its test trials
+    double dprime = NAN, dprime_se = NAN;  // d_a and its standard error
+    double yes_no_dprime = NAN;  // from the "error" answers alone
+    bool from_ratings = false;   // false: the ratings were degenerate, dprime is the yes/no one
+    double mu = 0, sigma = 1;    // the fitted signal distribution (for the plot)
+    std::array<double, 10> hit{}, false_alarm{};  // the empirical ROC: P(rating <= r) on signal, on noise
+  };
+  std::vector<RocBand> roc;
 };
 
 // Two conditions compared: every pair that differs only in render mode (human vs sphere), and
