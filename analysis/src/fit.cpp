@@ -126,8 +126,16 @@ struct Model {
     T a, b, l, f;
     natural(u, a, b, l, f);
     *cost = nll_natural(a, b, l, f);
-    using std::isfinite;
-    return isfinite(*cost);  // an invalid point makes the line search step back
+    return finite(*cost);  // an invalid point makes the line search step back
+  }
+
+  // The value and, for Ceres' Jets, every derivative: Ceres 2.1's isfinite(Jet) looks at the
+  // value only, and a NaN derivative at a finite value (a logistic's tail underflowing) made its
+  // line search abort the process ("f_low input to Wolfe Zoom invalid").
+  static bool finite(double x) { return std::isfinite(x); }
+  template <class J>
+  static bool finite(const J& x) {
+    return std::isfinite(x.a) && x.v.allFinite();
   }
 };
 

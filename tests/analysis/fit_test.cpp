@@ -1,9 +1,12 @@
 #include <cmath>
 #include <random>
 
+#include <fstream>
+#include <sstream>
 #include <gtest/gtest.h>
 
 #include "ballistic/analysis/bootstrap.h"
+#include "ballistic/analysis/data_tsv.h"
 #include "ballistic/analysis/fit.h"
 #include "ballistic/core/random.h"
 #include "ballistic/core/normal.h"
@@ -268,6 +271,32 @@ TEST(Fit, BestFamilyIsTheOneOfHighestLikelihood) {
   o.family = Family::SignalDetection;
   EXPECT_LT(fit(data, o).loglik, best.loglik - 1.0);  // clearly worse
   EXPECT_THROW(fit_best(data, o, {}), std::invalid_argument);
+}
+
+// Data on which a yes/no logistic fit and its bootstrap once aborted the process inside Ceres
+// (a NaN derivative at a finite value passed Ceres 2.1's isfinite): every family now fits them
+// and bootstraps without dying, with finite parameters.
+TEST(Fit, ANanDerivativeNeverAbortsTheFit) {
+  std::ifstream in(ballistic::testing::test_data_dir() / "fits" / "yesno_logistic_nan_gradient.tsv");
+  std::stringstream text;
+  text << in.rdbuf();
+  const Data d = parse_data_tsv(text.str(), "yesno_logistic_nan_gradient.tsv");
+  for (Family f : {Family::Logistic, Family::CumulativeNormal, Family::Weibull, Family::SignalDetection, Family::SignalDetectionLinear}) {
+    FitOptions o;
+    o.family = f;
+    o.task = Task::YesNo;
+    const FitResult r = fit(d, o);
+    EXPECT_TRUE(std::isfinite(r.params.alpha) && std::isfinite(r.params.beta) && std::isfinite(r.loglik)) << family_name(f);
+    BootstrapOptions b;
+    b.samples = 20;
+    b.target = Target::probability(0.6);
+    try {
+      const BootstrapResult br = bootstrap(d, o, r, b);
+      EXPECT_EQ(br.samples, 20) << family_name(f);
+    } catch (const std::runtime_error&) {
+      // fewer than 10 refits reached the target: an answer, not a crash
+    }
+  }
 }
 
 TEST(Fit, AgreesWithPsignifit) {
