@@ -117,7 +117,7 @@ class HumanResponder : public Responder {
   // each frame timed. "refuse" throws DisplayError, "warn" says so on stderr.
   void check_display() {
     TextScreen ready(window_, {"Getting ready ..."});
-    window_.set_title("ballistic: " + c_.name + " [timing]");
+    name_screen("timing");
     const Track track = make_track(stimulus::builtin_jump(1), {c_.sphere_radius});
     int frame = 0;
     const TimingCheck t = check_timing(c_.content_rate, window_.refresh_rate(), [&] {
@@ -130,12 +130,15 @@ class HumanResponder : public Responder {
     std::fprintf(stderr, "warning: %s\n", t.problem.c_str());
   }
 
+  // The title names the screen on show: "ballistic: STUDY [name]".
+  void name_screen(const char* name) { window_.set_title("ballistic: " + c_.name + " [" + name + "]"); }
+
   // Shows a screen and names it in the title once the keys before it are forgotten: a key that
   // a script sends on seeing the title belongs to this screen.
   void show(TextScreen& screen, const char* name) {
     screen.show();
     keyboard_.clear();
-    window_.set_title("ballistic: " + c_.name + " [" + name + "]");
+    name_screen(name);
   }
 
   // A text screen that any key takes away; Q asks to quit. False: the participant quit.
@@ -168,7 +171,7 @@ class HumanResponder : public Responder {
     show(fixation_, "fixation");
     pause_for(0.5);
     keyboard_.clear();
-    window_.set_title("ballistic: " + c_.name + " [jump]");
+    name_screen("jump");
     onset_ = display_time();
     if (c_.task == core::Task::TwoInterval) {
       const Track first = make_track(s.interval_with_error == 1 ? *s.modified : *s.unchanged, {c_.sphere_radius});
@@ -198,7 +201,7 @@ class HumanResponder : public Responder {
       screen.show();
       for (const KeyPress& k : keyboard_.drain())  // after a pause, what came before the prompt is forgotten
         if (first && k.key != GLFW_KEY_ESCAPE) a.anticipations->push_back({key_name(k.key), k.time - onset_});
-      window_.set_title("ballistic: " + c_.name + " [" + name + "]");
+      name_screen(name);
       std::vector<int> with_q = keys;
       with_q.push_back(GLFW_KEY_Q);
       const auto k = keyboard_.wait(with_q);
