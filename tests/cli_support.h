@@ -36,6 +36,7 @@ Outcome run(const std::string& args) {
 
 fs::path scratch(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("ballistic-cli-test-" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);  // left by an earlier process of the same pid
   fs::create_directories(d);
   return d;
 }

@@ -13,6 +13,7 @@
 #include <ceres/gradient_problem_solver.h>
 
 #include "ballistic/core/normal.h"
+#include "likelihood_model.h"
 
 namespace ballistic::analysis {
 
@@ -68,94 +69,12 @@ double Data::total() const {
   return t;
 }
 
-namespace {
-
-constexpr double kEps = 1e-12;
-
-// The model in unconstrained coordinates u: alpha (or log alpha), log beta, logit lambda, and
-// logit gamma (yes/no) or the criterion c (sdt yes/no).
-struct Model {
-  const Data* data;
-  Family family;
-  Task task;
-  double lmin, lmax;
-  bool lambda_free;
-  bool fourth_free;   // gamma or c
-  double fourth_fixed;
-  double gmax;
-  double u_lo[4], u_hi[4];  // box that keeps every evaluation finite
-
-  bool log_alpha() const { return family == Family::Weibull || is_sdt(family); }
-  bool log_beta() const { return family != Family::SignalDetectionLinear; }  // else beta is an intercept
-  bool sdt_yes_no() const { return is_sdt(family) && task == Task::YesNo; }
-
-  template <class T>
-  void natural(const T* raw, T& alpha, T& beta, T& lambda, T& fourth) const {
-    using std::exp;
-    T u[4];
-    for (int i = 0; i < 4; ++i) u[i] = raw[i] < T(u_lo[i]) ? T(u_lo[i]) : raw[i] > T(u_hi[i]) ? T(u_hi[i]) : raw[i];
-    alpha = log_alpha() ? exp(u[0]) : u[0];
-    beta = log_beta() ? exp(u[1]) : u[1];
-    lambda = lambda_free ? T(lmin) + T(lmax - lmin) / (T(1.0) + exp(-u[2])) : T(lmin);
-    if (!fourth_free) fourth = T(fourth_fixed);
-    else if (sdt_yes_no()) fourth = u[3];
-    else fourth = T(gmax) / (T(1.0) + exp(-u[3]));
-  }
-
-  template <class T>
-  T nll_natural(const T& alpha, const T& beta, const T& lambda, const T& fourth) const {
-    using std::log;
-    T sum(0.0);
-    for (std::size_t i = 0; i < data->level.size(); ++i) {
-      T p = core::probability(family, task, alpha, beta, lambda, fourth, data->level[i]);
-      if (p < T(kEps)) p = T(kEps);
-      if (p > T(1.0 - kEps)) p = T(1.0 - kEps);
-      const double k = data->k[i], n = data->n[i];
-      if (k > 0) sum -= T(k) * log(p);
-      if (n - k > 0) sum -= T(n - k) * log(T(1.0) - p);
-    }
-    return sum;
-  }
-
-  template <class T>
-  bool operator()(const T* u, T* cost) const {
-    // Outside the box the model is not evaluated: the line search steps back instead of
-    // sliding along a flat, clamped region.
-    for (int i = 0; i < 4; ++i)
-      if (u[i] < T(u_lo[i]) || u[i] > T(u_hi[i])) return false;
-    T a, b, l, f;
-    natural(u, a, b, l, f);
-    *cost = nll_natural(a, b, l, f);
-    return finite(*cost);  // an invalid point makes the line search step back
-  }
-
-  // The value and, for Ceres' Jets, every derivative: Ceres 2.1's isfinite(Jet) looks at the
-  // value only, and a NaN derivative at a finite value (a logistic's tail underflowing) made its
-  // line search abort the process ("f_low input to Wolfe Zoom invalid").
-  static bool finite(double x) { return std::isfinite(x); }
-  template <class J>
-  static bool finite(const J& x) {
-    return std::isfinite(x.a) && x.v.allFinite();
-  }
-};
-
-double logit(double p) { return std::log(p / (1 - p)); }
-
-}  // namespace
-
 double FitResult::probability(double x) const {
   const double fourth = is_sdt(family) && task == Task::YesNo ? criterion : params.gamma;
   return core::probability(family, task, params.alpha, params.beta, params.lambda, fourth, x);
 }
 
-namespace {
-
-// Where a fit looks: the lowest and highest informative levels (positive ones for the
-// families that need them).
-struct LevelRange {
-  double lo, hi;
-  bool positive_only;
-};
+namespace detail {
 
 LevelRange level_range(const Data& data, const FitOptions& o) {
   if (data.level.size() < 2) throw std::invalid_argument("fit: need at least two distinct levels");
@@ -171,8 +90,6 @@ LevelRange level_range(const Data& data, const FitOptions& o) {
   return r;
 }
 
-// The model for these data and options, with the box of unconstrained coordinates that keeps
-// every evaluation finite.
 Model make_model(const Data& data, const FitOptions& o, const LevelRange& range) {
   Model m{&data, o.family, o.task, o.lambda_min, o.lambda_max, o.lambda_max > o.lambda_min, false, 0.0, o.gamma_max, {}, {}};
   const double lo = range.lo, hi = range.hi, span = hi - lo;
@@ -195,6 +112,42 @@ Model make_model(const Data& data, const FitOptions& o, const LevelRange& range)
   }
   return m;
 }
+
+void to_unconstrained(const Model& m, const FitOptions& o, const FitResult& fit, double u[4]) {
+  const Parameters& p = fit.params;
+  u[0] = m.log_alpha() ? std::log(std::max(p.alpha, 1e-300)) : p.alpha;
+  u[1] = m.log_beta() ? std::log(std::max(p.beta, 1e-300)) : p.beta;
+  if (m.lambda_free) u[2] = logit(std::clamp((p.lambda - o.lambda_min) / (o.lambda_max - o.lambda_min), 1e-6, 1 - 1e-6));
+  if (m.fourth_free) u[3] = m.sdt_yes_no() ? fit.criterion : logit(std::clamp(p.gamma / o.gamma_max, 1e-6, 1 - 1e-6));
+}
+
+ceres::GradientProblemSolver::Options solver_options() {
+  ceres::GradientProblemSolver::Options options;
+  options.max_num_iterations = 500;
+  options.function_tolerance = 1e-11;
+  options.gradient_tolerance = 1e-9;
+  options.parameter_tolerance = 1e-10;
+  options.logging_type = ceres::SILENT;
+  return options;
+}
+
+void add_likelihood(const Data& data, FitResult& r) {
+  r.loglik = 0;
+  r.deviance = 0;
+  for (std::size_t i = 0; i < data.level.size(); ++i) {
+    const double p = std::clamp(r.probability(data.level[i]), kEps, 1 - kEps);
+    const double k = data.k[i], n = data.n[i];
+    r.loglik += std::lgamma(n + 1) - std::lgamma(k + 1) - std::lgamma(n - k + 1) + k * std::log(p) + (n - k) * std::log(1 - p);
+    if (k > 0) r.deviance += 2 * k * std::log(k / (n * p));
+    if (n - k > 0) r.deviance += 2 * (n - k) * std::log((n - k) / (n * (1 - p)));
+  }
+}
+
+}  // namespace detail
+
+namespace {
+
+using namespace detail;
 
 // The coarse grid of starting points: threshold parameters across the levels, and exponents,
 // widths or intercepts typical of the family (unconstrained coordinates).
@@ -229,12 +182,7 @@ void starting_point(const Model& m, const FitOptions& o, const StartGrid& g, con
   u[2] = 0.0;  // lambda in the middle of its range
   u[3] = g.fourth;
   if (start) {
-    // Back to unconstrained coordinates, kept inside the box.
-    const Parameters& p = start->params;
-    u[0] = m.log_alpha() ? std::log(std::max(p.alpha, 1e-300)) : p.alpha;
-    u[1] = m.log_beta() ? std::log(std::max(p.beta, 1e-300)) : p.beta;
-    if (m.lambda_free) u[2] = logit(std::clamp((p.lambda - o.lambda_min) / (o.lambda_max - o.lambda_min), 1e-6, 1 - 1e-6));
-    if (m.fourth_free) u[3] = m.sdt_yes_no() ? start->criterion : logit(std::clamp(p.gamma / o.gamma_max, 1e-6, 1 - 1e-6));
+    to_unconstrained(m, o, *start, u);
     return;
   }
   double best = std::numeric_limits<double>::infinity();
@@ -249,16 +197,6 @@ void starting_point(const Model& m, const FitOptions& o, const StartGrid& g, con
     }
   u[0] = best_u[0];
   u[1] = best_u[1];
-}
-
-ceres::GradientProblemSolver::Options solver_options() {
-  ceres::GradientProblemSolver::Options options;
-  options.max_num_iterations = 500;
-  options.function_tolerance = 1e-11;
-  options.gradient_tolerance = 1e-9;
-  options.parameter_tolerance = 1e-10;
-  options.logging_type = ceres::SILENT;
-  return options;
 }
 
 // A solution with an extreme exponent or a threshold parameter far outside the tested levels
@@ -292,20 +230,6 @@ ceres::GradientProblemSolver::Summary minimise(const Model& m, const LevelRange&
     }
   }
   return summary;
-}
-
-// The binomial log-likelihood (coefficients included) and the deviance against the saturated
-// model, at the fitted parameters.
-void add_likelihood(const Data& data, FitResult& r) {
-  r.loglik = 0;
-  r.deviance = 0;
-  for (std::size_t i = 0; i < data.level.size(); ++i) {
-    const double p = std::clamp(r.probability(data.level[i]), kEps, 1 - kEps);
-    const double k = data.k[i], n = data.n[i];
-    r.loglik += std::lgamma(n + 1) - std::lgamma(k + 1) - std::lgamma(n - k + 1) + k * std::log(p) + (n - k) * std::log(1 - p);
-    if (k > 0) r.deviance += 2 * k * std::log(k / (n * p));
-    if (n - k > 0) r.deviance += 2 * (n - k) * std::log((n - k) / (n * (1 - p)));
-  }
 }
 
 // Standard errors from the observed information in natural parameters; parameters that are

@@ -59,11 +59,11 @@ ConditionCheck summarise(const StudyConfig& config, const std::vector<std::vecto
     c.has_truth = r.has_planted;
     c.truth = r.planted;
     trials += r.n_trials;
-    if (!std::isfinite(r.threshold)) continue;
+    if (!std::isfinite(r.group_threshold)) continue;  // the report's group threshold (a shared fit) and its interval
     ++c.fitted;
-    sum += r.threshold;
-    sum2 += r.threshold * r.threshold;
-    covered += r.threshold_ci[0] <= r.planted && r.planted <= r.threshold_ci[1];
+    sum += r.group_threshold;
+    sum2 += r.group_threshold * r.group_threshold;
+    covered += r.group_threshold_ci[0] <= r.planted && r.planted <= r.group_threshold_ci[1];
   }
   c.mean_trials = trials / (static_cast<double>(studies.size()) * participants);
   const double n = c.fitted;

@@ -10,6 +10,7 @@
 
 #include "ballistic/analysis/bootstrap.h"
 #include "ballistic/analysis/detection.h"
+#include "ballistic/analysis/group.h"
 #include "ballistic/analysis/metric.h"
 #include "ballistic/analysis/plot.h"
 #include "ballistic/core/atomic_file.h"
@@ -312,6 +313,37 @@ void add_participants(const StudyTrials& trials, const Condition& k, const Fitti
   c.group_ci = {mean - t975 * c.group_sem, mean + t975 * c.group_sem};
 }
 
+// The group threshold: one fit of every participant's trials in this condition (a shared
+// sensitivity function, each participant's own criterion) with its jackknife interval.
+void add_group_threshold(const StudyTrials& trials, const Condition& k, const Fitting& f, ConditionSummary& c) {
+  std::vector<analysis::Data> people;
+  for (const auto& [person, mine] : trials.by_participant) {
+    const bool tested = std::any_of(mine.begin(), mine.end(), [&](const auto* t) { return t->kind == "test" && t->condition == k.id && !t->put_back; });
+    if (tested) people.push_back(data_for(mine, k, f.yes_no));
+  }
+  if (people.size() < 2) return;
+  // Yes/no: the paper's line (Table 1's form, with its intercept) and no lapses: near the
+  // threshold a lapse only mimics a shift of criterion, and a free one that the trials cannot
+  // pin down would widen the interval for nothing. 2AFC: the pooled fit's choice of families.
+  std::vector<core::Family> families = f.families;
+  analysis::FitOptions options = f.fit;
+  if (f.yes_no) {
+    families = {core::Family::SignalDetectionLinear};
+    options.lambda_max = options.lambda_min = 0;
+  }
+  try {
+    const analysis::GroupThreshold g = analysis::group_threshold(people, options, families, f.bootstrap.target);
+    c.group_family = std::string(core::family_name(g.fit.shared.family));
+    c.group_threshold = k.signed_value(g.threshold);
+    c.group_se = g.se;
+    c.group_design_se = g.design_se;
+    const double lo = k.signed_value(g.ci[0]), hi = k.signed_value(g.ci[1]);
+    c.group_threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
+  } catch (const std::exception&) {
+    // no family fits the group and reaches the target: NaN
+  }
+}
+
 ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config, const Condition& k, const Fitting& f,
                            std::vector<analysis::Panel>& panels) {
   ConditionSummary c;
@@ -336,6 +368,7 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
     c.has_planted = true;
   }
   add_participants(trials, k, f, c);
+  add_group_threshold(trials, k, f, c);
   if (config.rating() && f.yes_no) add_roc(trials.all, k, c);
   return c;
 }
@@ -498,6 +531,11 @@ json condition_json(const ConditionSummary& c) {
           {"group_sem", number_or_null(c.group_sem)},
           {"group_ci", {number_or_null(c.group_ci[0]), number_or_null(c.group_ci[1])}},
           {"group_n", c.group_n},
+          {"group_threshold", number_or_null(c.group_threshold)},
+          {"group_threshold_ci", {number_or_null(c.group_threshold_ci[0]), number_or_null(c.group_threshold_ci[1])}},
+          {"group_se", number_or_null(c.group_se)},
+          {"group_design_se", number_or_null(c.group_design_se)},
+          {"group_family", c.group_family},
           {"n_trials", c.n_trials},
           {"catch_trials", c.catch_trials},
           {"false_alarm_rate", number_or_null(c.false_alarm_rate)},
@@ -543,16 +581,38 @@ std::vector<analysis::Panel> track_panels(const Session& s) {
 
 
 std::string thresholds_table(const std::vector<ConditionSummary>& rows) {
-  std::string md = "## Thresholds (Table 2's terms)\n\nPooled: one fit of every participant's trials, with its bootstrap "
-                   "interval. Group: the mean of the participants' own thresholds with its standard error and 95 % t interval "
-                   "(the paper's way). Model: the family of highest likelihood on the pooled data.\n\n"
-                   "| condition | render | pooled | 95 % interval | group mean ± s.e. | group 95 % interval | model | trials | paper (Table 2) |\n"
-                   "|---|---|---|---|---|---|---|---|---|\n";
+  std::string md = "## Thresholds (Table 2's terms)\n\nGroup: one fit of every participant's trials with one sensitivity function "
+                   "for all and, in yes/no, each participant's own criterion; its 95 % interval leaves out each participant in "
+                   "turn (jackknife), and the design's s.e. is what the trials as placed promised were the model true. Pooled: "
+                   "one fit of every trial as if from one person, with its bootstrap interval. Mean: the mean of the "
+                   "participants' own thresholds with its standard error (the paper's way). Model: the family of highest "
+                   "likelihood (group; pooled).\n\n"
+                   "| condition | render | group | 95 % interval | s.e. (design) | pooled | 95 % interval | mean ± s.e. (n) | model | trials | paper (Table 2) |\n"
+                   "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : rows) {
-    const std::string paper = c.has_paper ? std::to_string(c.paper).substr(0, 7) + " " + c.unit : "-";
-    md += format("| %s | %s | %.3f %s | [%.3f, %.3f] | %.3f ± %.3f (%d) | [%.3f, %.3f] | %s | %d | %s |\n", c.id.c_str(), c.render.c_str(),
-                 c.threshold, c.unit.c_str(), c.threshold_ci[0], c.threshold_ci[1], c.group_mean, c.group_sem, c.group_n, c.group_ci[0],
-                 c.group_ci[1], c.family.empty() ? "-" : c.family.c_str(), c.n_trials, paper.c_str());
+    const std::string paper = c.has_paper ? format("%.3f %s", c.paper, c.unit.c_str()) : "-";
+    md += format("| %s | %s | %.3f %s | [%.3f, %.3f] | %.3f (%.3f) | %.3f | [%.3f, %.3f] | %.3f ± %.3f (%d) | %s; %s | %d | %s |\n",
+                 c.id.c_str(), c.render.c_str(), c.group_threshold, c.unit.c_str(), c.group_threshold_ci[0], c.group_threshold_ci[1],
+                 c.group_se, c.group_design_se, c.threshold, c.threshold_ci[0], c.threshold_ci[1], c.group_mean, c.group_sem, c.group_n,
+                 c.group_family.empty() ? "-" : c.group_family.c_str(), c.family.empty() ? "-" : c.family.c_str(), c.n_trials,
+                 paper.c_str());
+  }
+  return md;
+}
+
+// Simulated observers: each estimate beside the planted threshold, off by how much of it.
+std::string recovery_table(const std::vector<ConditionSummary>& rows) {
+  std::string md;
+  for (const auto& c : rows) {
+    if (!c.has_planted) continue;
+    if (md.empty())
+      md = "\n## Against the planted thresholds (simulated observers)\n\nHow far each estimate's magnitude lies from the "
+           "threshold the simulation planted, in % of the planted error (+: larger).\n\n| condition | planted | group | pooled | mean of participants |\n"
+           "|---|---|---|---|---|\n";
+    const double zero = c.unit == "m/s^2" ? core::kGravity : 0.0, size = std::abs(c.planted - zero);
+    const auto off = [&](double v) { return format("%.3f (%+.0f %%)", v, 100 * (std::abs(v - zero) - size) / size); };
+    md += "| " + c.id + " | " + format("%.3f %s", c.planted, c.unit.c_str()) + " | " + off(c.group_threshold) + " | " + off(c.threshold) +
+          " | " + off(c.group_mean) + " |\n";
   }
   return md;
 }
@@ -742,7 +802,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   std::ostringstream md;
   md << "# " << config.name << ": thresholds at d' = " << o.target_dprime << "\n\n";
   md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
-  md << thresholds_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << roc_table(rows) << comparisons_table(result.comparisons)
+  md << thresholds_table(rows) << recovery_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << roc_table(rows) << comparisons_table(result.comparisons)
      << (comparison_panels.empty() ? "" : "\n![comparisons](comparisons.png)\n") << sessions_table(result.sessions)
      << left_out_section(result.left_out);
   md << "\n![fits](fits.png)\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";

@@ -145,14 +145,16 @@ void add_report_command(CLI::App& app) {
   cmd->callback([a] {
     const Report report = write_report(a->dir, a->out, a->options);
     const auto& rows = report.conditions;
-    std::printf("%-14s %-7s %16s %22s %16s %22s %-10s %7s %9s\n", "condition", "render", "pooled", "95% interval", "group mean",
-                "group 95% interval", "model", "trials", "paper");
+    // The group threshold (a shared fit, jackknife interval) first, then the pooled fit and the paper's Table 2.
+    std::printf("%-14s %-7s %16s %22s %9s %16s %22s %-16s %7s %9s\n", "condition", "render", "group", "95% interval", "s.e.",
+                "pooled", "95% interval", "model", "trials", "paper");
     for (const auto& c : rows) {
       char paper[32] = "-";
       if (c.has_paper) std::snprintf(paper, sizeof paper, "%.3f", c.paper);
-      std::printf("%-14s %-7s %9.3f %-6s [%9.3f, %9.3f] %9.3f %-6s [%9.3f, %9.3f] %-10s %7d %9s\n", c.id.c_str(), c.render.c_str(),
-                  c.threshold, c.unit.c_str(), c.threshold_ci[0], c.threshold_ci[1], c.group_mean, c.unit.c_str(), c.group_ci[0],
-                  c.group_ci[1], c.family.c_str(), c.n_trials, paper);
+      const std::string model = (c.group_family.empty() ? "-" : c.group_family) + "; " + (c.family.empty() ? "-" : c.family);
+      std::printf("%-14s %-7s %9.3f %-6s [%9.3f, %9.3f] %9.3f %9.3f %-6s [%9.3f, %9.3f] %-16s %7d %9s\n", c.id.c_str(), c.render.c_str(),
+                  c.group_threshold, c.unit.c_str(), c.group_threshold_ci[0], c.group_threshold_ci[1], c.group_se, c.threshold,
+                  c.unit.c_str(), c.threshold_ci[0], c.threshold_ci[1], model.c_str(), c.n_trials, paper);
     }
     for (const ComparisonSummary& s : report.comparisons)
       std::printf("%s vs %s: threshold ratio %.2f [%.2f, %.2f], p (LR) = %.3g, p (paired, %d participants) = %.3g\n", s.a.c_str(),

@@ -142,10 +142,24 @@ TEST(Study, SimulatedStudy1RecoversThePlantedThresholds) {
     const double glo = c["group_ci"][0].get<double>(), ghi = c["group_ci"][1].get<double>();
     EXPECT_GE(planted, glo - (ghi - glo) / 2) << c["id"];
     EXPECT_LE(planted, ghi + (ghi - glo) / 2) << c["id"];
+    // The group threshold (one line for all, each participant's criterion): inside its jackknife
+    // interval, which is threshold +- t(0.975, 11) se; its design's standard error is of the
+    // same size (it leaves out only the differences between participants' sensitivities).
+    EXPECT_EQ(c["group_family"], "sdt-linear");
+    const double g = c["group_threshold"].get<double>(), se = c["group_se"].get<double>();
+    const double tlo = c["group_threshold_ci"][0].get<double>(), thi = c["group_threshold_ci"][1].get<double>();
+    EXPECT_NEAR(tlo, g - 2.2009852 * se, 1e-5 * se) << c["id"];
+    EXPECT_NEAR(thi, g + 2.2009852 * se, 1e-5 * se) << c["id"];
+    EXPECT_GE(planted, tlo - (thi - tlo) / 2) << c["id"];
+    EXPECT_LE(planted, thi + (thi - tlo) / 2) << c["id"];
+    const double design = c["group_design_se"].get<double>();
+    EXPECT_GT(design, se / 2) << c["id"];
+    EXPECT_LT(design, se * 2) << c["id"];
   }
   const std::string md = read_file(dir / "report" / "report.md");
   EXPECT_NE(md.find("paper (Table 2)"), std::string::npos);
-  EXPECT_NE(md.find("group mean ± s.e."), std::string::npos);
+  EXPECT_NE(md.find("mean ± s.e. (n)"), std::string::npos);
+  EXPECT_NE(md.find("Against the planted thresholds"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "report" / "fits.png"));
   EXPECT_TRUE(fs::exists(dir / "report" / "staircases.png"));
   EXPECT_TRUE(fs::exists(dir / "report" / "trials.csv"));

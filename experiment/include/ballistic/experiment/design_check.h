@@ -27,7 +27,7 @@ struct ConditionCheck {
   std::string id, unit;
   bool has_truth = false;  // the paper observer's planted threshold (other observers: none)
   double truth = 0;        // Table 2's terms
-  double mean = 0, bias = 0, sd = 0;  // of the group thresholds over the studies that fitted
+  double mean = 0, bias = 0, sd = 0;  // of the group thresholds (ConditionSummary::group_threshold) over the studies that fitted
   double coverage = 0;     // share of their 95 % intervals holding the truth
   double mean_trials = 0;  // test trials per participant
   int fitted = 0;          // studies whose group fit gave a threshold

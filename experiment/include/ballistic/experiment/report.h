@@ -67,6 +67,14 @@ struct ConditionSummary {
   double group_mean = NAN, group_sem = NAN;
   std::array<double, 2> group_ci{NAN, NAN};
   int group_n = 0;
+  // The group threshold to report (analysis::group_threshold): one fit of every participant's
+  // trials with a shared sensitivity function and, in yes/no, each participant's own criterion;
+  // its jackknife standard error and 95 % interval across participants, and the standard error
+  // the design promised (the expected information of the trials as placed). Yes/no fits the
+  // paper's line without lapses; 2AFC chooses among the pooled fit's families.
+  double group_threshold = NAN, group_se = NAN, group_design_se = NAN;
+  std::array<double, 2> group_threshold_ci{NAN, NAN};
+  std::string group_family;
   // Composite conditions: the threshold's horizontal and vertical parts (m/s) and the metric's
   // eq. 8 for them (1 would put the threshold on the metric's boundary).
   struct Composite { double horizontal = 0, vertical = 0, eq8 = 0; };

@@ -1,0 +1,59 @@
+// A group's threshold from one fit to every participant's trials at once: one sensitivity
+// function shared by all, and in yes/no each participant's own criterion. Averaging thresholds
+// fitted one participant at a time is biased when each has a few hundred trials (a threshold
+// is a ratio of noisy parameters), and pooling every trial into one fit is biased when the
+// criteria differ; this model is neither.
+//
+//   std::vector<Data> people = ...;  // each participant's test trials, and catch trials at level 0
+//   FitOptions o;  o.task = Task::YesNo;
+//   GroupThreshold g = group_threshold(people, o, {Family::SignalDetection, Family::SignalDetectionLinear},
+//                                      Target::dprime(0.25));
+//   // g.threshold, g.ci (jackknife over participants), g.design_se (what the design promised)
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "ballistic/analysis/fit.h"
+
+namespace ballistic::analysis {
+
+struct GroupFit {
+  // The shared function: family, alpha, beta, lambda; in yes/no its criterion is the
+  // participants' mean (and gamma = Phi(-mean)), in 2AFC gamma is 0.5.
+  FitResult shared;
+  std::vector<double> criteria;  // yes/no: each participant's c, in input order; 2AFC: empty
+  double loglik = 0;             // binomial log-likelihood over every participant, coefficients included
+  bool converged = false;
+  std::string message;           // why not, when not
+};
+
+// Fits one function of `options.family` with each participant's criterion free (yes/no) by
+// maximum likelihood, from the fit of every trial pooled. Yes/no needs an sdt family (d' is
+// then criterion-free). Throws std::invalid_argument for fewer than two participants, a
+// psychometric family in yes/no, or pooled data that cannot be fitted.
+GroupFit fit_group(const std::vector<Data>& participants, const FitOptions& options);
+
+struct GroupThreshold {
+  GroupFit fit;                   // of the family of highest likelihood
+  double threshold = NAN;         // the level where the shared function reaches the target
+  // Jackknife over participants: the standard error from the n fits leaving one out, and the
+  // interval threshold +- t(0.975, n - 1) se. It holds between-participant differences in
+  // sensitivity that the model does not, so it is the one to report. NaN when a fit fails.
+  double se = NAN;
+  std::array<double, 2> ci{NAN, NAN};
+  // The standard error the design promised: the delta method on the expected (Fisher)
+  // information of the trials as placed, at the fitted parameters, were the model true.
+  double design_se = NAN;
+  int participants = 0;
+};
+
+// The group threshold at `target` of the family in `families` of highest likelihood among
+// those that converge and reach it. Throws std::invalid_argument when none does (or as
+// fit_group).
+GroupThreshold group_threshold(const std::vector<Data>& participants, FitOptions options, const std::vector<core::Family>& families,
+                               const Target& target);
+
+}  // namespace ballistic::analysis

@@ -1,0 +1,272 @@
+#include "ballistic/analysis/group.h"
+
+#include <algorithm>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+#include <ceres/gradient_problem.h>
+#include <ceres/gradient_problem_solver.h>
+#include <ceres/jet.h>
+
+#include "ballistic/core/normal.h"
+#include "likelihood_model.h"
+
+namespace ballistic::analysis {
+namespace {
+
+using namespace detail;
+using Jet = ceres::Jet<double, 4>;
+
+// Every participant's negative log-likelihood under one shared (alpha, beta, lambda) and their
+// own fourth parameter. Parameters: the shared three in the model's unconstrained coordinates,
+// then (yes/no) each participant's criterion.
+class GroupLikelihood final : public ceres::FirstOrderFunction {
+ public:
+  explicit GroupLikelihood(std::vector<Model> models) : models_(std::move(models)) {}
+
+  bool Evaluate(const double* x, double* cost, double* gradient) const override {
+    *cost = 0;
+    if (gradient) std::fill(gradient, gradient + NumParameters(), 0.0);
+    for (std::size_t i = 0; i < models_.size(); ++i) {
+      const double fourth = own_fourth() ? x[3 + i] : 0.0;
+      if (!gradient) {
+        const double u[4] = {x[0], x[1], x[2], fourth};
+        double c = 0;
+        if (!models_[i](u, &c)) return false;
+        *cost += c;
+        continue;
+      }
+      const Jet u[4] = {Jet(x[0], 0), Jet(x[1], 1), Jet(x[2], 2), Jet(fourth, 3)};
+      Jet c;
+      if (!models_[i](u, &c)) return false;
+      *cost += c.a;
+      for (int k = 0; k < 3; ++k) gradient[k] += c.v[k];
+      if (own_fourth()) gradient[3 + i] = c.v[3];
+    }
+    return true;
+  }
+
+  int NumParameters() const override { return 3 + (own_fourth() ? static_cast<int>(models_.size()) : 0); }
+
+ private:
+  bool own_fourth() const { return models_.front().fourth_free; }
+  std::vector<Model> models_;
+};
+
+Data pooled(const std::vector<Data>& participants) {
+  std::vector<double> level, k, n;
+  for (const Data& d : participants) {
+    level.insert(level.end(), d.level.begin(), d.level.end());
+    k.insert(k.end(), d.k.begin(), d.k.end());
+    n.insert(n.end(), d.n.begin(), d.n.end());
+  }
+  return Data::grouped(level, k, n);
+}
+
+// A participant's criterion from their catch trials (level 0), or `fallback` without any.
+double catch_criterion(const Data& d, double fallback) {
+  if (d.level.empty() || d.level.front() != 0.0) return fallback;
+  return -core::normal_quantile(std::clamp((d.k.front() + 0.5) / (d.n.front() + 1.0), 0.02, 0.98));
+}
+
+// The shared function with participant i's criterion (yes/no) as a FitResult.
+FitResult participant_fit(const GroupFit& g, std::size_t i) {
+  FitResult r = g.shared;
+  if (!g.criteria.empty()) {
+    r.criterion = g.criteria[i];
+    r.params.gamma = core::normal_cdf(-r.criterion);
+  }
+  return r;
+}
+
+// The pooled fit of participants whose criteria differ can lie where no tested level reaches
+// d' > 0, a flat region of the group's likelihood: a grid of lines (or power laws) across the
+// tested levels, with the criteria of x, replaces the start when one of its cells is better.
+void better_start(const ceres::GradientProblem& problem, const LevelRange& range, Family family, std::vector<double>& x) {
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> trial = x, chosen = x;
+  if (!problem.Evaluate(x.data(), &best, nullptr)) best = std::numeric_limits<double>::infinity();
+  const std::vector<double> second = family == Family::SignalDetectionLinear ? std::vector<double>{-0.4, -0.1, 0.0, 0.2}
+                                                                               : std::vector<double>{std::log(0.6), 0.0, std::log(1.6)};
+  for (int i = 0; i < 9; ++i) {
+    trial[0] = std::log(range.lo) + i / 8.0 * (std::log(4 * range.hi) - std::log(range.lo));  // log alpha
+    for (double b : second) {
+      trial[1] = b;
+      double cost = 0;
+      if (problem.Evaluate(trial.data(), &cost, nullptr) && cost < best) { best = cost; chosen = trial; }
+    }
+  }
+  x = chosen;
+}
+
+void check(const std::vector<Data>& participants, const FitOptions& o) {
+  if (participants.size() < 2) throw std::invalid_argument("fit_group: need at least two participants");
+  if (o.task == Task::YesNo && !is_sdt(o.family))
+    throw std::invalid_argument("fit_group: a yes/no group needs an sdt family (" + std::string(core::family_name(o.family)) +
+                                "'s d' depends on each participant's guess rate)");
+}
+
+// The group fit from `start` (the shared function, and the criteria of these participants), or
+// from the pooled fit and each participant's catch trials.
+GroupFit fit_group_from(const std::vector<Data>& participants, const FitOptions& o, const GroupFit* start) {
+  check(participants, o);
+  const Data all = pooled(participants);
+  const LevelRange range = level_range(all, o);
+  std::vector<Model> models;
+  for (const Data& d : participants) models.push_back(make_model(d, o, range));
+  const Model& m = models.front();
+  const FitResult from = start ? start->shared : fit(all, o);
+  double shared_u[4] = {0, 0, 0, 0};
+  to_unconstrained(m, o, from, shared_u);
+  std::vector<double> x(shared_u, shared_u + 3);
+  for (std::size_t i = 0; i < participants.size() && m.fourth_free; ++i)
+    x.push_back(start ? start->criteria[i] : catch_criterion(participants[i], from.criterion));
+
+  ceres::GradientProblem problem(new GroupLikelihood(models));
+  if (!start && is_sdt(o.family)) better_start(problem, range, o.family, x);
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(solver_options(), problem, x.data(), &summary);
+
+  GroupFit g;
+  double u[4] = {x[0], x[1], x[2], 0.0}, a, b, l, f;
+  m.natural(u, a, b, l, f);
+  g.shared.family = o.family;
+  g.shared.task = o.task;
+  g.shared.params = {a, b, l, 0.5};
+  g.shared.se = {0, 0, 0, 0};
+  if (m.fourth_free) {
+    g.criteria.assign(x.begin() + 3, x.end());
+    double mean = 0;
+    for (double c : g.criteria) mean += c;
+    g.shared.criterion = mean / static_cast<double>(g.criteria.size());
+    g.shared.params.gamma = core::normal_cdf(-g.shared.criterion);
+  }
+  const bool finite = std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); });
+  g.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE && finite;
+  if (!g.converged) g.message = "the solver did not converge: " + summary.message;
+  g.shared.converged = g.converged;
+  for (std::size_t i = 0; i < participants.size(); ++i) {
+    FitResult r = participant_fit(g, i);
+    add_likelihood(participants[i], r);
+    g.loglik += r.loglik;
+  }
+  g.shared.loglik = g.loglik;
+  return g;
+}
+
+// The level where the shared function reaches the target, for these natural parameters.
+double shared_threshold(FitResult r, const double theta[3], const Target& t) {
+  r.params.alpha = theta[0];
+  r.params.beta = theta[1];
+  r.params.lambda = theta[2];
+  return threshold(r, t);
+}
+
+// The delta method on the expected information of every trial, in natural parameters (alpha,
+// beta, lambda, then each criterion); lambda counts only when free and off its bounds.
+double design_standard_error(const std::vector<Data>& participants, const FitOptions& o, const GroupFit& g, const Target& t) {
+  const Parameters& p = g.shared.params;
+  const bool lambda_free = o.lambda_max > o.lambda_min && p.lambda > o.lambda_min + 1e-4 && p.lambda < o.lambda_max - 1e-4;
+  const int n = static_cast<int>(g.criteria.size()), q = 3 + n;
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(q, q);
+  for (std::size_t i = 0; i < participants.size(); ++i) {
+    const Data& d = participants[i];
+    const Jet alpha(p.alpha, 0), beta(p.beta, 1), lambda(p.lambda, 2), fourth(g.criteria.empty() ? 0.0 : g.criteria[i], 3);
+    const int index[4] = {0, 1, 2, 3 + static_cast<int>(i)};
+    for (std::size_t j = 0; j < d.level.size(); ++j) {
+      const Jet pr = core::probability(o.family, o.task, alpha, beta, lambda, fourth, d.level[j]);
+      const double v = std::clamp(pr.a, kEps, 1 - kEps);
+      const double w = d.n[j] / (v * (1 - v));
+      const int used = g.criteria.empty() ? 3 : 4;
+      for (int a = 0; a < used; ++a)
+        for (int b = 0; b < used; ++b) info(index[a], index[b]) += w * pr.v[a] * pr.v[b];
+    }
+  }
+  if (!lambda_free) {  // a fixed or bounded lapse: drop its row and column
+    info.row(2).setZero();
+    info.col(2).setZero();
+    info(2, 2) = 1;
+  }
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(info);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return NAN;
+  const double theta[3] = {p.alpha, p.beta, p.lambda};
+  Eigen::VectorXd grad = Eigen::VectorXd::Zero(q);
+  for (int k = 0; k < (lambda_free ? 3 : 2); ++k) {
+    const double h = 1e-6 * std::max(std::abs(theta[k]), 1e-3);
+    double up[3] = {theta[0], theta[1], theta[2]}, down[3] = {theta[0], theta[1], theta[2]};
+    up[k] += h;
+    down[k] -= h;
+    grad(k) = (shared_threshold(g.shared, up, t) - shared_threshold(g.shared, down, t)) / (2 * h);
+  }
+  const double var = grad.dot(ldlt.solve(grad));
+  return var >= 0 ? std::sqrt(var) : NAN;
+}
+
+// The jackknife standard error over participants (NaN when a leave-one-out fit fails).
+double jackknife_standard_error(const std::vector<Data>& participants, const FitOptions& o, const GroupFit& full, const Target& t) {
+  const std::size_t n = participants.size();
+  if (n < 3) return NAN;  // a fit needs two participants
+  std::vector<double> leave_one_out;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<Data> rest;
+    GroupFit start = full;
+    start.criteria.clear();
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      rest.push_back(participants[j]);
+      if (!full.criteria.empty()) start.criteria.push_back(full.criteria[j]);
+    }
+    try {
+      const GroupFit g = fit_group_from(rest, o, &start);
+      if (!g.converged) return NAN;
+      leave_one_out.push_back(threshold(g.shared, t));
+    } catch (const std::exception&) {
+      return NAN;
+    }
+  }
+  double mean = 0, ss = 0;
+  for (double v : leave_one_out) mean += v;
+  mean /= static_cast<double>(n);
+  for (double v : leave_one_out) ss += (v - mean) * (v - mean);
+  return std::sqrt(ss * static_cast<double>(n - 1) / static_cast<double>(n));
+}
+
+}  // namespace
+
+GroupFit fit_group(const std::vector<Data>& participants, const FitOptions& options) {
+  return fit_group_from(participants, options, nullptr);
+}
+
+GroupThreshold group_threshold(const std::vector<Data>& participants, FitOptions options, const std::vector<core::Family>& families,
+                               const Target& target) {
+  if (options.task == Task::YesNo && target.kind == Target::Kind::Probability)
+    throw std::invalid_argument("group_threshold: a yes/no group's target must be a d' (each participant has their own P)");
+  std::optional<GroupThreshold> best;
+  std::string why;
+  for (core::Family family : families) {
+    options.family = family;
+    try {
+      GroupThreshold g;
+      g.fit = fit_group(participants, options);
+      if (!g.fit.converged) { why = g.fit.message; continue; }
+      g.threshold = threshold(g.fit.shared, target);
+      if (!best || g.fit.loglik > best->fit.loglik) best = std::move(g);
+    } catch (const std::invalid_argument& e) {
+      why = e.what();
+    } catch (const std::domain_error& e) {
+      why = e.what();
+    }
+  }
+  if (!best) throw std::invalid_argument("group_threshold: no family fits" + (why.empty() ? std::string() : " (" + why + ")"));
+  options.family = best->fit.shared.family;
+  best->participants = static_cast<int>(participants.size());
+  best->design_se = design_standard_error(participants, options, best->fit, target);
+  best->se = jackknife_standard_error(participants, options, best->fit, target);
+  const double t975 = core::student_t_quantile(0.975, best->participants - 1);
+  if (std::isfinite(best->se)) best->ci = {best->threshold - t975 * best->se, best->threshold + t975 * best->se};
+  return *best;
+}
+
+}  // namespace ballistic::analysis
