@@ -99,8 +99,9 @@ inline Scenario paper_yes_no(bool unknown_criterion, staircase::QuestSelection s
   return {name, Observer(sdt), (0.25 + 0.25) / 2.32, s, q, o, {50, 100, 200}};
 }
 
-// How study reports read a yes/no run: the sdt family fitted to its trials, catch trials at level
-// 0, the threshold at d' = 0.25; NaN while the data cannot be fitted.
+// How study reports read one participant's yes/no run: the family of highest likelihood among the
+// report's (power-law sdt, the sdt line, Weibull; report.cpp's fitting_for) fitted to its trials,
+// catch trials at level 0, the threshold at d' = 0.25; NaN while the data cannot be fitted.
 inline double study_fit(const staircase::Controller&, const std::vector<staircase::SimulatedTrial>& trials) {
   std::vector<double> level;
   std::vector<int> response;
@@ -110,9 +111,11 @@ inline double study_fit(const staircase::Controller&, const std::vector<staircas
   }
   try {
     analysis::FitOptions o;
-    o.family = core::Family::SignalDetection;
     o.task = core::Task::YesNo;
-    return analysis::threshold(analysis::fit(analysis::Data::trials(level, response), o), analysis::Target::dprime(0.25));
+    const analysis::Target target = analysis::Target::dprime(0.25);
+    const std::vector<core::Family> report_families = {core::Family::SignalDetection, core::Family::SignalDetectionLinear,
+                                                       core::Family::Weibull};
+    return analysis::threshold(analysis::fit_best(analysis::Data::trials(level, response), o, report_families, &target), target);
   } catch (const std::exception&) {
     return NAN;
   }

@@ -5,8 +5,27 @@
 
 namespace ballistic::analysis {
 
-Panel psychometric_panel(const Data& d, const FitResult& f, double threshold, const std::array<double, 2>& ci,
+Data binned_levels(const Data& d, int bins) {
+  std::vector<double> nonzero;
+  for (double x : d.level) if (x != 0.0) nonzero.push_back(x);
+  if (static_cast<int>(nonzero.size()) <= bins) return d;
+  const double lo = *std::min_element(nonzero.begin(), nonzero.end()), hi = *std::max_element(nonzero.begin(), nonzero.end());
+  std::vector<double> sum_x(bins + 1, 0.0), k(bins + 1, 0.0), n(bins + 1, 0.0);  // the last: level 0
+  for (std::size_t i = 0; i < d.level.size(); ++i) {
+    const int b = d.level[i] == 0.0 ? bins : std::min(bins - 1, static_cast<int>((d.level[i] - lo) / (hi - lo) * bins));
+    sum_x[b] += d.level[i] * d.n[i];
+    k[b] += d.k[i];
+    n[b] += d.n[i];
+  }
+  std::vector<double> level, kk, nn;
+  for (int b = 0; b <= bins; ++b)
+    if (n[b] > 0) { level.push_back(sum_x[b] / n[b]); kk.push_back(k[b]); nn.push_back(n[b]); }
+  return Data::grouped(level, kk, nn);
+}
+
+Panel psychometric_panel(const Data& raw, const FitResult& f, double threshold, const std::array<double, 2>& ci,
                          const std::string& level_label) {
+  const Data d = binned_levels(raw, kPlotBins);
   Panel p;
   p.title = std::string("Psychometric function (") + std::string(family_name(f.family)) + ", " + std::string(task_name(f.task)) + ")";
   p.x_label = level_label;
@@ -14,9 +33,19 @@ Panel psychometric_panel(const Data& d, const FitResult& f, double threshold, co
   p.y_from_zero = true;
   Series data;
   data.style = Series::Style::Points;
-  data.label = "data (area: trials)";
+  data.label = d.level.size() < raw.level.size() ? "data, binned (area: trials)" : "data (area: trials)";
   data.colour = kGrey;
+  Series catches;  // yes/no: the catch trials at level 0, apart (they outnumber any bin)
+  catches.style = Series::Style::Points;
+  catches.colour = kBlack;
   for (std::size_t i = 0; i < d.level.size(); ++i) {
+    if (d.level[i] == 0.0 && f.task == core::Task::YesNo) {
+      catches.x = {0.0};
+      catches.y = {d.k[i] / d.n[i]};
+      catches.hollow = {true};
+      catches.label = "catch trials (" + std::to_string(static_cast<long>(d.n[i])) + ")";
+      continue;
+    }
     data.x.push_back(d.level[i]);
     data.y.push_back(d.k[i] / d.n[i]);
     data.area.push_back(d.n[i]);
@@ -30,6 +59,7 @@ Panel psychometric_panel(const Data& d, const FitResult& f, double threshold, co
     curve.y.push_back(f.probability(x));
   }
   p.series = {data, curve};
+  if (!catches.x.empty()) p.series.push_back(catches);
   Marker m;
   m.kind = Marker::Kind::Interval;
   m.value = threshold;

@@ -93,10 +93,57 @@ class Canvas {
   OIIO::ImageBuf buf_;
 };
 
+// Sizes of a panel's furniture: full-size panels, or compact ones for small multiples.
+struct Layout {
+  int left, right, top, bottom;  // margins, px
+  int title, label, tick;        // font sizes, px
+  int x_ticks, y_ticks;
+  bool compact;
+};
+
+Layout layout_for(int w, int h) {
+  if (w < 500 || h < 300) return {52, 10, 28, 40, 13, 11, 10, 4, 3, true};
+  return {90, 30, 50, 70, 18, 16, 14, 8, 6, false};
+}
+
+// The labelled series and markers of a panel, as legend entries.
+struct LegendEntry { std::string text; Colour colour; };
+std::vector<LegendEntry> legend_entries(const Panel& p) {
+  std::vector<LegendEntry> out;
+  for (const Series& s : p.series) if (!s.label.empty()) out.push_back({s.label, s.colour});
+  for (const Marker& m : p.markers) if (!m.label.empty()) out.push_back({m.label, m.colour});
+  return out;
+}
+
+double text_width(const std::string& s, int size) {
+  const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(s, size, kFont);
+  return box.defined() ? box.width() : 0.6 * size * static_cast<double>(s.size());
+}
+
+// Legend entries laid out in rows of `width` px: each entry's row and x offset.
+struct Placed { int row; double x; };
+std::vector<Placed> place_legend(const std::vector<LegendEntry>& entries, double width, int size) {
+  std::vector<Placed> out;
+  int row = 0;
+  double x = 0;
+  for (const LegendEntry& e : entries) {
+    const double w = 34 + text_width(e.text, size) + 24;
+    if (x > 0 && x + w > width) { ++row; x = 0; }
+    out.push_back({row, x});
+    x += w;
+  }
+  return out;
+}
+
 void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
   using AX = OIIO::ImageBufAlgo::TextAlignX;
   using AY = OIIO::ImageBufAlgo::TextAlignY;
-  const int left = x0 + 90, right = x0 + w - 30, top = y0 + 50, bottom = y0 + h - 70;
+  const Layout l = layout_for(w, h);
+  // The legend goes below the axes, never over the data (compact panels have none).
+  const std::vector<LegendEntry> entries = l.compact ? std::vector<LegendEntry>{} : legend_entries(p);
+  const std::vector<Placed> placed = place_legend(entries, w - l.left - l.right, l.tick);
+  const int legend_rows = placed.empty() ? 0 : placed.back().row + 1;
+  const int left = x0 + l.left, right = x0 + w - l.right, top = y0 + l.top, bottom = y0 + h - l.bottom - 22 * legend_rows;
   Range xr{INFINITY, -INFINITY}, yr{INFINITY, -INFINITY};
   const auto grow = [](Range& r, double v) { if (std::isfinite(v)) { r.lo = std::min(r.lo, v); r.hi = std::max(r.hi, v); } };
   for (const Series& s : p.series) {
@@ -120,21 +167,23 @@ void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
   const auto X = [&](double v) { return left + (v - xr.lo) / (xr.hi - xr.lo) * (right - left); };
   const auto Y = [&](double v) { return bottom - (v - yr.lo) / (yr.hi - yr.lo) * (bottom - top); };
   const Colour grid{0.88f, 0.88f, 0.88f};
-  for (double t : ticks(xr, 8)) {
+  for (double t : ticks(xr, l.x_ticks)) {
     c.line(X(t), top, X(t), bottom, grid);
-    c.line(X(t), bottom, X(t), bottom + 6, kBlack);
-    c.text(X(t), bottom + 10, label(t), 14, kBlack, AX::Center, AY::Top);
+    c.line(X(t), bottom, X(t), bottom + 5, kBlack);
+    c.text(X(t), bottom + 8, label(t), l.tick, kBlack, AX::Center, AY::Top);
   }
-  for (double t : ticks(yr, 6)) {
+  for (double t : ticks(yr, l.y_ticks)) {
     c.line(left, Y(t), right, Y(t), grid);
-    c.line(left - 6, Y(t), left, Y(t), kBlack);
-    c.text(left - 10, Y(t), label(t), 14, kBlack, AX::Right, AY::Center);
+    c.line(left - 5, Y(t), left, Y(t), kBlack);
+    c.text(left - 8, Y(t), label(t), l.tick, kBlack, AX::Right, AY::Center);
   }
   c.line(left, top, left, bottom, kBlack, 2);
   c.line(left, bottom, right, bottom, kBlack, 2);
-  c.text((left + right) / 2.0, y0 + 30, p.title, 18, kBlack, AX::Center, AY::Baseline);
-  c.text((left + right) / 2.0, bottom + 40, p.x_label, 16, kBlack, AX::Center, AY::Top);
-  c.vertical_text(x0 + 22, (top + bottom) / 2.0, p.y_label, 16, kBlack);
+  c.text((left + right) / 2.0, y0 + l.top * 0.6, p.title, l.title, kBlack, AX::Center, AY::Baseline);
+  if (!l.compact) {
+    c.text((left + right) / 2.0, bottom + 40, p.x_label, l.label, kBlack, AX::Center, AY::Top);
+    c.vertical_text(x0 + 22, (top + bottom) / 2.0, p.y_label, l.label, kBlack);
+  }
 
   for (const Marker& m : p.markers) {
     if (m.kind == Marker::Kind::Vertical) c.line(X(m.value), top, X(m.value), bottom, m.colour, 1);
@@ -146,39 +195,39 @@ void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
       c.disc(X(m.value), Y(m.at), 5, m.colour, false);
     }
   }
-  double max_area = 0;
-  for (const Series& s : p.series) for (double a : s.area) max_area = std::max(max_area, a);
-  int legend = 0;
+  const double largest = l.compact ? 3.5 : 7.0;  // the largest point's radius, px
   for (const Series& s : p.series) {
     if (s.style == Series::Style::Line) {
       for (std::size_t i = 1; i < s.x.size(); ++i)
-        if (std::isfinite(s.y[i - 1]) && std::isfinite(s.y[i])) c.line(X(s.x[i - 1]), Y(s.y[i - 1]), X(s.x[i]), Y(s.y[i]), s.colour, 2);
+        if (std::isfinite(s.y[i - 1]) && std::isfinite(s.y[i])) c.line(X(s.x[i - 1]), Y(s.y[i - 1]), X(s.x[i]), Y(s.y[i]), s.colour, l.compact ? 1 : 2);
     } else {
+      double max_area = 0;  // each series' largest point is drawn at full size
+      for (double a : s.area) max_area = std::max(max_area, a);
       for (std::size_t i = 0; i < s.x.size(); ++i) {
-        const double r = s.area.empty() || max_area <= 0 ? 4.0 : 1.5 + 5.5 * std::sqrt(s.area[i] / max_area);
+        const double r = s.area.empty() || max_area <= 0 ? largest * 0.55 : 1.5 + (largest - 1.5) * std::sqrt(s.area[i] / max_area);
         c.disc(X(s.x[i]), Y(s.y[i]), r, s.colour, i < s.hollow.size() && s.hollow[i]);
       }
     }
-    if (!s.label.empty()) {
-      const double ly = top + 14 + 20 * legend++;
-      c.line(left + 14, ly, left + 38, ly, s.colour, 3);
-      c.text(left + 46, ly, s.label, 14, kBlack, AX::Left, AY::Center);
-    }
   }
-  for (const Marker& m : p.markers)
-    if (!m.label.empty()) {
-      const double ly = top + 14 + 20 * legend++;
-      c.line(left + 14, ly, left + 38, ly, m.colour, 3);
-      c.text(left + 46, ly, m.label, 14, kBlack, AX::Left, AY::Center);
-    }
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const double lx = left + placed[i].x, ly = y0 + h - 16 - 22 * (legend_rows - 1 - placed[i].row);
+    c.line(lx, ly, lx + 24, ly, entries[i].colour, 3);
+    c.text(lx + 32, ly, entries[i].text, l.tick, kBlack, AX::Left, AY::Center);
+  }
 }
 
 }  // namespace
 
-void write_png(const std::vector<Panel>& panels, const std::filesystem::path& path, int width, int panel_height) {
-  if (panels.empty() || width < 200 || panel_height < 150) throw std::invalid_argument("plot: nothing to draw or too small");
-  Canvas c(width, panel_height * static_cast<int>(panels.size()));
-  for (std::size_t i = 0; i < panels.size(); ++i) draw_panel(c, panels[i], 0, static_cast<int>(i) * panel_height, width, panel_height);
+void write_png(const std::vector<Panel>& panels, const std::filesystem::path& path, int width, int panel_height, int columns) {
+  if (columns < 1) throw std::invalid_argument("plot: columns must be at least 1");
+  const int panel_width = width / columns;
+  if (panels.empty() || panel_width < 200 || panel_height < 150) throw std::invalid_argument("plot: nothing to draw or too small");
+  const int rows = (static_cast<int>(panels.size()) + columns - 1) / columns;
+  Canvas c(width, panel_height * rows);
+  for (std::size_t i = 0; i < panels.size(); ++i) {
+    const int row = static_cast<int>(i) / columns, column = static_cast<int>(i) % columns;
+    draw_panel(c, panels[i], column * panel_width, row * panel_height, panel_width, panel_height);
+  }
   c.write(path);
 }
 

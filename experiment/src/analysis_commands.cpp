@@ -115,7 +115,7 @@ void run_fit(const FitArgs& a) {
   } catch (const std::exception& e) {
     throw CommandError(a.file + ": no threshold: " + e.what());
   }
-  if (!a.plot.empty()) drawing().write_plot({analysis::psychometric_panel(data, r, br.threshold, br.threshold_ci, "level")}, a.plot, 900, 520);
+  if (!a.plot.empty()) drawing().write_plot({analysis::psychometric_panel(data, r, br.threshold, br.threshold_ci, "level")}, a.plot, 900, 520, 1);
   if (a.json) {
     std::printf("%s\n", fit_json(r, b, br).dump(2).c_str());
     return;
@@ -177,7 +177,7 @@ void run_metric(const MetricArgs& a) {
   const analysis::MetricResult r = evaluate(a.file);
   if (!a.plot.empty()) {
     const std::optional<analysis::MetricResult> s = a.source.empty() ? std::nullopt : std::optional(evaluate(a.source));
-    drawing().write_plot(s ? analysis::velocity_panels(*s, &r) : analysis::velocity_panels(r, nullptr), a.plot, 900, 420);
+    drawing().write_plot(s ? analysis::velocity_panels(*s, &r) : analysis::velocity_panels(r, nullptr), a.plot, 900, 420, 1);
   }
   json failing = json::array();
   for (const auto& w : r.windows)

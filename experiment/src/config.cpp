@@ -194,7 +194,7 @@ void read_task(const Reader& r, const toml::table& root, StudyConfig& c) {
   if (!t) return;
   if (const toml::node* old = t->get("rating"))
     r.fail(*old, "task.rating", "replaced by response = \"rating\" (the paper's one 0-9 scale) or \"yesno+confidence\" (E/N, then how sure)");
-  r.only(*t, "task", {"kind", "response", "min_rt", "reject_fast", "catch_proportion"});
+  r.only(*t, "task", {"kind", "response", "min_rt", "reject_fast", "catch_proportion", "intervals"});
   c.task = core::parse_task(r.string(*t, "kind", "task.", std::string(core::task_name(c.task)), {"yesno", "2afc"}));
   if (c.task == core::Task::TwoInterval) {
     c.response = ResponseScheme::TwoInterval;
@@ -208,13 +208,18 @@ void read_task(const Reader& r, const toml::table& root, StudyConfig& c) {
   c.catch_proportion = r.number(*t, "catch_proportion", "task.", c.task == core::Task::YesNo ? c.catch_proportion : 0.0, 0.0, 0.9);
   if (c.task == core::Task::TwoInterval && c.catch_proportion > 0) r.fail(*t, "task.catch_proportion", "two-interval tasks have no catch trials");
   if (c.task == core::Task::YesNo && c.catch_proportion <= 0) r.fail(*t, "task.catch_proportion", "yes/no needs catch trials for the false-alarm rate");
+  const std::string intervals = r.string(*t, "intervals", "task.", "same-source", {"same-source", "different-sources"});
+  c.different_sources = intervals == "different-sources";
+  if (c.different_sources && c.task != core::Task::TwoInterval)
+    r.fail(*t->get("intervals"), "task.intervals", "\"different-sources\" is for two-interval tasks (kind = \"2afc\")");
 }
 
 void read_motions(const Reader& r, const toml::table& root, const std::filesystem::path& path, StudyConfig& c) {
   if (const toml::table* t = r.table(root, "motions", "")) {
-    r.only(*t, "motions", {"builtin", "files", "deseam"});
+    r.only(*t, "motions", {"builtin", "files", "deseam", "gravity_levels"});
     c.deseam = stimulus::parse_deseam(r.string(*t, "deseam", "motions.", std::string(stimulus::deseam_name(c.deseam)),
                                                {"paper", "after-landing"}));
+    c.gravity_from_source = r.string(*t, "gravity_levels", "motions.", "constant", {"constant", "from-source"}) == "from-source";
     for (double v : r.numbers(*t, "builtin", "motions.")) {
       if (v != std::floor(v) || v < 1 || v > 7) r.fail(*t->get("builtin"), "motions.builtin", "built-in jumps are numbered 1 to 7");
       c.builtin_motions.push_back(static_cast<int>(v));

@@ -27,9 +27,9 @@ struct RenderRequest {
 // What the drawing library offers: one table of entry points, `ballistic_drawing()` in it.
 struct Drawing {
   int abi = 0;  // kDrawingAbi of the build that made it; a library of another build is refused
-  // analysis::write_png: the panels stacked top to bottom, written atomically as a PNG.
+  // analysis::write_png: the panels in `columns` columns, written atomically as a PNG.
   void (*write_plot)(const std::vector<analysis::Panel>& panels, const std::filesystem::path& path, int width,
-                     int panel_height) = nullptr;
+                     int panel_height, int columns) = nullptr;
   // The render command's work: writes the PNG and says so on stdout.
   void (*render)(const stimulus::Motion& motion, const RenderRequest& request) = nullptr;
   // The play command's work: the motion in a window at 30 Hz, once or until the window closes.
@@ -47,7 +47,7 @@ struct Drawing {
                               double time, const std::filesystem::path& out) = nullptr;
 };
 
-inline constexpr int kDrawingAbi = 3;
+inline constexpr int kDrawingAbi = 4;
 
 // The drawing library, loaded on the first call. Throws CommandError naming where it looked
 // and why it could not be loaded.

@@ -344,6 +344,25 @@ void add_group_threshold(const StudyTrials& trials, const Condition& k, const Fi
   }
 }
 
+// A signed value (Table 2's terms) as the condition's level, a magnitude.
+double magnitude(const Condition& k, double signed_value) { return std::abs(signed_value - k.signed_value(0.0)); }
+
+// The group threshold and its interval on the condition's fit panel, in green below the pooled one.
+void add_group_marker(analysis::Panel& p, const Condition& k, const ConditionSummary& c) {
+  if (!std::isfinite(c.group_threshold) || p.markers.empty()) return;
+  analysis::Marker m;
+  m.kind = analysis::Marker::Kind::Interval;
+  m.colour = analysis::kGreen;
+  m.value = magnitude(k, c.group_threshold);
+  const double lo = magnitude(k, c.group_threshold_ci[0]), hi = magnitude(k, c.group_threshold_ci[1]);
+  m.low = std::isfinite(lo) ? std::min(lo, hi) : m.value;
+  m.high = std::isfinite(hi) ? std::max(lo, hi) : m.value;
+  m.at = p.markers.front().at - 0.05;
+  m.label = format("group threshold %.3g [%.3g, %.3g]", m.value, m.low, m.high);
+  p.markers.front().label = "pooled " + p.markers.front().label;
+  p.markers.push_back(m);
+}
+
 ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config, const Condition& k, const Fitting& f,
                            std::vector<analysis::Panel>& panels) {
   ConditionSummary c;
@@ -354,7 +373,7 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
   c.render = k.render == Render::Sphere ? "sphere" : "human";
   c.unit = k.unit();
   const NoiseTrials noise = noise_trials(trials.all, k);  // none in 2AFC
-  if (auto panel = add_pooled_fit(trials.all, k, f, noise, c)) panels.push_back(std::move(*panel));
+  std::optional<analysis::Panel> panel = add_pooled_fit(trials.all, k, f, noise, c);
   c.catch_trials = noise.trials;
   if (noise.trials > 0) c.false_alarm_rate = static_cast<double>(noise.false_alarms) / noise.trials;
   if (k.variety == stimulus::ErrorVariety::Composite && std::isfinite(c.threshold)) {
@@ -370,6 +389,10 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
   add_participants(trials, k, f, c);
   add_group_threshold(trials, k, f, c);
   if (config.rating() && f.yes_no) add_roc(trials.all, k, c);
+  if (panel) {
+    add_group_marker(*panel, k, c);
+    panels.push_back(std::move(*panel));
+  }
   return c;
 }
 
@@ -394,8 +417,6 @@ std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(const StudyCon
   }
   return out;
 }
-
-double magnitude(const Condition& k, double signed_value) { return std::abs(signed_value - k.signed_value(0.0)); }
 
 // The 2.5 % and 97.5 % points of finite values (NaN for fewer than 10).
 std::array<double, 2> interval95(std::vector<double> v) {
@@ -549,36 +570,46 @@ json condition_json(const ConditionSummary& c) {
           {"roc", roc_json(c)}};
 }
 
-// The staircase tracks of the first session, each replayed through its staircase so that the
-// reversals are the staircase's own.
-std::vector<analysis::Panel> track_panels(const Session& s) {
-  std::map<int, std::vector<staircase::Trial>> by_stair;
-  std::map<int, const logging::TrialRecord*> first;
-  for (const auto& t : s.trials) {
-    if (t.kind != "test" || t.staircase < 0 || t.put_back) continue;
-    by_stair[t.staircase].push_back({t.level, t.positive});
-    first.emplace(t.staircase, &t);
-  }
+// Every staircase of a session as a compact panel (small multiples: one row per session, one
+// column per staircase of the config), replayed through its staircase so that the reversals are
+// the staircase's own, with the condition's group threshold as a green line.
+std::vector<analysis::Panel> track_panels(const Session& s, const std::vector<ConditionSummary>& rows) {
   const std::vector<StaircaseSlot> slots = staircase_slots(s.config);
+  std::vector<std::vector<staircase::Trial>> by_stair(slots.size());
+  for (const auto& t : s.trials)
+    if (t.kind == "test" && t.staircase >= 0 && t.staircase < static_cast<int>(slots.size()) && !t.put_back)
+      by_stair[t.staircase].push_back({t.level, t.positive});
   std::vector<analysis::Panel> panels;
-  for (const auto& [stair, history] : by_stair) {
+  for (std::size_t stair = 0; stair < slots.size(); ++stair) {
+    const std::vector<staircase::Trial>& history = by_stair[stair];
+    const Condition& k = s.config.conditions[slots[stair].condition];
     std::vector<double> levels;
     std::vector<bool> positive;
     for (const staircase::Trial& t : history) { levels.push_back(t.level); positive.push_back(t.positive); }
     std::vector<int> reversals;  // none marked for a log that its config does not replay (a forced resume)
     try {
-      if (stair < static_cast<int>(slots.size()))
-        if (const auto* config = std::get_if<staircase::StaircaseConfig>(&slots[stair].config))  // QUEST+ has no reversals
-          reversals = staircase::Staircase::replay(*config, history).reversal_trials();
+      if (const auto* config = std::get_if<staircase::StaircaseConfig>(&slots[stair].config))  // QUEST+ has no reversals
+        reversals = staircase::Staircase::replay(*config, history).reversal_trials();
     } catch (const std::invalid_argument&) {
     }
-    analysis::Panel p = analysis::staircase_panel(levels, positive, reversals, "level (" + first[stair]->level_unit + ")");
-    p.title = first[stair]->condition + ", staircase " + std::to_string(stair) + " (" + s.manifest.participant + ")";
-    panels.push_back(p);
+    analysis::Panel p = analysis::staircase_panel(levels, positive, reversals, "level (" + std::string(k.unit()) + ")");
+    const bool several = std::count_if(slots.begin(), slots.end(), [&](const StaircaseSlot& o) { return o.condition == slots[stair].condition; }) > 1;
+    p.title = k.id + (several ? " #" + std::to_string(stair) : std::string()) + "  " + s.manifest.participant;
+    const auto row = std::find_if(rows.begin(), rows.end(), [&](const ConditionSummary& c) { return c.id == k.id; });
+    if (row != rows.end() && std::isfinite(row->group_threshold)) {
+      analysis::Marker m;
+      m.kind = analysis::Marker::Kind::Horizontal;
+      m.value = magnitude(k, row->group_threshold);
+      m.colour = analysis::kGreen;
+      p.markers.push_back(m);
+    }
+    panels.push_back(std::move(p));
   }
   return panels;
 }
 
+// The first kTrackSessions sessions' staircases, as small multiples.
+constexpr std::size_t kTrackSessions = 24;
 
 std::string thresholds_table(const std::vector<ConditionSummary>& rows) {
   std::string md = "## Thresholds (Table 2's terms)\n\nGroup: one fit of every participant's trials with one sensitivity function "
@@ -775,14 +806,19 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
     result.comparisons.push_back(compare_pair(trials, config.conditions[i], config.conditions[j], rows[i], rows[j], f, o, comparison_panels));
     comparisons.push_back(comparison_json(result.comparisons.back()));
   }
-  const std::vector<analysis::Panel> tracks = track_panels(sessions.front());
-  if (!fit_panels.empty()) drawing().write_plot(fit_panels, out / "fits.png", 900, 420);
-  if (!comparison_panels.empty()) drawing().write_plot(comparison_panels, out / "comparisons.png", 900, 420);
+  std::vector<analysis::Panel> tracks;
+  for (std::size_t i = 0; i < std::min(sessions.size(), kTrackSessions); ++i) {
+    std::vector<analysis::Panel> mine = track_panels(sessions[i], rows);
+    tracks.insert(tracks.end(), mine.begin(), mine.end());
+  }
+  const int track_columns = std::max<int>(1, static_cast<int>(staircase_slots(config).size()));
+  if (!fit_panels.empty()) drawing().write_plot(fit_panels, out / "fits.png", 900, 460, 1);
+  if (!comparison_panels.empty()) drawing().write_plot(comparison_panels, out / "comparisons.png", 900, 480, 1);
   std::vector<analysis::Panel> roc_panels;
   for (const ConditionSummary& c : rows)
     if (!c.roc.empty()) roc_panels.push_back(roc_panel(c));
-  if (!roc_panels.empty()) drawing().write_plot(roc_panels, out / "roc.png", 900, 420);
-  if (!tracks.empty()) drawing().write_plot(tracks, out / "staircases.png", 900, 320);
+  if (!roc_panels.empty()) drawing().write_plot(roc_panels, out / "roc.png", 900, 460, 1);
+  if (!tracks.empty()) drawing().write_plot(tracks, out / "staircases.png", 300 * track_columns, 170, track_columns);
 
   const auto& people = trials.by_participant;
   result.sessions = session_summaries(sessions);
@@ -805,7 +841,11 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   md << thresholds_table(rows) << recovery_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << roc_table(rows) << comparisons_table(result.comparisons)
      << (comparison_panels.empty() ? "" : "\n![comparisons](comparisons.png)\n") << sessions_table(result.sessions)
      << left_out_section(result.left_out);
-  md << "\n![fits](fits.png)\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";
+  md << "\n## Plots\n\nEach condition's pooled fit over its trials (binned by level; area: trials), with the pooled threshold "
+        "(red) and the group threshold (green) and their 95 % intervals:\n\n![fits](fits.png)\n\nEvery participant's "
+        "staircases (a row per session" << (sessions.size() > kTrackSessions ? ", the first " + std::to_string(kTrackSessions) : std::string())
+     << "; a column per staircase): filled, a positive answer; ring, a negative one; red rings, reversals; green, the group "
+        "threshold.\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";
   core::write_file_atomically(out / "report.md", md.str());
   return result;
 }

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "ballistic/analysis/bootstrap.h"
+#include "ballistic/analysis/metric.h"
 #include "ballistic/core/constants.h"
 #include "ballistic/core/random.h"
 #include "ballistic/staircase/interleave.h"
@@ -255,7 +256,12 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
   s.source = static_cast<int>(core::uniform_below(rng, sources.jumps.size()));
   s.spec = s.condition && s.level > 0 ? s.condition->error_at(s.level) : stimulus::ErrorSpec::none();
   s.spec.deseam = c.deseam;
+  if (c.gravity_from_source && s.spec.variety == stimulus::ErrorVariety::Gravity)  // from this source's own gravity
+    s.spec.gravity += sources.jumps[s.source].com_fit.gravity - core::kGravity;
   if (c.task == core::Task::TwoInterval && s.kind != "catch") s.interval_with_error = core::uniform_unit(rng) < 0.5 ? 1 : 2;
+  s.other_source = s.source;
+  if (c.different_sources && sources.jumps.size() > 1)  // any source but this one
+    s.other_source = static_cast<int>((s.source + 1 + core::uniform_below(rng, sources.jumps.size() - 1)) % sources.jumps.size());
   return p;
 }
 
@@ -263,7 +269,8 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
 void check_replay(const logging::TrialRecord& rec, const Plan& p, const Sources& sources, const fs::path& log, int index) {
   const Stimulus& s = p.stimulus;
   if (rec.index != index || rec.kind != s.kind || rec.staircase != p.staircase || (s.kind == "test" && rec.level != s.level) ||
-      rec.source != sources.names[s.source] || (rec.render && *rec.render != render_name(s.render)))
+      rec.source != sources.names[s.source] || (rec.render && *rec.render != render_name(s.render)) ||
+      rec.other_source.value_or(sources.names[s.source]) != sources.names[s.other_source])
     throw std::runtime_error(log.string() + ":" + std::to_string(index + 1) + ": the log does not replay under this config and seed");
 }
 
@@ -282,6 +289,7 @@ logging::TrialRecord make_record(const StudyConfig& c, const Sources& sources, c
   rec.error_vertical = s.spec.vertical;
   rec.error_gravity = s.spec.variety == stimulus::ErrorVariety::Gravity ? s.spec.gravity : core::kGravity;
   rec.source = sources.names[s.source];
+  if (s.other_source != s.source) rec.other_source = sources.names[s.other_source];
   rec.kind = s.kind;
   rec.interval_with_error = s.interval_with_error;
   // A person's answer faster than min_rt is flagged.
@@ -387,11 +395,12 @@ struct Presenter {
                                std::to_string(s.level) + " on " + sources.names[s.source] + ": " + e.what());
     }
     s.modified = &modified;
-    s.unchanged = &src.motion;
+    s.unchanged = &sources.jumps[s.other_source].motion;
     const double t0 = responder.simulated() ? index * 3.0 : now();
     const Answer a = responder.respond(s, rng);
     if (a.quit) return std::nullopt;
     logging::TrialRecord rec = make_record(c, sources, plan, a, index, test_trials);
+    if (s.spec.variety == stimulus::ErrorVariety::Gravity) rec.achieved_gravity = analysis::evaluate_metric(modified).g_eff;
     rec.started = t0;
     rec.ended = responder.simulated() ? t0 + 2.5 : now();
     return rec;

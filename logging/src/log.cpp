@@ -59,6 +59,8 @@ void for_each_field(Record& r, Visit&& visit) {
   visit("anticipations", r.anticipations);
   visit("fast", r.fast);
   visit("reshown", r.reshown);
+  visit("other_source", r.other_source);
+  visit("achieved_gravity", r.achieved_gravity);
 }
 
 // The manifest's schema, likewise.

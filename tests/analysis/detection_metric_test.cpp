@@ -9,6 +9,7 @@
 
 #include "ballistic/analysis/detection.h"
 #include "ballistic/analysis/metric.h"
+#include "ballistic/analysis/plot.h"
 #include "ballistic/stimulus/bvh.h"
 #include "ballistic/stimulus/perturb.h"
 #include "ballistic/stimulus/synthetic.h"
@@ -226,4 +227,39 @@ TEST(Ratings, FittedDprimeIsUnbiasedAndItsStandardErrorMatchesTheSpread) {
     EXPECT_NEAR(mean, dprime, 0.03);
     EXPECT_NEAR(mean_se, std::sqrt(var), 0.2 * std::sqrt(var));
   }
+}
+
+// Plots bin a staircase's many levels: at most kPlotBins points over the non-zero levels plus
+// level 0 on its own, every trial kept, each point at its trials' mean level inside its bin.
+TEST(Plot, ManyLevelsAreBinnedKeepingEveryTrial) {
+  std::vector<double> level, k, n;
+  for (int i = 0; i < 300; ++i) {
+    level.push_back(0.01 + 0.003 * i);
+    k.push_back(i % 3);
+    n.push_back(2 + i % 4);
+  }
+  level.push_back(0.0);
+  k.push_back(30);
+  n.push_back(100);
+  const ballistic::analysis::Data d = ballistic::analysis::Data::grouped(level, k, n);
+  const ballistic::analysis::Data b = ballistic::analysis::binned_levels(d, ballistic::analysis::kPlotBins);
+  ASSERT_EQ(b.level.size(), static_cast<std::size_t>(ballistic::analysis::kPlotBins) + 1);
+  EXPECT_EQ(b.level.front(), 0.0);
+  EXPECT_EQ(b.k.front(), 30.0);
+  EXPECT_EQ(b.n.front(), 100.0);
+  double kk = 0, nn = 0;
+  for (std::size_t i = 0; i < b.level.size(); ++i) { kk += b.k[i]; nn += b.n[i]; }
+  double k_all = 0;
+  for (double v : d.k) k_all += v;
+  EXPECT_DOUBLE_EQ(kk, k_all);
+  EXPECT_DOUBLE_EQ(nn, d.total());
+  const double width = (0.01 + 0.003 * 299 - 0.01) / ballistic::analysis::kPlotBins;
+  for (std::size_t i = 1; i < b.level.size(); ++i) {
+    const double lo = 0.01 + width * static_cast<double>(i - 1);
+    EXPECT_GE(b.level[i], lo - 1e-12) << i;
+    EXPECT_LE(b.level[i], lo + width + 1e-12) << i;
+  }
+  // A few levels stay as they are.
+  const ballistic::analysis::Data few = ballistic::analysis::Data::grouped({0.1, 0.2, 0.3}, {1, 2, 3}, {5, 5, 5});
+  EXPECT_EQ(ballistic::analysis::binned_levels(few, 12).level, few.level);
 }

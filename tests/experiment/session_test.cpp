@@ -16,6 +16,8 @@
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
 #include "ballistic/stimulus/flight.h"
+#include "ballistic/stimulus/source_jump.h"
+#include "ballistic/stimulus/synthetic.h"
 #include "support.h"
 
 namespace {
@@ -190,5 +192,107 @@ TEST(Session, TheStudysSeamPlacementMakesItsStimuli) {
     }
   }
   EXPECT_GT(gravity, 10);
+  fs::remove_all(dir);
+}
+
+namespace {
+
+// Two jumps that fall under gravities other than -9.8 at the centre of mass, as captured ones
+// do (the CMU clips: -9.5 to -10.2).
+Sources two_sources_of_their_own_gravity() {
+  Sources s;
+  for (const double g : {-9.4, -10.1}) {
+    stimulus::SyntheticJumpParams p = stimulus::builtin_jump_params()[0];
+    p.gravity = g;
+    s.jumps.push_back(stimulus::prepare_source(stimulus::synthetic_jump(p)));
+    s.names.push_back("g" + std::to_string(g));
+  }
+  return s;
+}
+
+// A person's session of participant p1 into `out`, answered by `who`: its log.
+std::vector<logging::TrialRecord> run_person(const StudyConfig& c, const Sources& sources, const fs::path& out, Responder& who) {
+  SessionOptions o;
+  o.out = out;
+  o.participant = "p1";
+  o.mode = "run";
+  const SessionResult r = run_session(c, sources, who, o);
+  EXPECT_TRUE(r.complete);
+  return logging::read_log(r.dir / "trials.jsonl").trials;
+}
+
+std::vector<logging::TrialRecord> run_scripted(const StudyConfig& c, const Sources& sources, const fs::path& out) {
+  ScriptedPerson person;
+  return run_person(c, sources, out, person);
+}
+
+}  // namespace
+
+// [motions] gravity_levels: by default a level is measured from -9.8 (Table 2's constant); from
+// the source, the constant is the source's own centre-of-mass gravity +- the level. Either way
+// the log has the shown flight's effective gravity (eq. 2), which is the constant asked for when
+// the flight stays ballistic.
+TEST(Session, GravityLevelsAreFromTheConstantOrFromEachSource) {
+  const fs::path dir = fs::temp_directory_path() / ("ballistic-gravity-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const Sources sources = two_sources_of_their_own_gravity();
+  std::map<std::string, double> own;
+  for (std::size_t i = 0; i < sources.jumps.size(); ++i) own[sources.names[i]] = sources.jumps[i].com_fit.gravity;
+  EXPECT_NEAR(own["g-9.400000"], -9.4, 0.02);
+  for (const bool from_source : {false, true}) {
+    StudyConfig c = load_config(ballistic::testing::test_data_dir() / "configs" / "good.toml");
+    EXPECT_FALSE(c.gravity_from_source);  // the default
+    c.gravity_from_source = from_source;
+    c.deseam = stimulus::Deseam::AfterLanding;
+    int gravity = 0;
+    for (const auto& t : run_scripted(c, sources, dir / (from_source ? "source" : "constant"))) {
+      if (t.error != "gravity") {
+        EXPECT_FALSE(t.achieved_gravity) << t.index;
+        continue;
+      }
+      ++gravity;
+      const double from = from_source ? own[t.source] : -9.8;  // G_incr: more negative
+      EXPECT_NEAR(t.error_gravity, from - t.level, 1e-9) << t.index;
+      ASSERT_TRUE(t.achieved_gravity) << t.index;
+      // eq. 2 reads velocities over the flight's first and last tenths: within 5 % even for the
+      // short flights under -17 m/s^2.
+      EXPECT_NEAR(*t.achieved_gravity, t.error_gravity, 0.05 * std::abs(t.error_gravity)) << t.index;
+    }
+    EXPECT_GT(gravity, 30);
+  }
+  fs::remove_all(dir);
+}
+
+// [task] intervals = "different-sources": the interval without the error shows another source,
+// named in the log; by default both intervals show one source and the field is absent.
+TEST(Session, TwoIntervalTrialsCanShowDifferentSources) {
+  const fs::path dir = fs::temp_directory_path() / ("ballistic-sources-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  StudyConfig c = load_config(ballistic::testing::test_data_dir() / "configs" / "good.toml");
+  c.task = core::Task::TwoInterval;
+  c.response = ResponseScheme::TwoInterval;
+  c.catch_proportion = 0;
+  const Sources sources = load_sources(c);
+  ASSERT_EQ(sources.jumps.size(), 2u);
+  for (const auto& t : run_scripted(c, sources, dir / "same")) EXPECT_FALSE(t.other_source) << t.index;
+  c.different_sources = true;
+  struct Watcher : Responder {
+    int different = 0, shown = 0;
+    Answer respond(const Stimulus& s, std::mt19937_64&) override {
+      ++shown;
+      different += s.unchanged != s.modified && s.other_source != s.source;
+      Answer a;
+      a.positive = true;
+      a.response = "1";
+      return a;
+    }
+    bool simulated() const override { return false; }
+  } watcher;
+  const std::vector<logging::TrialRecord> log = run_person(c, sources, dir / "different", watcher);
+  EXPECT_EQ(watcher.different, watcher.shown);
+  for (const auto& t : log) {
+    ASSERT_TRUE(t.other_source) << t.index;
+    EXPECT_NE(*t.other_source, t.source) << t.index;
+  }
   fs::remove_all(dir);
 }

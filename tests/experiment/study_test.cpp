@@ -161,7 +161,16 @@ TEST(Study, SimulatedStudy1RecoversThePlantedThresholds) {
   EXPECT_NE(md.find("mean ± s.e. (n)"), std::string::npos);
   EXPECT_NE(md.find("Against the planted thresholds"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "report" / "fits.png"));
-  EXPECT_TRUE(fs::exists(dir / "report" / "staircases.png"));
+  // Every participant's staircases as small multiples: a 170 px row per session, a 300 px column
+  // per staircase (the PNG's IHDR holds width and height, big-endian, at bytes 16 and 20).
+  const std::string png = read_file(dir / "report" / "staircases.png");
+  ASSERT_GT(png.size(), 24u);
+  const auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned>(static_cast<unsigned char>(png[at])) << 24) | (static_cast<unsigned char>(png[at + 1]) << 16) |
+           (static_cast<unsigned char>(png[at + 2]) << 8) | static_cast<unsigned char>(png[at + 3]);
+  };
+  EXPECT_EQ(be32(16), 4u * 300u);
+  EXPECT_EQ(be32(20), 12u * 170u);
   EXPECT_TRUE(fs::exists(dir / "report" / "trials.csv"));
 }
 
@@ -777,7 +786,9 @@ TEST(Study, TheReportFitsRatingRocsByLevelBand) {
       EXPECT_GT(se, 0.0) << c["id"];
       EXPECT_LT(se, 0.3) << c["id"];
       EXPECT_NEAR(d, intercept + slope * level, 0.2 + 3 * se) << c["id"] << " band " << b;
-      if (b > 0) EXPECT_GT(level, roc[b - 1]["level"].get<double>()) << c["id"];
+      if (b > 0) {
+        EXPECT_GT(level, roc[b - 1]["level"].get<double>()) << c["id"];
+      }
     }
     EXPECT_GT(roc[2]["dprime"].get<double>(), roc[0]["dprime"].get<double>()) << c["id"];
   }

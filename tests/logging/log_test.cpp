@@ -43,6 +43,8 @@ TrialRecord sample_record() {
   r.anticipations = std::vector<KeyEvent>{{"X", 0.25}, {"KP_3", 1.5}};
   r.fast = true;
   r.reshown = 1;
+  r.other_source = "builtin:3";
+  r.achieved_gravity = -12.31;
   return r;
 }
 
@@ -68,7 +70,9 @@ TEST(TrialRecord, EveryFieldSurvivesAJsonLine) {
   EXPECT_EQ(back.put_back, true);
   EXPECT_EQ(back.rating, 7);
   const nlohmann::json j = nlohmann::json::parse(to_json_line(r));
-  EXPECT_EQ(j.size(), 25u);
+  EXPECT_EQ(j.size(), 27u);
+  EXPECT_EQ(back.other_source, std::optional<std::string>("builtin:3"));
+  EXPECT_EQ(back.achieved_gravity, std::optional<double>(-12.31));
   EXPECT_EQ(back.anticipations, r.anticipations);  // a person's keys during the stimulus, with their times
   EXPECT_EQ(back.fast, std::optional<bool>(true));
   EXPECT_EQ(back.reshown, std::optional<int>(1));
@@ -100,7 +104,10 @@ TEST(TrialsCsv, PythonsCsvModuleReadsBackTheSameFields) {
   const nlohmann::json rows = nlohmann::json::parse(out);
   ASSERT_EQ(rows.size(), 2u);
   const nlohmann::json& row = rows[0];
-  EXPECT_EQ(row.size(), 28u);  // study, participant, session and the record's 25 fields
+  EXPECT_EQ(row.size(), 30u);  // study, participant, session and the record's 27 fields
+  EXPECT_EQ(row["other_source"], "builtin:3");
+  EXPECT_EQ(std::stod(row["achieved_gravity"].get<std::string>()), -12.31);
+  EXPECT_EQ(rows[1]["achieved_gravity"], "");
   EXPECT_EQ(row["anticipations"], "X@0.25;KP_3@1.5");
   EXPECT_EQ(row["fast"], "1");
   EXPECT_EQ(row["reshown"], "1");

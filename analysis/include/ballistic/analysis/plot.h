@@ -20,7 +20,7 @@ struct Series {
   std::string label;
   std::vector<double> x, y;
   Colour colour = kBlue;
-  std::vector<double> area;   // points: relative areas (largest drawn 14 px across); empty: equal
+  std::vector<double> area;   // points: relative areas within the series (its largest drawn 14 px across); empty: equal
   std::vector<bool> hollow;   // points: drawn as rings where true
 };
 
@@ -40,8 +40,15 @@ struct Panel {
   bool y_from_zero = false;
 };
 
-// A fitted psychometric function over its data (point area proportional to n) with the
-// threshold and its interval.
+// The data with its levels in at most `bins` equal-width bins over the non-zero levels (level 0,
+// the catch trials, stays apart), each at its trials' mean level: a staircase's hundreds of
+// levels with a few trials each become points that can be seen. Data with no more non-zero
+// levels than bins comes back as it is.
+inline constexpr int kPlotBins = 12;
+Data binned_levels(const Data& data, int bins);
+
+// A fitted psychometric function over its data (binned by binned_levels; point area
+// proportional to trials) with the threshold and its interval.
 Panel psychometric_panel(const Data& data, const FitResult& fit, double threshold, const std::array<double, 2>& ci,
                          const std::string& level_label);
 

@@ -11,10 +11,13 @@
 
 namespace ballistic::analysis {
 
-// Draws the panels stacked top to bottom and writes them, atomically, as a PNG. Throws
-// std::invalid_argument for no panels or a size below 200 x 150 pixels, std::runtime_error
-// naming the path if it cannot be written.
+// Draws the panels in `columns` columns (row by row: panel i in row i / columns), each
+// width / columns px wide and panel_height px high, and writes them, atomically, as a PNG.
+// Panels under 500 x 300 px are drawn compact, for small multiples: smaller type, their title
+// and ticks but no axis labels or legend. Legends go below the axes. Throws
+// std::invalid_argument for no panels, columns < 1 or a panel below 200 x 150 pixels,
+// std::runtime_error naming the path if it cannot be written.
 void write_png(const std::vector<Panel>& panels, const std::filesystem::path& path, int width = 900,
-               int panel_height = 520);
+               int panel_height = 520, int columns = 1);
 
 }  // namespace ballistic::analysis

@@ -92,11 +92,21 @@ struct StudyConfig {
   double min_rt = 0.2;          // s: a person's faster answers are flagged (fast) ...
   bool reject_fast = false;     // ... and with this, put back like a trial with late frames
   double catch_proportion = 0.3;  // yes/no: unchanged motions mixed in
+  // [task] intervals (2AFC): "same-source" (default) shows one source jump in both intervals,
+  // with and without the error, so the two can be compared frame by frame; "different-sources"
+  // shows another source jump, drawn at random, in the interval without the error, so that only
+  // the motion's physics tells them apart.
+  bool different_sources = false;
   std::vector<int> builtin_motions;           // 1-7
   std::vector<std::filesystem::path> motion_files;
   // [motions] deseam: where a vertical or gravity error's landing seam is closed (see
   // stimulus::Deseam): "paper" (default, the appendix's stimuli) or "after-landing".
   stimulus::Deseam deseam = stimulus::Deseam::Paper;
+  // [motions] gravity_levels: a gravity condition's level is |G' - (-9.8)| with G' the shown
+  // flight's constant, as Table 2 gives it ("constant", default: the flight falls under exactly
+  // the constant asked for), or the change from each source's own measured centre-of-mass
+  // gravity, G' = g_source +- level ("from-source": the error is the same size on every source).
+  bool gravity_from_source = false;
   std::vector<Condition> conditions;
   // `compare = [["A", "B"], ...]`: pairs of condition ids the report compares, beside every pair
   // that differs only in render mode (compared anyway).

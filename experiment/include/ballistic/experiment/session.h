@@ -33,13 +33,14 @@ struct Stimulus {
   double level = 0;                      // magnitude in the condition's unit
   stimulus::ErrorSpec spec;
   int source = 0;
+  int other_source = 0;                  // 2AFC: the source of the interval without the error (config.different_sources)
   std::string kind;                      // test, catch, training
   int interval_with_error = 0;           // 2AFC: 1 or 2
   // How it is drawn: its condition's mode; a catch trial, one of the modes the conditions use
   // (drawn at random when they use both), so each mode has its own noise trials.
   Render render = Render::Human;
   const stimulus::Motion* modified = nullptr;      // the motion with the error (the unchanged one for catch trials)
-  const stimulus::Motion* unchanged = nullptr;     // the source motion
+  const stimulus::Motion* unchanged = nullptr;     // the motion without the error: the source (other_source's)
 };
 
 struct Answer {

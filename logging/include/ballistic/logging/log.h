@@ -57,6 +57,11 @@ struct TrialRecord {
   std::optional<std::vector<KeyEvent>> anticipations;
   std::optional<bool> fast;
   std::optional<int> reshown;
+  // 2AFC with different sources: the source shown in the interval without the error.
+  std::optional<std::string> other_source;
+  // Gravity errors: the shown flight's effective gravity by the metric's eq. 2 (m/s^2), beside
+  // the constant asked for (error_gravity); they differ where the seam is closed in the flight.
+  std::optional<double> achieved_gravity;
 };
 
 std::string to_json_line(const TrialRecord& r);  // no newline, no checksum
