@@ -136,6 +136,10 @@ GroupFit fit_group_from(const std::vector<Data>& participants, const FitOptions&
   g.shared.task = o.task;
   g.shared.params = {a, b, l, 0.5};
   g.shared.se = {0, 0, 0, 0};
+  if (!m.fourth_free && o.task == Task::YesNo) {  // a guess rate fixed for everyone
+    g.shared.criterion = m.fourth_fixed;
+    g.shared.params.gamma = o.fixed_gamma;
+  }
   if (m.fourth_free) {
     g.criteria.assign(x.begin() + 3, x.end());
     double mean = 0;
@@ -173,7 +177,8 @@ double design_standard_error(const std::vector<Data>& participants, const FitOpt
   Eigen::MatrixXd info = Eigen::MatrixXd::Zero(q, q);
   for (std::size_t i = 0; i < participants.size(); ++i) {
     const Data& d = participants[i];
-    const Jet alpha(p.alpha, 0), beta(p.beta, 1), lambda(p.lambda, 2), fourth(g.criteria.empty() ? 0.0 : g.criteria[i], 3);
+    const double own = g.criteria.empty() ? (g.shared.task == Task::YesNo ? g.shared.criterion : 0.0) : g.criteria[i];
+    const Jet alpha(p.alpha, 0), beta(p.beta, 1), lambda(p.lambda, 2), fourth(own, 3);
     const int index[4] = {0, 1, 2, 3 + static_cast<int>(i)};
     for (std::size_t j = 0; j < d.level.size(); ++j) {
       const Jet pr = core::probability(o.family, o.task, alpha, beta, lambda, fourth, d.level[j]);
@@ -190,7 +195,7 @@ double design_standard_error(const std::vector<Data>& participants, const FitOpt
     info(2, 2) = 1;
   }
   Eigen::LDLT<Eigen::MatrixXd> ldlt(info);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return NAN;
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !(ldlt.vectorD().array() > 0).all()) return NAN;
   const double theta[3] = {p.alpha, p.beta, p.lambda};
   Eigen::VectorXd grad = Eigen::VectorXd::Zero(q);
   for (int k = 0; k < (lambda_free ? 3 : 2); ++k) {
@@ -198,7 +203,11 @@ double design_standard_error(const std::vector<Data>& participants, const FitOpt
     double up[3] = {theta[0], theta[1], theta[2]}, down[3] = {theta[0], theta[1], theta[2]};
     up[k] += h;
     down[k] -= h;
-    grad(k) = (shared_threshold(g.shared, up, t) - shared_threshold(g.shared, down, t)) / (2 * h);
+    try {
+      grad(k) = (shared_threshold(g.shared, up, t) - shared_threshold(g.shared, down, t)) / (2 * h);
+    } catch (const std::domain_error&) {
+      return NAN;  // a step leaves the target's reach: no delta method here
+    }
   }
   const double var = grad.dot(ldlt.solve(grad));
   return var >= 0 ? std::sqrt(var) : NAN;

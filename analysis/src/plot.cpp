@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace ballistic::analysis {
 
 Data binned_levels(const Data& d, int bins) {
+  if (bins < 1) throw std::invalid_argument("binned_levels: bins must be at least 1");
   std::vector<double> nonzero;
   for (double x : d.level) if (x != 0.0) nonzero.push_back(x);
   if (static_cast<int>(nonzero.size()) <= bins) return d;

@@ -237,6 +237,8 @@ void read_motions(const Reader& r, const toml::table& root, const std::filesyste
     }
   }
   if (c.builtin_motions.empty() && c.motion_files.empty()) c.builtin_motions = {1, 2, 3, 4, 5, 6, 7};
+  if (c.different_sources && c.builtin_motions.size() + c.motion_files.size() < 2)
+    r.fail(*root.get("motions"), "task.intervals", "\"different-sources\" needs at least two source jumps in [motions]");
 }
 
 void read_staircase(const Reader& r, const toml::table& s, Condition& k) {

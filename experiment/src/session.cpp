@@ -270,7 +270,8 @@ void check_replay(const logging::TrialRecord& rec, const Plan& p, const Sources&
   const Stimulus& s = p.stimulus;
   if (rec.index != index || rec.kind != s.kind || rec.staircase != p.staircase || (s.kind == "test" && rec.level != s.level) ||
       rec.source != sources.names[s.source] || (rec.render && *rec.render != render_name(s.render)) ||
-      rec.other_source.value_or(sources.names[s.source]) != sources.names[s.other_source])
+      rec.other_source.value_or(sources.names[s.source]) != sources.names[s.other_source] ||
+      std::abs(rec.error_gravity - (s.spec.variety == stimulus::ErrorVariety::Gravity ? s.spec.gravity : core::kGravity)) > 1e-9)
     throw std::runtime_error(log.string() + ":" + std::to_string(index + 1) + ": the log does not replay under this config and seed");
 }
 
@@ -400,7 +401,13 @@ struct Presenter {
     const Answer a = responder.respond(s, rng);
     if (a.quit) return std::nullopt;
     logging::TrialRecord rec = make_record(c, sources, plan, a, index, test_trials);
-    if (s.spec.variety == stimulus::ErrorVariety::Gravity) rec.achieved_gravity = analysis::evaluate_metric(modified).g_eff;
+    if (s.spec.variety == stimulus::ErrorVariety::Gravity) {
+      try {
+        rec.achieved_gravity = analysis::evaluate_metric(modified).g_eff;
+      } catch (const std::exception&) {
+        // a flight the metric cannot read (too short, or touching the clip's ends): the answer stands without it
+      }
+    }
     rec.started = t0;
     rec.ended = responder.simulated() ? t0 + 2.5 : now();
     return rec;

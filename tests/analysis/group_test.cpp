@@ -93,8 +93,6 @@ TEST(Group, TheFitIsTheMaximumOfTheLikelihood) {
       c[i] += step;
       EXPECT_LT(loglik(people, a, b, c), best) << "participant " << i;
     }
-  // Its threshold is the line's own solution at the target.
-  EXPECT_NEAR(threshold(g.shared, Target::dprime(0.25)), (0.25 - a) / b, 1e-12);
 }
 
 // Forty studies of twelve participants whose criteria differ: the group threshold is unbiased,

@@ -277,10 +277,11 @@ TEST(Session, TwoIntervalTrialsCanShowDifferentSources) {
   for (const auto& t : run_scripted(c, sources, dir / "same")) EXPECT_FALSE(t.other_source) << t.index;
   c.different_sources = true;
   struct Watcher : Responder {
+    const Sources* sources = nullptr;
     int different = 0, shown = 0;
     Answer respond(const Stimulus& s, std::mt19937_64&) override {
-      ++shown;
-      different += s.unchanged != s.modified && s.other_source != s.source;
+      ++shown;  // the interval without the error shows the other source's motion
+      different += s.unchanged == &sources->jumps[s.other_source].motion && s.other_source != s.source;
       Answer a;
       a.positive = true;
       a.response = "1";
@@ -288,6 +289,7 @@ TEST(Session, TwoIntervalTrialsCanShowDifferentSources) {
     }
     bool simulated() const override { return false; }
   } watcher;
+  watcher.sources = &sources;
   const std::vector<logging::TrialRecord> log = run_person(c, sources, dir / "different", watcher);
   EXPECT_EQ(watcher.different, watcher.shown);
   for (const auto& t : log) {

@@ -230,6 +230,12 @@ TEST(Study, KillNineAtRandomMomentsThenResumeGivesTheUninterruptedLog) {
   expect_kills_resume_to_the_uninterrupted_log("kill", kConfigs / "good.toml", "tiny");
 }
 
+// 2AFC with a different source in the interval without the error, and gravity levels from each
+// source: both are planned again, drawn for drawn, when a killed session resumes.
+TEST(Study, DifferentSourcesAndSourceGravitySurviveKillNine) {
+  expect_kills_resume_to_the_uninterrupted_log("kill-two", kConfigs / "two_sources.toml", "two");
+}
+
 // QUEST+ conditions (method = "quest+"): the same under kill -9 and --resume, and the report
 // gives their thresholds as for staircases.
 TEST(Study, QuestPlusConditionsSurviveKillNineAndReport) {

@@ -41,11 +41,13 @@ struct GroupThreshold {
   double threshold = NAN;         // the level where the shared function reaches the target
   // Jackknife over participants: the standard error from the n fits leaving one out, and the
   // interval threshold +- t(0.975, n - 1) se. It holds between-participant differences in
-  // sensitivity that the model does not, so it is the one to report. NaN when a fit fails.
+  // sensitivity that the model does not, so it is the one to report. NaN with fewer than three
+  // participants or when a leave-one-out fit fails.
   double se = NAN;
   std::array<double, 2> ci{NAN, NAN};
   // The standard error the design promised: the delta method on the expected (Fisher)
-  // information of the trials as placed, at the fitted parameters, were the model true.
+  // information of the trials as placed, at the fitted parameters, were the model true (NaN
+  // when that information is singular).
   double design_se = NAN;
   int participants = 0;
 };

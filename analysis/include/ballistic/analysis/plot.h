@@ -43,7 +43,7 @@ struct Panel {
 // The data with its levels in at most `bins` equal-width bins over the non-zero levels (level 0,
 // the catch trials, stays apart), each at its trials' mean level: a staircase's hundreds of
 // levels with a few trials each become points that can be seen. Data with no more non-zero
-// levels than bins comes back as it is.
+// levels than bins comes back as it is. Throws std::invalid_argument for bins < 1.
 inline constexpr int kPlotBins = 12;
 Data binned_levels(const Data& data, int bins);
 
