@@ -135,15 +135,8 @@ std::vector<Placed> place_legend(const std::vector<LegendEntry>& entries, double
   return out;
 }
 
-void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
-  using AX = OIIO::ImageBufAlgo::TextAlignX;
-  using AY = OIIO::ImageBufAlgo::TextAlignY;
-  const Layout l = layout_for(w, h);
-  // The legend goes below the axes, never over the data (compact panels have none).
-  const std::vector<LegendEntry> entries = l.compact ? std::vector<LegendEntry>{} : legend_entries(p);
-  const std::vector<Placed> placed = place_legend(entries, w - l.left - l.right, l.tick);
-  const int legend_rows = placed.empty() ? 0 : placed.back().row + 1;
-  const int left = x0 + l.left, right = x0 + w - l.right, top = y0 + l.top, bottom = y0 + h - l.bottom - 22 * legend_rows;
+// The x and y ranges a panel shows: its series and markers (or its fixed y range), padded by 5 %.
+std::pair<Range, Range> panel_ranges(const Panel& p) {
   Range xr{INFINITY, -INFINITY}, yr{INFINITY, -INFINITY};
   const auto grow = [](Range& r, double v) { if (std::isfinite(v)) { r.lo = std::min(r.lo, v); r.hi = std::max(r.hi, v); } };
   for (const Series& s : p.series) {
@@ -157,6 +150,7 @@ void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
   if (!std::isfinite(xr.lo)) xr = {0, 1};
   if (!std::isfinite(yr.lo)) yr = {0, 1};
   if (p.y_from_zero) yr.lo = std::min(yr.lo, 0.0);
+  if (std::isfinite(p.y_min) && std::isfinite(p.y_max) && p.y_max > p.y_min) yr = {p.y_min, p.y_max};
   const auto pad = [](Range& r) {
     const double span = r.hi - r.lo > 0 ? r.hi - r.lo : std::max(1.0, std::abs(r.hi));
     r.lo -= 0.05 * span;
@@ -164,6 +158,19 @@ void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
   };
   pad(xr);
   pad(yr);
+  return {xr, yr};
+}
+
+void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
+  using AX = OIIO::ImageBufAlgo::TextAlignX;
+  using AY = OIIO::ImageBufAlgo::TextAlignY;
+  const Layout l = layout_for(w, h);
+  // The legend goes below the axes, never over the data (compact panels have none).
+  const std::vector<LegendEntry> entries = l.compact ? std::vector<LegendEntry>{} : legend_entries(p);
+  const std::vector<Placed> placed = place_legend(entries, w - l.left - l.right, l.tick);
+  const int legend_rows = placed.empty() ? 0 : placed.back().row + 1;
+  const int left = x0 + l.left, right = x0 + w - l.right, top = y0 + l.top, bottom = y0 + h - l.bottom - 22 * legend_rows;
+  const auto [xr, yr] = panel_ranges(p);
   const auto X = [&](double v) { return left + (v - xr.lo) / (xr.hi - xr.lo) * (right - left); };
   const auto Y = [&](double v) { return bottom - (v - yr.lo) / (yr.hi - yr.lo) * (bottom - top); };
   const Colour grid{0.88f, 0.88f, 0.88f};

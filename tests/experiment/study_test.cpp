@@ -489,6 +489,30 @@ TEST(Study, AChangedConfigIsRefusedOnResumeUnlessForced) {
   EXPECT_EQ(run("simulate " + quoted(kConfigs / "good.toml") + " --participants 1 --out " + quoted(dir) + " --resume --force").status, 0);
 }
 
+// A forced resume under a config whose gravity levels are measured from elsewhere plans other
+// stimuli: the log is refused at its first gravity trial, never continued with the other kind.
+// (Captured jumps: the built-in ones fall at -9.80 m/s^2, where the two kinds of level agree.)
+TEST(Study, AForcedResumeUnderOtherGravityLevelsIsRefused) {
+  BALLISTIC_REQUIRE_SHARED();
+  const fs::path dir = scratch("gravity-levels");
+  std::string text = read_file(kConfigs / "two_sources.toml");
+  const auto clip = [](int i) { return (ballistic::testing::mocap_dir() / ("cmu_01_01_jump0" + std::to_string(i) + ".bvh")).string(); };
+  text.replace(text.find("builtin = [1, 2, 3]"), 19, "files = [\"" + clip(1) + "\", \"" + clip(2) + "\"]");
+  const fs::path captured = dir / "captured.toml";
+  std::ofstream(captured) << text;
+  ASSERT_EQ(run("simulate " + quoted(captured) + " --participants 1 --out " + quoted(dir)).status, 0);
+  const fs::path session = dir / "two" / "sim-001" / "session-001";
+  auto m = nlohmann::json::parse(read_file(session / "manifest.json"));
+  m["state"] = "running";
+  std::ofstream(session / "manifest.json") << m.dump(2);
+  text.replace(text.find("\"from-source\""), 13, "\"constant\"");
+  const fs::path other = dir / "constant.toml";
+  std::ofstream(other) << text;
+  const Outcome r = run("simulate " + quoted(other) + " --participants 1 --out " + quoted(dir) + " --resume --force");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("does not replay under this config"), std::string::npos) << r.err;
+}
+
 TEST(Study, HumanSessionDrivenBySyntheticKeys) {
   if (!std::getenv("DISPLAY")) {
     if (std::getenv("CI")) FAIL() << "no DISPLAY: run the tests under xvfb-run -a";

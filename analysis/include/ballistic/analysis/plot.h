@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,7 @@ struct Panel {
   std::vector<Series> series;
   std::vector<Marker> markers;
   bool y_from_zero = false;
+  double y_min = NAN, y_max = NAN;  // a fixed y range when both are finite (small multiples share one)
 };
 
 // The data with its levels in at most `bins` equal-width bins over the non-zero levels (level 0,
