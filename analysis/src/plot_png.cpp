@@ -170,7 +170,8 @@ void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
   const std::vector<Placed> placed = place_legend(entries, w - l.left - l.right, l.tick);
   const int legend_rows = placed.empty() ? 0 : placed.back().row + 1;
   const int left = x0 + l.left, right = x0 + w - l.right, top = y0 + l.top, bottom = y0 + h - l.bottom - 22 * legend_rows;
-  const auto [xr, yr] = panel_ranges(p);
+  const std::pair<Range, Range> ranges = panel_ranges(p);  // (no structured binding: clang 14's lambdas cannot capture one)
+  const Range xr = ranges.first, yr = ranges.second;
   const auto X = [&](double v) { return left + (v - xr.lo) / (xr.hi - xr.lo) * (right - left); };
   const auto Y = [&](double v) { return bottom - (v - yr.lo) / (yr.hi - yr.lo) * (bottom - top); };
   const Colour grid{0.88f, 0.88f, 0.88f};
