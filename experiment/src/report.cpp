@@ -275,21 +275,38 @@ std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition
   return p;
 }
 
+// One participant's trials of a condition, as data_for gives them, and their test trials that count.
+struct PersonData {
+  std::string id;
+  analysis::Data data;
+  int tests = 0;
+};
+
+std::vector<PersonData> per_participant(const StudyTrials& trials, const Condition& k, bool yes_no) {
+  std::vector<PersonData> out;
+  for (const auto& [person, mine] : trials.by_participant) {
+    PersonData p{person, data_for(mine, k, yes_no), 0};
+    for (const auto* t : mine) p.tests += t->kind == "test" && t->condition == k.id && !t->put_back;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
 // Each participant's threshold with its interval (a smaller bootstrap: a fifth of the pooled
 // one's samples, at least 20), under the pooled fit's family; then the group's mean, standard
 // error and t interval.
-void add_participants(const StudyTrials& trials, const Condition& k, const Fitting& f, ConditionSummary& c) {
+void add_participants(const std::vector<PersonData>& people, const Condition& k, const Fitting& f, ConditionSummary& c) {
   analysis::FitOptions fo = f.fit;
   if (!c.family.empty()) fo.family = core::parse_family(c.family);
   analysis::BootstrapOptions bo = f.bootstrap;
   bo.samples = std::max(20, bo.samples / 5);
   std::vector<double> finite;
-  for (const auto& [person, mine] : trials.by_participant) {
+  for (const PersonData& person : people) {
     ConditionSummary::Participant p;
-    p.id = person;
-    for (const auto* t : mine) p.n_trials += t->kind == "test" && t->condition == k.id && !t->put_back;
+    p.id = person.id;
+    p.n_trials = person.tests;
     try {
-      const analysis::Data d = data_for(mine, k, f.yes_no);
+      const analysis::Data& d = person.data;
       const analysis::FitResult fit = analysis::fit(d, fo);
       p.threshold = k.signed_value(analysis::threshold(fit, f.bootstrap.target));
       const analysis::BootstrapResult b = analysis::bootstrap(d, fo, fit, bo);
@@ -315,12 +332,10 @@ void add_participants(const StudyTrials& trials, const Condition& k, const Fitti
 
 // The group threshold: one fit of every participant's trials in this condition (a shared
 // sensitivity function, each participant's own criterion) with its jackknife interval.
-void add_group_threshold(const StudyTrials& trials, const Condition& k, const Fitting& f, ConditionSummary& c) {
+void add_group_threshold(const std::vector<PersonData>& tested, const Condition& k, const Fitting& f, ConditionSummary& c) {
   std::vector<analysis::Data> people;
-  for (const auto& [person, mine] : trials.by_participant) {
-    const bool tested = std::any_of(mine.begin(), mine.end(), [&](const auto* t) { return t->kind == "test" && t->condition == k.id && !t->put_back; });
-    if (tested) people.push_back(data_for(mine, k, f.yes_no));
-  }
+  for (const PersonData& person : tested)
+    if (person.tests > 0) people.push_back(person.data);
   if (people.size() < 2) return;
   // Yes/no: the paper's line (Table 1's form, with its intercept) and no lapses: near the
   // threshold a lapse only mimics a shift of criterion, and a free one that the trials cannot
@@ -386,8 +401,9 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
     c.planted = k.signed_value(planted_scale(config, k) * std::abs(c.paper - k.signed_value(0.0)));
     c.has_planted = true;
   }
-  add_participants(trials, k, f, c);
-  add_group_threshold(trials, k, f, c);
+  const std::vector<PersonData> people = per_participant(trials, k, f.yes_no);  // once, for both
+  add_participants(people, k, f, c);
+  add_group_threshold(people, k, f, c);
   if (config.rating() && f.yes_no) add_roc(trials.all, k, c);
   if (panel) {
     add_group_marker(*panel, k, c);
