@@ -3,6 +3,16 @@
 
 namespace ballistic::display::detail {
 
+// Motion blur without copies: a draw stands for a slice of the exposure, and an instance
+// holds each part at the slice's start and at its end. The vertex shaders draw the part where it
+// is in the middle of the slice, grown by half the distance it moves in the slice (and a pixel
+// and a half), and hand the fragment shaders the part's outline at both ends of the slice in the
+// target's pixels. A fragment shader then finds, in closed form, the fraction of the slice during
+// which each of its samples lies inside the moving outline (the outline moves linearly in the
+// slice), and keeps a sample if that fraction beats an ordered-dither threshold. Resolved, a
+// fast limb leaves a continuous smear of the right density; a still one has the exact outline,
+// anti-aliased by its samples.
+//
 // The viewer of a pass: u_eye = (eye point, 1) for the camera, (direction towards the light, 0)
 // for the light's orthographic view. The figure is lit by a directional light (towards it:
 // u_towards_light) and ambient, without self-shadowing. A surface point p has view-space depth
@@ -11,97 +21,226 @@ namespace ballistic::display::detail {
 // surface normal, so the vertex shaders hand the fragment shaders their coefficients.
 inline constexpr const char* kFigureCommon = R"(
 layout(location = 0) in vec2 a_corner;  // the unit shape (per vertex)
-layout(location = 2) in vec4 a_inst0;   // the part (per instance)
+layout(location = 2) in vec4 a_inst0;   // the part at the slice's start (per instance)
 layout(location = 3) in vec4 a_inst1;
 uniform mat4 u_vp;
 uniform vec4 u_eye, u_view_z;
 uniform vec3 u_towards_light;
+uniform vec2 u_viewport;   // the target's size, pixels
+uniform float u_px_per_m;  // pixels per metre at clip w = 1
 vec3 towards_viewer(vec3 p) { return normalize(u_eye.xyz - p * u_eye.w); }
 vec3 any_perpendicular(vec3 v) { return normalize(cross(v, abs(v.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0))); }
 float view_z(vec3 p) { return dot(u_view_z.xyz, p) + u_view_z.w; }
+// A point's position in the target (pixels, as gl_FragCoord counts them) and its clip w.
+vec3 to_pixels(vec3 p) {
+  vec4 c = u_vp * vec4(p, 1.0);
+  return vec3((c.xy / c.w * 0.5 + 0.5) * u_viewport, c.w);
+}
+// Metres that make `pixels` pixels at a point of clip w `w`.
+float metres_for(float pixels, float w) { return pixels * w / u_px_per_m; }
 )";
 
-// A ball: the unit polygon a_corner spread over the disc that covers the sphere's outline, in
-// the basis x, y (across the view) and w (towards the viewer); the normal at disc point q is
-// (q, sqrt(1 - |q|^2)) in that basis. Instance: a_inst0.xyz = centre (m), a_inst1.x = radius (m).
+// A ball: the unit polygon a_corner spread over a disc that covers the sphere's outline through
+// the slice, in the basis x, y (across the view) and w (towards the viewer); at disc point q of
+// the outline the normal is (q, sqrt(1 - |q|^2)) in that basis. Instance: a_inst0 = (centre at
+// the slice's start, radius), a_inst1 = (centre at its end, radius), metres.
 inline constexpr const char* kBallVert = R"(
-out vec2 v_disc;
-flat out vec3 v_light;  // the normal's light terms along x, y, w
-flat out vec4 v_depth;  // view z of the centre, and r times the view-z terms along x, y, w
+flat out vec2 v_c0, v_c1;   // the centre at the slice's start and end, pixels
+flat out mat2 v_to_disc;    // pixels from the centre -> disc coordinates (the outline: |q| = 1)
+flat out vec3 v_light;      // the normal's light terms along x, y, w
+flat out vec4 v_depth;      // view z of the centre, and r times the view-z terms along x, y, w
 void main() {
-  vec3 c = a_inst0.xyz;
-  float r = a_inst1.x;
+  vec3 c = 0.5 * (a_inst0.xyz + a_inst1.xyz);
+  float r = a_inst0.w;
   vec3 w = towards_viewer(c);
   float d = length(u_eye.xyz - c);
   // Seen from a point, the outline is a little wider than the radius.
   float outline = u_eye.w > 0.5 ? r * d / sqrt(max(d * d - r * r, 1e-8)) : r;
   vec3 x = any_perpendicular(w);
   vec3 y = cross(w, x);
-  v_disc = a_corner;
+  vec3 pc = to_pixels(c);
+  v_to_disc = inverse(mat2(to_pixels(c + outline * x).xy - pc.xy, to_pixels(c + outline * y).xy - pc.xy));
+  v_c0 = to_pixels(a_inst0.xyz).xy;
+  v_c1 = to_pixels(a_inst1.xyz).xy;
   v_light = vec3(dot(x, u_towards_light), dot(y, u_towards_light), dot(w, u_towards_light));
   v_depth = vec4(view_z(c), r * vec3(dot(x, u_view_z.xyz), dot(y, u_view_z.xyz), dot(w, u_view_z.xyz)));
-  gl_Position = u_vp * vec4(c + outline * (a_corner.x * x + a_corner.y * y), 1.0);
+  // The polygon stretched along the centre's motion in the slice, each corner by as much of
+  // half the move as it faces (a Minkowski sum with the move, corners near its sides shifted
+  // part way), and half a pixel round.
+  vec2 move = 0.5 * vec2(dot(a_inst1.xyz - a_inst0.xyz, x), dot(a_inst1.xyz - a_inst0.xyz, y));
+  float moved = length(move);
+  vec2 shift = moved > 1e-9 ? clamp(3.0 * dot(a_corner, move) / moved, -1.0, 1.0) * move : vec2(0.0);
+  vec2 corner = (outline + metres_for(0.5, pc.z)) * a_corner + shift;
+  gl_Position = u_vp * vec4(c + corner.x * x + corner.y * y, 1.0);
 }
 )";
 
-// A limb: the quad spanned by the tapered tube's outline, from joint to joint (the joints'
-// balls round its ends), in the basis side (across) and front (towards the viewer, square to
-// the axis); across it the normal is (a, sqrt(1 - a^2)). a_corner.x: 0 at `from`, 1 at `to`;
-// a_corner.y: -1 or +1 across. Instance: a_inst0 = (from, r0), a_inst1 = (to, r1), metres.
+// A limb: the quad spanned by the tapered tube's outline, from joint to joint (the joints' balls
+// round its ends), in the middle of the slice and grown by what it sweeps, in the basis side
+// (across) and front (towards the viewer, square to the axis); across it the normal is
+// (a, sqrt(1 - a^2)). a_corner.x: 0 at `from`, 1 at `to`; a_corner.y: -1 or +1 across.
+// Instance: a_inst0 = (from, r0), a_inst1 = (to, r1) at the slice's start, a_inst2 and a_inst3
+// the same at its end, metres.
 inline constexpr const char* kLimbVert = R"(
-out float v_across;
-out vec2 v_light;  // the normal's light terms along side, front
-out vec3 v_depth;  // view z of the axis, and r times the view-z terms along side, front
+layout(location = 4) in vec4 a_inst2;
+layout(location = 5) in vec4 a_inst3;
+flat out vec4 v_ends0, v_ends1;  // from.xy, to.xy in pixels at the slice's start, and at its end
+flat out vec2 v_radii;           // r0, r1 in pixels
+flat out float v_side_sign;      // +1 where `side` points to the left of from -> to on the screen
+out vec2 v_light;                // the normal's light terms along side, front
+out vec3 v_depth;                // view z of the axis, and r times the view-z terms along side, front
 void main() {
-  vec3 d = a_inst1.xyz - a_inst0.xyz;
+  vec3 from = 0.5 * (a_inst0.xyz + a_inst2.xyz), to = 0.5 * (a_inst1.xyz + a_inst3.xyz);
+  vec3 d = to - from;
   float len = length(d);
   d = len > 1e-6 ? d / len : vec3(0.0, 1.0, 0.0);
-  vec3 p = mix(a_inst0.xyz, a_inst1.xyz, a_corner.x);
-  float r = mix(a_inst0.w, a_inst1.w, a_corner.x);
+  // Grown by half of what each end moves in the slice, along the axis and across it, and half a
+  // pixel round.
+  vec3 move_from = 0.5 * (a_inst2.xyz - a_inst0.xyz), move_to = 0.5 * (a_inst3.xyz - a_inst1.xyz);
+  float margin = metres_for(0.5, to_pixels(from).z);
+  float along = a_corner.x < 0.5 ? -abs(dot(move_from, d)) - margin : len + abs(dot(move_to, d)) + margin;
+  vec3 p = from + along * d;
+  float r = a_corner.x < 0.5 ? a_inst0.w : a_inst1.w;
   vec3 side = cross(d, towards_viewer(p));
   side = length(side) > 1e-4 ? normalize(side) : any_perpendicular(d);
   vec3 front = cross(side, d);
-  v_across = a_corner.y;
+  float grow = max(abs(dot(move_from, side)), abs(dot(move_to, side))) + margin;
   v_light = vec2(dot(side, u_towards_light), dot(front, u_towards_light));
   v_depth = vec3(view_z(p), r * vec2(dot(side, u_view_z.xyz), dot(front, u_view_z.xyz)));
-  gl_Position = u_vp * vec4(p + a_corner.y * r * side, 1.0);
+  gl_Position = u_vp * vec4(p + a_corner.y * (r + grow) * side, 1.0);
+  vec3 a0 = to_pixels(a_inst0.xyz), b0 = to_pixels(a_inst1.xyz);
+  v_ends0 = vec4(a0.xy, b0.xy);
+  v_ends1 = vec4(to_pixels(a_inst2.xyz).xy, to_pixels(a_inst3.xyz).xy);
+  v_radii = vec2(a_inst0.w, a_inst1.w) * u_px_per_m / vec2(a0.z, b0.z);
+  vec2 axis = b0.xy - a0.xy, across = to_pixels(p + r * side).xy - to_pixels(p).xy;
+  v_side_sign = dot(vec2(-axis.y, axis.x), across) >= 0.0 ? 1.0 : -1.0;
 }
 )";
 
+// coverage(q, where): the fraction of the slice during which pixel point q is inside the ball's
+// outline; `where` is the disc point q is at in the middle of that time.
+inline constexpr const char* kBallCoverage = R"(
+flat in vec2 v_c0, v_c1;
+flat in mat2 v_to_disc;
+float coverage(vec2 q, out vec2 where) {
+  // |e - t m|^2 < 1 for t in [0, 1]: the disc point q is at, at slice time t, is e - t m.
+  vec2 e = v_to_disc * (q - v_c0), m = v_to_disc * (v_c1 - v_c0);
+  float a = dot(m, m), b = dot(e, m), c = dot(e, e) - 1.0;
+  where = e - 0.5 * m;
+  if (a < 1e-8) return c < 0.0 ? 1.0 : 0.0;
+  float h = b * b - a * c;
+  if (h <= 0.0) return 0.0;
+  h = sqrt(h);
+  float lo = max((b - h) / a, 0.0), hi = min((b + h) / a, 1.0);
+  where = e - 0.5 * (lo + hi) * m;
+  return max(hi - lo, 0.0);
+}
+)";
+
+// coverage(q, where): the fraction of the slice during which pixel point q is inside the limb's
+// outline (along the axis between its joints, nearer it than its radius there); where.x is the
+// across coordinate a of q in the middle of that time. Where q is along the axis (u, 0 at
+// `from`) and how far to its left (s, pixels) are taken as linear in the slice's time.
+inline constexpr const char* kLimbCoverage = R"(
+flat in vec4 v_ends0, v_ends1;
+flat in vec2 v_radii;
+flat in float v_side_sign;
+vec2 along_and_across(vec2 q, vec4 ends) {
+  vec2 axis = ends.zw - ends.xy, e = q - ends.xy;
+  float l2 = max(dot(axis, axis), 1e-12);
+  return vec2(dot(e, axis) / l2, (axis.x * e.y - axis.y * e.x) * inversesqrt(l2));
+}
+float coverage(vec2 q, out vec2 where) {
+  where = vec2(0.0);
+  vec2 us0 = along_and_across(q, v_ends0), us1 = along_and_across(q, v_ends1);
+  float dr = v_radii.y - v_radii.x;
+  // Inside while every g(t) = g0 + t (g1 - g0) <= 0: u >= 0, u <= 1, s <= r(u), -s <= r(u).
+  vec4 g0 = vec4(-us0.x, us0.x - 1.0, us0.y - v_radii.x - dr * us0.x, -us0.y - v_radii.x - dr * us0.x);
+  vec4 g1 = vec4(-us1.x, us1.x - 1.0, us1.y - v_radii.x - dr * us1.x, -us1.y - v_radii.x - dr * us1.x);
+  // Each g bounds t from above (rising) or below (falling); a still one holds or fails for all t.
+  vec4 slope = g1 - g0;
+  bvec4 rising = greaterThan(slope, vec4(1e-6)), falling = lessThan(slope, vec4(-1e-6));
+  vec4 root = -g0 / mix(vec4(1.0), slope, bvec4(ivec4(rising) | ivec4(falling)));
+  vec4 upper = mix(vec4(1.0), root, rising), lower = mix(vec4(0.0), root, falling);
+  vec4 still = mix(g0, vec4(-1.0), bvec4(ivec4(rising) | ivec4(falling)));
+  float lo = max(max(max(lower.x, lower.y), max(lower.z, lower.w)), 0.0);
+  float hi = min(min(min(upper.x, upper.y), min(upper.z, upper.w)), 1.0);
+  if (hi <= lo || any(greaterThan(still, vec4(0.0)))) return 0.0;
+  vec2 us = mix(us0, us1, 0.5 * (lo + hi));
+  where.x = v_side_sign * clamp(us.y / max(v_radii.x + dr * clamp(us.x, 0.0, 1.0), 1e-6), -1.0, 1.0);
+  return hi - lo;
+}
+)";
+
+// The camera pass: the samples this slice owns (u_first_sample on, u_owned_samples of
+// them, at u_sample_at within the pixel) that its part covers for more of the slice than a
+// dither threshold; the fragment is shaded where its first kept sample is. The thresholds are
+// stratified: every 8 pixels of a row, and every 8 of a column, take each eighth of [0, 1) once
+// ((y + 5 x) mod 8), a slice's own samples in a pixel are spread evenly over [0, 1) from there,
+// and the slices are turned apart, so a smear's density is right along and across the motion.
 inline constexpr const char* kFigureShade = R"(
 uniform vec2 u_depth;
 uniform vec3 u_colour;
+uniform vec2 u_sample_at[16];
+uniform int u_first_sample, u_owned_samples, u_samples;
 out vec4 o_colour;
+float coverage(vec2 q, out vec2 where);
+void shade_at(vec2 where);
 void shade(float light, float z) {
   gl_FragDepth = clamp(0.5 - 0.5 * (u_depth.x + u_depth.y / z), 0.0, 1.0);
   o_colour = vec4(u_colour * (0.35 + 0.65 * max(light, 0.0)), 1.0);
 }
+void main() {
+  ivec2 pixel = ivec2(gl_FragCoord.xy);
+  float dither = (float((pixel.y + 5 * pixel.x) & 7) + 0.5) / 8.0;
+  vec2 corner = floor(gl_FragCoord.xy);
+  int slice = u_first_sample / max(u_owned_samples, 1);
+  int mask = 0;
+  vec2 shade_where = vec2(0.0);
+  for (int j = 0; j < u_owned_samples; ++j) {
+    int i = u_first_sample + j;
+    vec2 where;
+    float threshold = fract(dither + float(j) / float(u_owned_samples) + float(slice) / float(u_samples));
+    if (coverage(corner + u_sample_at[i], where) > threshold) {
+      if (mask == 0) shade_where = where;
+      mask |= 1 << i;
+    }
+  }
+  if (mask == 0) discard;
+  gl_SampleMask[0] = mask;
+  shade_at(shade_where);
+}
 )";
 
-inline constexpr const char* kBallFrag = R"(
-in vec2 v_disc;
+inline constexpr const char* kBallShade = R"(
 flat in vec3 v_light;
 flat in vec4 v_depth;
-void main() {
-  vec3 n = vec3(v_disc, sqrt(max(1.0 - dot(v_disc, v_disc), 0.0)));
+void shade_at(vec2 q) {
+  vec3 n = vec3(q, sqrt(max(1.0 - dot(q, q), 0.0)));
   shade(dot(n, v_light), v_depth.x + dot(n, v_depth.yzw));
 }
 )";
 
-inline constexpr const char* kLimbFrag = R"(
-in float v_across;
+inline constexpr const char* kLimbShade = R"(
 in vec2 v_light;
 in vec3 v_depth;
-void main() {
-  vec2 n = vec2(v_across, sqrt(max(1.0 - v_across * v_across, 0.0)));
+void shade_at(vec2 where) {
+  vec2 n = vec2(where.x, sqrt(max(1.0 - where.x * where.x, 0.0)));
   shade(dot(n, v_light), v_depth.x + dot(n, v_depth.yz));
 }
 )";
 
-// The shadow pass: a covered texel is 1 in the sub-frame's channel (the colour mask picks it).
+// The shadow pass: a texel's coverage through the slice (the whole exposure; parts over each
+// other blend by their maximum).
 inline constexpr const char* kCoverFrag = R"(
 out vec4 o_cover;
-void main() { o_cover = vec4(1.0); }
+float coverage(vec2 q, out vec2 where);
+void main() {
+  vec2 where;
+  float f = coverage(gl_FragCoord.xy, where);
+  if (f <= 0.0) discard;
+  o_cover = vec4(f);
+}
 )";
 
 }  // namespace ballistic::display::detail

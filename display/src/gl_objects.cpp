@@ -94,8 +94,10 @@ void check_framebuffer(const char* what) {
     throw std::runtime_error(std::string("renderer: framebuffer incomplete: ") + what);
 }
 
-Mesh Mesh::create(const std::vector<float>& vertices, int components, const std::vector<unsigned>& indices, GLuint instances) {
+Mesh Mesh::create(const std::vector<float>& vertices, int components, const std::vector<unsigned>& indices, GLuint instances,
+                  int vec4s) {
   Mesh m;
+  m.vec4s = vec4s;
   m.vao = make_vertex_array();
   glBindVertexArray(m.vao.id());
   m.vbo = make_buffer();
@@ -108,32 +110,36 @@ Mesh Mesh::create(const std::vector<float>& vertices, int components, const std:
   glEnableVertexAttribArray(0);
   if (instances) {
     glBindBuffer(GL_ARRAY_BUFFER, instances);
-    point_instances(0);
-    glEnableVertexAttribArray(2);
-    glEnableVertexAttribArray(3);
-    glVertexAttribDivisor(2, 1);
-    glVertexAttribDivisor(3, 1);
+    m.point_instances(0, 0);
+    for (int a = 0; a < 2 * vec4s; ++a) {
+      glEnableVertexAttribArray(2 + a);
+      glVertexAttribDivisor(2 + a, 1);
+    }
   }
   m.count = static_cast<GLsizei>(indices.size());
   glBindVertexArray(0);
   return m;
 }
 
-void Mesh::point_instances(std::size_t first) {
-  const std::size_t stride = 8 * sizeof(float);
-  glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(first * stride));
-  glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(first * stride + 4 * sizeof(float)));
+void Mesh::point_instances(std::size_t first, std::size_t second) const {
+  const std::size_t stride = static_cast<std::size_t>(vec4s) * 4 * sizeof(float);
+  for (int a = 0; a < vec4s; ++a) {
+    const std::size_t within = static_cast<std::size_t>(a) * 4 * sizeof(float);
+    glVertexAttribPointer(2 + a, 4, GL_FLOAT, GL_FALSE, static_cast<GLsizei>(stride), reinterpret_cast<void*>(first * stride + within));
+    glVertexAttribPointer(2 + vec4s + a, 4, GL_FLOAT, GL_FALSE, static_cast<GLsizei>(stride),
+                          reinterpret_cast<void*>(second * stride + within));
+  }
 }
 
-void Mesh::draw_instances(GLuint instances, std::size_t first, int n) const {
+void Mesh::draw_instances(GLuint instances, std::size_t first, std::size_t second, int n) const {
   if (n <= 0) return;
   glBindVertexArray(vao.id());
   glBindBuffer(GL_ARRAY_BUFFER, instances);
-  point_instances(first);
+  point_instances(first, second);
   glDrawElementsInstanced(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr, n);
 }
 
-Mesh polygon_mesh(int corners, GLuint instances) {
+Mesh polygon_mesh(int corners, GLuint instances, int vec4s) {
   std::vector<float> v;
   for (int i = 0; i < corners; ++i) {
     const double a = 2 * M_PI * i / corners;
@@ -143,9 +149,9 @@ Mesh polygon_mesh(int corners, GLuint instances) {
   for (int lo = 1, hi = corners - 1; lo <= hi;) order.push_back(order.size() % 2 == 1 ? lo++ : hi--);
   std::vector<unsigned> idx;
   for (std::size_t i = 2; i < order.size(); ++i) idx.insert(idx.end(), {order[i - 2], order[i - 1], order[i]});
-  return Mesh::create(v, 2, idx, instances);
+  return Mesh::create(v, 2, idx, instances, vec4s);
 }
 
-Mesh quad_mesh(GLuint instances) { return Mesh::create({0, -1, 1, -1, 1, 1, 0, 1}, 2, {0, 1, 2, 0, 2, 3}, instances); }
+Mesh quad_mesh(GLuint instances, int vec4s) { return Mesh::create({0, -1, 1, -1, 1, 1, 0, 1}, 2, {0, 1, 2, 0, 2, 3}, instances, vec4s); }
 
 }  // namespace ballistic::display::detail

@@ -44,19 +44,25 @@ GlObject link_program(const char* vertex_source, const char* fragment_source);
 void check_framebuffer(const char* what);
 
 // Indexed triangles with `components` floats a vertex at attribute 0; with an instance
-// buffer, attributes 2 and 3 read two vec4 per instance from it (the buffer stays the caller's).
+// buffer, each instance is a part at two times: attributes 2 on read `vec4s` vec4 of the part at
+// the first time, the next `vec4s` attributes the same part at the second (the buffer stays the
+// caller's, holding one run of parts per time).
 struct Mesh {
   GlObject vao, vbo, ibo;
   GLsizei count = 0;
-  static Mesh create(const std::vector<float>& vertices, int components, const std::vector<unsigned>& indices, GLuint instances);
-  // Instance attributes start at instance `first` of the bound GL_ARRAY_BUFFER (VAO bound).
-  static void point_instances(std::size_t first);
-  void draw_instances(GLuint instances, std::size_t first, int n) const;
+  int vec4s = 0;  // per part and time
+  static Mesh create(const std::vector<float>& vertices, int components, const std::vector<unsigned>& indices, GLuint instances,
+                     int vec4s);
+  // Instance attributes read the parts from `first` (first time) and from `second` (second
+  // time) of the bound GL_ARRAY_BUFFER (VAO bound).
+  void point_instances(std::size_t first, std::size_t second) const;
+  // n instances: parts first.. at the first time, second.. at the second.
+  void draw_instances(GLuint instances, std::size_t first, std::size_t second, int n) const;
 };
 // The regular polygon with `corners` corners on the unit circle, as a zig-zag of triangles
 // (no slivers meeting in one point).
-Mesh polygon_mesh(int corners, GLuint instances);
+Mesh polygon_mesh(int corners, GLuint instances, int vec4s);
 // The unit quad [0, 1] x [-1, 1].
-Mesh quad_mesh(GLuint instances);
+Mesh quad_mesh(GLuint instances, int vec4s);
 
 }  // namespace ballistic::display::detail

@@ -7,8 +7,8 @@ namespace ballistic::display::detail {
 // eye + t * ray meets the ground square (half-size u_half_size, m) or the sky at the far plane.
 // The ray, and what is linear in it (light-space x and y, view-space z), interpolate linearly
 // across the screen before the perspective divide, so a pixel only finds t. The ground is a
-// checker with lines, lit by the light unless the shadow map says a sub-frame's figure is in
-// the way: u_cover_weights averages the channels of the sub-frames drawn (all zero: none); the
+// checker with lines, lit by the light unless the shadow map says the figure is in the way for
+// part of the exposure (u_shadow_weight 1; 0 while no figure is drawn); the
 // map's border is uncovered. Checker and lines are filtered over each pixel's footprint.
 inline constexpr const char* kGroundVert = R"(#version 330 core
 uniform mat4 u_inv_vp;
@@ -32,7 +32,7 @@ noperspective in vec3 v_light_z;
 uniform vec3 u_eye, u_sky, u_base_light;  // u_base_light: (ambient, lit diffuse) factors
 uniform vec3 u_eye_light_z;               // light x, y and view z of the eye
 uniform vec2 u_depth;
-uniform vec4 u_cover_weights;
+uniform float u_shadow_weight;
 uniform float u_half_size;
 uniform sampler2D u_shadow;
 out vec4 o_colour;
@@ -63,7 +63,7 @@ void main() {
   base *= 1.0 - 0.25 * (on.x + on.y - on.x * on.y);
   vec3 l = u_eye_light_z + t * v_light_z;
 #ifdef SHADOWED
-  float shadow = dot(texture(u_shadow, l.xy * 0.5 + 0.5), u_cover_weights);
+  float shadow = u_shadow_weight * texture(u_shadow, l.xy * 0.5 + 0.5).r;
 #else
   float shadow = 0.0;
 #endif

@@ -21,19 +21,21 @@
 // per second, and it pays for every pixel and, above all, for every small or thin triangle.
 // - The camera and the ground never move, so sky and ground are drawn once, multisampled and
 //   resolved, into a background image; each frame starts as a copy of it.
-// - Only the rectangles that the figure and its shadow can reach (over all sub-frames) are
+// - Only the rectangles that the figure and its shadow can reach (over the exposure) are
 //   drawn again into a multisampled target (sky and ground in one ray-cast pass, the shadow
 //   map read only in the shadow's rectangle, then the figure, with depth) and resolved onto it.
-// - Motion blur is sampled in time by the multisample buffer itself: sub-frame s writes only
-//   its own share of each pixel's samples (glSampleMaski), so resolving the samples blends the
-//   sub-frames, each keeping msaa / blur_samples samples for its edges.
+// - Motion blur integrates the exposure (blur_span before t) in blur_samples slices, each drawn
+//   once with its parts where they are at the slice's start and end. Its fragment shaders keep
+//   only the slice's own share of each pixel's samples, each sample kept in proportion to the
+//   part of the slice it is covered for (figure_shaders.h), so resolving the samples blends a
+//   continuous smear, not copies. Each slice keeps msaa / blur_samples samples for its edges.
 // - The figure is smooth-shaded balls and tapered limbs drawn as camera-facing polygons whose
 //   fragment shader computes the true surface normal and depth: a ball is a 10- to 48-gon, a
 //   limb one quad (its silhouette), so a figure is a few hundred large triangles whose edges
 //   are real geometry for the multisampling.
-// - The shadow map is rendered from the light, fitted tightly round the figure: sub-frame s
-//   marks the texels it covers in colour channel s, and the ground (the only receiver, below
-//   every caster) reads one filtered texel to get the mean shadow of all sub-frames.
+// - The shadow map is rendered from the light, fitted tightly round the figure, in one pass over
+//   the whole exposure: each texel holds the part of it that the texel is covered for, and the
+//   ground (the only receiver, below every caster) reads one filtered texel.
 // - Instance data lives in buffers sized once per track shape: a frame allocates nothing.
 
 namespace ballistic::display {
@@ -45,9 +47,11 @@ const glm::vec3 kBall{0.85f, 0.35f, 0.2f};
 constexpr float kGroundHalfSize = 150.0f;  // m
 constexpr double kBigBall = 0.06;          // m: balls this big get more corners
 
-void put(std::vector<float>& out, std::size_t i, const glm::dvec3& a, double aw, const glm::dvec3& b, double bw) {
-  float* p = out.data() + i * 8;
+// Part i of `out`, whose parts are `vec4s` vec4 long: (a, aw) and, for two, (b, bw).
+void put(std::vector<float>& out, int vec4s, std::size_t i, const glm::dvec3& a, double aw, const glm::dvec3& b = {}, double bw = 0) {
+  float* p = out.data() + i * 4 * vec4s;
   p[0] = static_cast<float>(a.x); p[1] = static_cast<float>(a.y); p[2] = static_cast<float>(a.z); p[3] = static_cast<float>(aw);
+  if (vec4s < 2) return;
   p[4] = static_cast<float>(b.x); p[5] = static_cast<float>(b.y); p[6] = static_cast<float>(b.z); p[7] = static_cast<float>(bw);
 }
 
@@ -55,7 +59,8 @@ void put(std::vector<float>& out, std::size_t i, const glm::dvec3& a, double aw,
 struct Program {
   detail::GlObject object;
   GLint vp = -1, eye = -1, view_z = -1, depth = -1, towards_light = -1, colour = -1;  // figure
-  GLint inv_vp = -1, light_vp = -1, eye_light_z = -1, base_light = -1, sky = -1, half_size = -1, cover_weights = -1, shadow = -1;  // ground
+  GLint viewport = -1, px_per_m = -1, sample_at = -1, first_sample = -1, owned_samples = -1, samples = -1;
+  GLint inv_vp = -1, light_vp = -1, eye_light_z = -1, base_light = -1, sky = -1, half_size = -1, shadow_weight = -1, shadow = -1;  // ground
   Program() = default;
   GLuint id() const { return object.id(); }
   Program(const std::string& vertex, const std::string& fragment)
@@ -63,8 +68,10 @@ struct Program {
     const auto at = [this](const char* name) { return glGetUniformLocation(id(), name); };
     vp = at("u_vp"); eye = at("u_eye"); view_z = at("u_view_z"); depth = at("u_depth");
     towards_light = at("u_towards_light"); colour = at("u_colour");
+    viewport = at("u_viewport"); px_per_m = at("u_px_per_m"); sample_at = at("u_sample_at");
+    first_sample = at("u_first_sample"); owned_samples = at("u_owned_samples"); samples = at("u_samples");
     inv_vp = at("u_inv_vp"); light_vp = at("u_light_vp"); eye_light_z = at("u_eye_light_z"); base_light = at("u_base_light");
-    sky = at("u_sky"); half_size = at("u_half_size"); cover_weights = at("u_cover_weights"); shadow = at("u_shadow");
+    sky = at("u_sky"); half_size = at("u_half_size"); shadow_weight = at("u_shadow_weight"); shadow = at("u_shadow");
   }
 };
 
@@ -85,7 +92,7 @@ Target colour_target(int width, int height, GLenum filter, const char* what) {
   return t;
 }
 
-// The shadow map: one colour channel per sub-frame, filtered, uncovered beyond its border.
+// The shadow map: the exposure's coverage in the red channel, filtered, uncovered beyond its border.
 Target shadow_target(int size) {
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
@@ -155,23 +162,24 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
   view_ = camera_.view();
   projection_ = camera_.projection(static_cast<double>(width_) / height_);
   Gl& g = *gl_;
-  const std::string v330 = "#version 330 core\n";
-  g.ball = Program(v330 + detail::kFigureCommon + detail::kBallVert, v330 + detail::kFigureShade + detail::kBallFrag);
-  g.limb = Program(v330 + detail::kFigureCommon + detail::kLimbVert, v330 + detail::kFigureShade + detail::kLimbFrag);
-  g.ball_cover = Program(v330 + detail::kFigureCommon + detail::kBallVert, v330 + detail::kCoverFrag);
-  g.limb_cover = Program(v330 + detail::kFigureCommon + detail::kLimbVert, v330 + detail::kCoverFrag);
+  const std::string v330 = "#version 330 core\n", v400 = "#version 400 core\n";  // 4.0: gl_SampleMask
+  const std::string ball_vert = v400 + detail::kFigureCommon + detail::kBallVert, limb_vert = v400 + detail::kFigureCommon + detail::kLimbVert;
+  g.ball = Program(ball_vert, v400 + detail::kFigureShade + detail::kBallCoverage + detail::kBallShade);
+  g.limb = Program(limb_vert, v400 + detail::kFigureShade + detail::kLimbCoverage + detail::kLimbShade);
+  g.ball_cover = Program(ball_vert, v400 + detail::kCoverFrag + detail::kBallCoverage);
+  g.limb_cover = Program(limb_vert, v400 + detail::kCoverFrag + detail::kLimbCoverage);
   g.ground = Program(detail::kGroundVert, v330 + detail::kGroundFrag);
   g.shadowed_ground = Program(detail::kGroundVert, v330 + "#define SHADOWED\n" + detail::kGroundFrag);
-  set_fixed_uniforms();
   g.ball_instances = detail::make_buffer();
   g.limb_instances = detail::make_buffer();
-  g.big_ball = detail::polygon_mesh(16, g.ball_instances.id());
-  g.small_ball = detail::polygon_mesh(10, g.ball_instances.id());
-  g.fine_ball = detail::polygon_mesh(48, g.ball_instances.id());
-  g.limb_quad = detail::quad_mesh(g.limb_instances.id());
+  g.big_ball = detail::polygon_mesh(16, g.ball_instances.id(), 1);
+  g.small_ball = detail::polygon_mesh(10, g.ball_instances.id(), 1);
+  g.fine_ball = detail::polygon_mesh(48, g.ball_instances.id(), 1);
+  g.limb_quad = detail::quad_mesh(g.limb_instances.id(), 2);
   g.empty_vao = detail::make_vertex_array();
   g.shadow = shadow_target(options_.shadow_size);
   g.scene = scene_target(width, height, samples_);
+  set_fixed_uniforms();
   g.frame = colour_target(width, height, GL_NEAREST, "frame");
   g.background = colour_target(width, height, GL_NEAREST, "background");
 
@@ -185,7 +193,7 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
 
 Renderer::~Renderer() = default;
 
-// The bounding box of a frame's figure over its sub-frames, and the screen rectangles (GL pixels)
+// The bounding box of a frame's figure over the exposure, and the screen rectangles (GL pixels)
 // that the figure and its shadow on the ground can reach (the shadow of a ball of radius r has a
 // radius of at most r / |light.y|, plus the shadow map's filter).
 struct Renderer::Reach {
@@ -241,38 +249,38 @@ void Renderer::count_parts(const Track& track) {
     }
     limbs_ = static_cast<int>(track.bones.size());
   }
-  // Sized once per track shape.
+  // Sized once per track shape: the parts at the n + 1 ends of the slices.
   if (static_cast<int>(pose_.size()) != track.joints) pose_.resize(track.joints);
-  ball_data_.resize(static_cast<std::size_t>(n) * (big_balls_ + small_balls_) * 8);
-  limb_data_.resize(static_cast<std::size_t>(n) * limbs_ * 8);
+  ball_data_.resize(static_cast<std::size_t>(n + 1) * (big_balls_ + small_balls_) * 4);
+  limb_data_.resize(static_cast<std::size_t>(n + 1) * limbs_ * 8);
 }
 
-void Renderer::pose_subframe(const Track& track, int s, double ts, Reach& reach) {
-  // Big balls first, then small ones: each a contiguous run per sub-frame.
-  std::size_t big = static_cast<std::size_t>(s) * (big_balls_ + small_balls_), small = big + big_balls_;
+void Renderer::pose_at(const Track& track, int k, double tk, Reach& reach) {
+  // Big balls first, then small ones: each a contiguous run per time.
+  std::size_t big = static_cast<std::size_t>(k) * (big_balls_ + small_balls_), small = big + big_balls_;
   if (options_.mode == Mode::Sphere) {
-    const glm::dvec3 centre = track.sphere_at(ts);
-    put(ball_data_, big, centre, 0, glm::dvec3(track.sphere_radius, 0, 0), 0);
+    const glm::dvec3 centre = track.sphere_at(tk);
+    put(ball_data_, 1, big, centre, track.sphere_radius);
     reach.grow(centre, track.sphere_radius);
     return;
   }
   glm::dvec3 com;
-  track.pose_at(ts, pose_, com);
+  track.pose_at(tk, pose_, com);
   for (int j = 0; j < track.joints; ++j) {
     const double r = track.joint_radius[j];
     if (r <= 0) continue;
-    put(ball_data_, r >= kBigBall ? big++ : small++, pose_[j], 0, glm::dvec3(r, 0, 0), 0);
+    put(ball_data_, 1, r >= kBigBall ? big++ : small++, pose_[j], r);
     reach.grow(pose_[j], r);
   }
   if (track.head >= 0 && track.head_end >= 0) {
     const glm::dvec3 a = pose_[track.head], e = pose_[track.head_end];
     const double r = 0.9 * std::max(0.08, 0.55 * glm::length(e - a));
-    put(ball_data_, big++, 0.5 * (a + e), 0, glm::dvec3(r, 0, 0), 0);
+    put(ball_data_, 1, big++, 0.5 * (a + e), r);
     reach.grow(0.5 * (a + e), r);
   }
-  std::size_t l = static_cast<std::size_t>(s) * limbs_;
+  std::size_t l = static_cast<std::size_t>(k) * limbs_;
   for (const Track::Bone& bone : track.bones) {
-    put(limb_data_, l++, pose_[bone.from], bone.r0, pose_[bone.to], bone.r1);
+    put(limb_data_, 2, l++, pose_[bone.from], bone.r0, pose_[bone.to], bone.r1);
     reach.grow(pose_[bone.from], bone.r0);
     reach.grow(pose_[bone.to], bone.r1);
   }
@@ -305,8 +313,9 @@ void Renderer::fill_instances(const Track& track, double t) {
   reach.height = height_;
   reach.light = light;
   reach.ground_shadow = options_.shadows && light.y < -1e-3;
-  for (int s = 0; s < n && big_balls_ + small_balls_ > 0; ++s)
-    pose_subframe(track, s, n == 1 ? t : t - options_.blur_span * (1.0 - static_cast<double>(s) / (n - 1)), reach);
+  // Slice s of the exposure runs from time s to time s + 1 (without blur: t to t).
+  for (int k = 0; k <= n && big_balls_ + small_balls_ > 0; ++k)
+    pose_at(track, k, n == 1 ? t : t - options_.blur_span * (1.0 - static_cast<double>(k) / n), reach);
   upload_instances();
   bounds_lo_ = reach.lo;
   bounds_hi_ = reach.hi;
@@ -321,9 +330,21 @@ void Renderer::set_fixed_uniforms() const {
   const glm::vec3 eye(camera_.eye), towards_light(-glm::normalize(options_.light_direction));
   const glm::vec4 view_z(view_[0][2], view_[1][2], view_[2][2], view_[3][2]);
   const glm::vec2 depth(projection_[2][2], projection_[3][2]);
+  // Where each sample lies in its pixel (a single-sampled target: the centre).
+  float sample_at[32];
+  glBindFramebuffer(GL_FRAMEBUFFER, g.scene.fbo.id());
+  for (int i = 0; i < 16; ++i) {
+    sample_at[2 * i] = sample_at[2 * i + 1] = 0.5f;
+    if (samples_ > 1 && i < samples_) glGetMultisamplefv(GL_SAMPLE_POSITION, static_cast<GLuint>(i), sample_at + 2 * i);
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
   for (const Program* p : {&g.ball, &g.limb}) {
     glUseProgram(p->id());
     glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(vp));
+    glUniform2f(p->viewport, static_cast<float>(width_), static_cast<float>(height_));
+    glUniform1f(p->px_per_m, static_cast<float>(projection_[1][1] * 0.5 * height_));
+    glUniform2fv(p->sample_at, 16, sample_at);
+    glUniform1i(p->samples, samples_);
     glUniform4f(p->eye, eye.x, eye.y, eye.z, 1.0f);
     glUniform4fv(p->view_z, 1, glm::value_ptr(view_z));
     glUniform2fv(p->depth, 1, glm::value_ptr(depth));
@@ -333,6 +354,7 @@ void Renderer::set_fixed_uniforms() const {
   for (const Program* p : {&g.ball_cover, &g.limb_cover}) {  // seen from the light
     glUseProgram(p->id());
     glUniform4f(p->eye, towards_light.x, towards_light.y, towards_light.z, 0.0f);
+    glUniform2f(p->viewport, static_cast<float>(options_.shadow_size), static_cast<float>(options_.shadow_size));
   }
   for (const Program* p : {&g.ground, &g.shadowed_ground}) {
     glUseProgram(p->id());
@@ -347,30 +369,35 @@ void Renderer::set_fixed_uniforms() const {
   }
 }
 
-void Renderer::draw_figure(int subframe, bool shadow_pass) const {
+void Renderer::draw_figure(int from, int to, bool shadow_pass) const {
   const Gl& g = *gl_;
-  const std::size_t first = static_cast<std::size_t>(subframe) * (big_balls_ + small_balls_);
-  glUseProgram((shadow_pass ? g.ball_cover : g.ball).id());
-  (options_.mode == Mode::Sphere ? g.fine_ball : g.big_ball).draw_instances(g.ball_instances.id(), first, big_balls_);
-  g.small_ball.draw_instances(g.ball_instances.id(), first + big_balls_, small_balls_);
-  glUseProgram((shadow_pass ? g.limb_cover : g.limb).id());
-  g.limb_quad.draw_instances(g.limb_instances.id(), static_cast<std::size_t>(subframe) * limbs_, limbs_);
+  // The parts' runs at the two times (pose `from` and pose `to`).
+  const std::size_t balls = static_cast<std::size_t>(big_balls_ + small_balls_), limbs = static_cast<std::size_t>(limbs_);
+  const std::size_t first_ball = static_cast<std::size_t>(from) * balls, last_ball = static_cast<std::size_t>(to) * balls;
+  const Program& ball = shadow_pass ? g.ball_cover : g.ball;
+  const Program& limb = shadow_pass ? g.limb_cover : g.limb;
+  const int per = samples_ / options_.blur_samples;  // samples each slice owns
+  glUseProgram(ball.id());
+  glUniform1i(ball.first_sample, from * per);
+  glUniform1i(ball.owned_samples, per);
+  (options_.mode == Mode::Sphere ? g.fine_ball : g.big_ball).draw_instances(g.ball_instances.id(), first_ball, last_ball, big_balls_);
+  g.small_ball.draw_instances(g.ball_instances.id(), first_ball + big_balls_, last_ball + big_balls_, small_balls_);
+  glUseProgram(limb.id());
+  glUniform1i(limb.first_sample, from * per);
+  glUniform1i(limb.owned_samples, per);
+  g.limb_quad.draw_instances(g.limb_instances.id(), static_cast<std::size_t>(from) * limbs, static_cast<std::size_t>(to) * limbs, limbs_);
 }
 
-void Renderer::draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp) {
+void Renderer::draw_region(const Region& r, const Region& shadowed, int slices, const glm::mat4& light_vp) {
   const Gl& g = *gl_;
-  const int per = samples_ / options_.blur_samples;  // samples each sub-frame owns
-  glm::vec4 weights(0.0f);
-  if (options_.shadows)
-    for (int s = 0; s < subframes; ++s) weights[s] = 1.0f / subframes;
 
   glBindFramebuffer(GL_FRAMEBUFFER, g.scene.fbo.id());
   glViewport(0, 0, width_, height_);
   glEnable(GL_SCISSOR_TEST);
   glScissor(r.x, r.y, r.w, r.h);
   glEnable(GL_DEPTH_TEST);
-  // Sky and ground once for every sample (colour and depth), the ground's shadow the mean of
-  // the sub-frames' shadows.
+  // Sky and ground once for every sample (colour and depth), the figure's shadow on the ground
+  // while it is drawn.
   glDepthFunc(GL_ALWAYS);
   const glm::vec3 eye(camera_.eye);
   const glm::vec4 eye_light = light_vp * glm::vec4(eye, 1.0f);
@@ -379,7 +406,7 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
     glUseProgram(p->id());
     glUniformMatrix4fv(p->light_vp, 1, GL_FALSE, glm::value_ptr(light_vp));
     glUniform3f(p->eye_light_z, eye_light.x, eye_light.y, eye_z);
-    glUniform4fv(p->cover_weights, 1, glm::value_ptr(weights));
+    glUniform1f(p->shadow_weight, options_.shadows && slices > 0 ? 1.0f : 0.0f);
   }
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, g.shadow.tex.id());
@@ -387,20 +414,15 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int subframe
   glUseProgram(g.ground.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);
   // Where the shadow can fall, with the shadow map (its lookup is most of the ground's cost).
-  if (options_.shadows && subframes > 0 && shadowed.w > 0 && shadowed.h > 0) {
+  if (options_.shadows && slices > 0 && shadowed.w > 0 && shadowed.h > 0) {
     glScissor(shadowed.x, shadowed.y, shadowed.w, shadowed.h);
     glUseProgram(g.shadowed_ground.id());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glScissor(r.x, r.y, r.w, r.h);
   }
   glDepthFunc(GL_LESS);
-  // Each sub-frame's figure into its own samples.
-  if (samples_ > 1 && subframes > 0) glEnable(GL_SAMPLE_MASK);
-  for (int s = 0; s < subframes; ++s) {
-    if (samples_ > 1) glSampleMaski(0, ((1u << per) - 1u) << (s * per));
-    draw_figure(s, false);
-  }
-  glDisable(GL_SAMPLE_MASK);
+  // Each slice's figure into its own samples (its fragment shaders pick them).
+  for (int s = 0; s < slices; ++s) draw_figure(s, s + 1, false);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_SCISSOR_TEST);
 }
@@ -420,7 +442,7 @@ void Renderer::draw(const Track& track, double t) {
     return;
   }
 
-  // A light box round the figure, from all sub-frames; its shadow is inside the box's columns.
+  // A light box round the figure, over the exposure; its shadow is inside the box's columns.
   const glm::dvec3 light = glm::normalize(options_.light_direction);
   const glm::dvec3 centre = 0.5 * (bounds_lo_ + bounds_hi_);
   const double radius = 0.5 * glm::length(bounds_hi_ - bounds_lo_) + 0.05;
@@ -435,12 +457,14 @@ void Renderer::draw(const Track& track, double t) {
     for (const Program* p : {&g.ball_cover, &g.limb_cover}) {
       glUseProgram(p->id());
       glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(light_vp));
+      glUniform1f(p->px_per_m, static_cast<float>(0.5 * options_.shadow_size / radius));
     }
-    for (int s = 0; s < n; ++s) {
-      glColorMask(s == 0, s == 1, s == 2, s == 3);
-      draw_figure(s, true);
-    }
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    // The whole exposure in one slice: a soft shadow needs no finer steps.
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_MAX);  // parts over each other: the most covered
+    draw_figure(0, n, true);
+    glBlendEquation(GL_FUNC_ADD);
+    glDisable(GL_BLEND);
   }
 
   draw_region(body_reach_, shadow_reach_, n, light_vp);

@@ -57,8 +57,8 @@ Window::Window(const WindowOptions& o) {
   if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY"))
     throw DisplayError("no display: set DISPLAY, or run headless under xvfb-run -a");
   if (!ensure_glfw()) throw DisplayError("cannot initialise GLFW: is a display reachable? (headless: xvfb-run -a)");
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 0);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_VISIBLE, o.visible ? GLFW_TRUE : GLFW_FALSE);
@@ -71,7 +71,7 @@ Window::Window(const WindowOptions& o) {
     monitor = monitors[o.monitor];
   }
   window_ = glfwCreateWindow(o.width, o.height, o.title.c_str(), monitor, nullptr);
-  if (!window_) throw DisplayError("cannot open an OpenGL 3.3 core window");
+  if (!window_) throw DisplayError("cannot open an OpenGL 4.0 core window");
   glfwMakeContextCurrent(window_);
   glfwSwapInterval(1);
   install_x_error_handler();

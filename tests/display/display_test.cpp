@@ -299,7 +299,7 @@ TEST(Render, BadSizesAreRefused) {
   EXPECT_THROW(render_image(track, 0.0, 0, 100, {}), std::invalid_argument);
   EXPECT_THROW(render_contact_sheet(track, 0, 640, 360), std::invalid_argument);
   SceneOptions o;
-  o.blur_samples = 3;  // sub-frames share a pixel's samples: 1, 2 or 4
+  o.blur_samples = 3;  // slices share a pixel's samples: 1, 2 or 4
   EXPECT_THROW(render_image(track, 0.0, kW, kH, o), std::invalid_argument);
   o = {};
   o.shadow_size = 0;
@@ -439,4 +439,111 @@ TEST(Render, GroundFadesToItsMeanTowardsTheHorizon) {
       }
     EXPECT_LT(step / n, 0.05 * contrast);
   }
+}
+
+
+namespace {
+
+// A hand-sized limb (radius 2.5 cm, the figure's hands and toes; the narrowest it draws) standing
+// upright against the sky, crossing the view along +X at `speed` m/s.
+Track crossing_limb(double speed) {
+  Track t;
+  t.frames = 121;
+  t.joints = 2;
+  t.joint_radius = {0.025, 0.025};  // its joints' balls, outside the rows measured
+  t.bones = {{0, 1, 0.025, 0.025}};
+  for (int f = 0; f < t.frames; ++f) {
+    const double x = speed * f * t.frame_time - 0.5 * speed * t.duration() + 0.75;
+    t.positions.push_back({x, 1.55, 0.0});
+    t.positions.push_back({x, 2.0, 0.0});
+    t.com.push_back({x, 1.8, 0.0});
+    t.sphere.push_back({x, 1.8, 0.0});
+  }
+  return t;
+}
+
+// The smear's profile along the motion: for each column, the mean difference from the empty
+// sky over the rows of the limb's middle.
+std::vector<double> smear_profile(const Image& with, const Image& without, int y0, int y1) {
+  std::vector<double> profile(with.width, 0.0);
+  for (int x = 0; x < with.width; ++x)
+    for (int y = y0; y < y1; ++y) {
+      const std::size_t i = (static_cast<std::size_t>(y) * with.width + x) * 3;
+      for (int c = 0; c < 3; ++c) profile[x] += std::abs(with.rgb[i + c] - without.rgb[i + c]) / static_cast<double>(y1 - y0);
+    }
+  return profile;
+}
+
+// The deepest dip inside the profile's run above half its peak: how far a column falls below
+// the lower of the highest values on either side of it, in parts of the peak.
+double deepest_dip(const std::vector<double>& p) {
+  const double peak = *std::max_element(p.begin(), p.end());
+  std::size_t first = 0, last = p.size() - 1;
+  while (first < p.size() && p[first] < 0.5 * peak) ++first;
+  while (last > first && p[last] < 0.5 * peak) --last;
+  double deepest = 0;
+  for (std::size_t x = first; x <= last; ++x) {
+    const double left = *std::max_element(p.begin() + first, p.begin() + x + 1);
+    const double right = *std::max_element(p.begin() + x, p.begin() + last + 1);
+    deepest = std::max(deepest, (std::min(left, right) - p[x]) / peak);
+  }
+  return deepest;
+}
+
+}  // namespace
+
+// issue 12, Done 6: a limb crossing the view at the fastest built-in take-off speed leaves one
+// smear, not copies: at the default blur (4 slices of a 1/40 s exposure, 4x MSAA) the smear is
+// longer than the limb is wide, and no column inside it falls more than 10 % of its peak below
+// its neighbours. (Drawn at 4 instants instead, the copies of a hand at 2.7 m/s stood apart:
+// dips of 41 %.)
+TEST(Render, AFastLimbLeavesOneSmearNotCopies) {
+  double speed = 0;
+  for (const SyntheticJumpParams& p : builtin_jump_params()) speed = std::max(speed, std::hypot(p.takeoff_horizontal, p.takeoff_vertical));
+  ASSERT_GT(speed, 2.0);
+  const Track track = crossing_limb(speed);
+  SceneOptions o;  // the defaults: blur, MSAA, shadows
+  o.shadows = false;
+  SceneOptions empty = o;
+  empty.draw_figure = false;
+  const int w = 1280, h = 720;
+  const Image with = render_image(track, 0.5, w, h, o), without = render_image(track, 0.5, w, h, empty);
+  const Camera camera;
+  const int top = static_cast<int>(camera.project({0.75, 1.85, 0.0}, w, h).y), bottom = static_cast<int>(camera.project({0.75, 1.7, 0.0}, w, h).y);
+  ASSERT_GT(bottom - top, 10);
+  const std::vector<double> profile = smear_profile(with, without, top, bottom);
+  const double peak = *std::max_element(profile.begin(), profile.end());
+  ASSERT_GT(peak, 20.0);
+  // Longer than the limb is wide: the exposure moves it speed / 40 m.
+  int run = 0;
+  for (double v : profile) run += v > 0.05 * peak;
+  const double pixels_per_metre = camera.project({1.0, 1.8, 0.0}, w, h).x - camera.project({0.0, 1.8, 0.0}, w, h).x;
+  EXPECT_GT(run, (0.05 + 0.8 * speed / 40.0) * pixels_per_metre);
+  const double dip = deepest_dip(profile);
+  std::printf("speed %.2f m/s, smear %d px, deepest dip %.1f %% of the peak\n", speed, run, 100 * dip);
+  EXPECT_LE(dip, 0.10);
+}
+
+// The same for a ball: one of 5 cm at 8 m/s, which moves twice its own width in half the
+// exposure, leaves one smear along the rows through its middle. (The studies' sphere is bigger
+// and slower; this is the balls' coverage put to the test.)
+TEST(Render, AFastBallLeavesOneSmearNotCopies) {
+  Track track = crossing_limb(8.0);
+  track.sphere_radius = 0.05;
+  SceneOptions o;  // the defaults: blur, MSAA
+  o.mode = Mode::Sphere;
+  o.shadows = false;
+  SceneOptions empty = o;
+  empty.draw_figure = false;
+  const int w = 1280, h = 720;
+  const Image with = render_image(track, 0.5, w, h, o), without = render_image(track, 0.5, w, h, empty);
+  const Camera camera;
+  // 16 rows round the middle (0.7 of the radius either way): whole periods of the dither's 8.
+  const int middle = static_cast<int>(camera.project({0.75, 1.8, 0.0}, w, h).y), top = middle - 8, bottom = middle + 8;
+  ASSERT_GT(camera.project({0.75, 1.8, 0.0}, w, h).y - camera.project({0.75, 1.85, 0.0}, w, h).y, 10.0);  // the radius, px
+  const std::vector<double> profile = smear_profile(with, without, top, bottom);
+  ASSERT_GT(*std::max_element(profile.begin(), profile.end()), 20.0);
+  const double dip = deepest_dip(profile);
+  std::printf("ball at 8 m/s: deepest dip %.1f %% of the peak\n", 100 * dip);
+  EXPECT_LE(dip, 0.10);
 }

@@ -22,5 +22,5 @@ TEST(Umbrellas, EveryModuleIsReachableThroughItsOwnHeader) {
                 .conditions.size(),
             1u);
   b::display::SceneOptions scene;
-  EXPECT_EQ(scene.blur_samples, 4);
+  EXPECT_EQ(scene.blur_samples, 2);
 }

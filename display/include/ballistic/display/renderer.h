@@ -1,11 +1,12 @@
 // The OpenGL renderer: a checkered ground under a sky, a directional light whose shadow map puts
 // the figure's shadow on the ground, the character or the sphere, multisample anti-aliasing,
-// and motion blur by blending sub-frames. Needs a current OpenGL 3.3 core context (see
+// and motion blur over the exposure. Needs a current OpenGL 4.0 core context (see
 // window.h); draws into its own framebuffers, so the same code serves the screen and offscreen
 // capture. Nothing is allocated per frame once a track of the same shape has been drawn.
 //
-// Samples per pixel are max(msaa, blur_samples); the blur_samples sub-frames (1, 2 or 4) share
-// them out, so each sub-frame keeps msaa / blur_samples of them for its edges. The constructor
+// Samples per pixel are max(msaa, blur_samples); the blur_samples slices of the exposure (1, 2 or
+// 4) share them out, so each keeps msaa / blur_samples of them for its edges, and each sample
+// takes a part in proportion to the time of its slice it is covered for: a fast limb smears. The constructor
 // throws std::invalid_argument for a size, sample count or shadow size it cannot honour.
 #pragma once
 
@@ -46,23 +47,25 @@ class Renderer {
   struct Region { int x = 0, y = 0, w = 0, h = 0; };  // GL pixels, origin bottom left
 
   struct Reach;  // where a frame's figure and its shadow can be
-  // Poses of every sub-frame into the instance buffers, their bounding box, and the screen
+  // Poses at the ends of every slice into the instance buffers, their bounding box, and the screen
   // rectangle that the figure and its shadow can reach.
   void fill_instances(const Track& track, double t);
-  // How many balls (big, small) and limbs a sub-frame has; the scratch buffers sized for them.
+  // How many balls (big, small) and limbs a pose has; the scratch buffers sized for them.
   void count_parts(const Track& track);
-  // Sub-frame `subframe` at time t (s) into the instance data, and into `reach`.
-  void pose_subframe(const Track& track, int subframe, double t, Reach& reach);
+  // The parts at the k-th end of the slices, time t (s), into the instance data and `reach`.
+  void pose_at(const Track& track, int k, double t, Reach& reach);
   void upload_instances();
   // Draws sky and ground into regions `r` and `shadowed` of the multisampled scene (the
-  // figure's shadow in `shadowed`) and, with subframes > 0, the figure into `r`.
-  void draw_region(const Region& r, const Region& shadowed, int subframes, const glm::mat4& light_vp);
+  // figure's shadow in `shadowed`) and, with slices > 0, the figure into `r`.
+  void draw_region(const Region& r, const Region& shadowed, int slices, const glm::mat4& light_vp);
   // Copies (resolving samples) region r from one framebuffer to another.
   void copy(const Region& r, unsigned from_fbo, unsigned to_fbo) const;
   // The uniforms that stay as they are for this renderer's camera, light and mode.
   void set_fixed_uniforms() const;
-  // One sub-frame's figure, seen by the camera or (shadow pass: coverage only) by the light.
-  void draw_figure(int subframe, bool shadow_pass) const;
+  // The figure through the slices from `from` to `to` (their ends' poses; the camera pass
+  // draws one slice into its own samples), seen by the camera or (shadow pass: coverage only)
+  // by the light.
+  void draw_figure(int from, int to, bool shadow_pass) const;
 
   std::unique_ptr<Gl> gl_;
   int width_, height_;
@@ -72,9 +75,9 @@ class Renderer {
   int samples_ = 1;
   // Per-frame scratch, sized once per track shape.
   std::vector<glm::dvec3> pose_;
-  std::vector<float> ball_data_, limb_data_;  // 8 floats an instance, sub-frame after sub-frame
-  int big_balls_ = 0, small_balls_ = 0, limbs_ = 0;  // per sub-frame
-  glm::dvec3 bounds_lo_{0.0}, bounds_hi_{0.0};      // m, over all sub-frames
+  std::vector<float> ball_data_, limb_data_;  // 4 and 8 floats a part, one run of parts per slice end
+  int big_balls_ = 0, small_balls_ = 0, limbs_ = 0;  // per pose
+  glm::dvec3 bounds_lo_{0.0}, bounds_hi_{0.0};      // m, over the exposure
   Region body_reach_, shadow_reach_;  // where the figure can be, where its shadow can
   std::array<Region, 2> dirty_{};     // where the frame differs from the background
 };

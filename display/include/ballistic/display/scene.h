@@ -19,8 +19,8 @@ enum class Mode { Human, Sphere };
 
 struct SceneOptions {
   Mode mode = Mode::Human;
-  int blur_samples = 4;               // 120 Hz sub-frames blended into each frame: 1 (no blur), 2, 4
-  double blur_span = 1.0 / 40.0;      // s between the first and last sub-frame
+  int blur_samples = 2;               // slices of the exposure, each drawn once: 1 (no blur), 2, 4
+  double blur_span = 1.0 / 40.0;      // s: the exposure, ending at the frame's time
   int msaa = 4;                       // samples per pixel: 0 or 1 (none), 2, 4, 8, 16
   bool shadows = true;
   int shadow_size = 256;              // texels across the light's box round the figure (~2.5 m)

@@ -1,4 +1,4 @@
-// A GLFW window with an OpenGL 3.3 core context (libepoxy loads the functions), vsync on.
+// A GLFW window with an OpenGL 4.0 core context (libepoxy loads the functions), vsync on.
 #pragma once
 
 #include <stdexcept>
@@ -24,7 +24,7 @@ struct WindowOptions {
 class Window {
  public:
   // Throws DisplayError when there is no display ("run under xvfb-run -a" on headless machines)
-  // or no OpenGL 3.3 context.
+  // or no OpenGL 4.0 core context.
   explicit Window(const WindowOptions& options = {});
   ~Window();
   Window(const Window&) = delete;
