@@ -57,13 +57,20 @@ inline Scenario weibull_2afc() {
   return {"2AFC Weibull, 79.4 % level", observer, observer.level_for(0.794, 0.01, 5.0), s, q, o, {16, 32, 48, 64}};
 }
 
-// The paper's V_accel line (d' = -0.25 + 2.32 |E|) as a yes/no observer with criterion 0.5, 30 %
-// catch trials, at d' = 0.25. The staircase is the study-1 example's for V_accel (Kaernbach's
+// In the study-1 example, 30 % of all trials are catch trials and the four conditions share them,
+// so the report reads one condition's 200 test trials with about 343 catch trials: as a share of
+// one condition's trials, this.
+inline constexpr double kStudy1CatchShare = 0.3 / (0.3 + 0.7 / 4);
+
+// The paper's V_accel line (d' = -0.25 + 2.32 |E|) as a yes/no observer with criterion 0.5, at
+// d' = 0.25, with 30 % catch trials (as if the condition had its own) or, `shared_catch`, the
+// study-1 example's share (kStudy1CatchShare). The staircase is the study-1 example's for V_accel (Kaernbach's
 // 1-up/1-down aimed at P("error") = 0.40, which is d' = 0.25 for this criterion: it is told the
 // criterion). QUEST+ over the sdt-line model is told it too (criterion 0.5 alone) and learns the
 // intercept and slope; `unknown_criterion` gives it a grid of criteria to learn from the catch
 // trials (and the trials it may place at level 0); `selection` picks its objective.
-inline Scenario paper_yes_no(bool unknown_criterion, staircase::QuestSelection selection = staircase::QuestSelection::MinEntropy) {
+inline Scenario paper_yes_no(bool unknown_criterion, staircase::QuestSelection selection = staircase::QuestSelection::MinEntropy,
+                             bool shared_catch = false) {
   using namespace staircase;
   SignalDetection sdt = paper_observer(core::PaperCondition::VerticalAcceleration);
   sdt.criterion = 0.5;
@@ -90,9 +97,10 @@ inline Scenario paper_yes_no(bool unknown_criterion, staircase::QuestSelection s
   SimulationOptions o;
   o.runs = 200;
   o.seed = 2003;
-  o.catch_proportion = 0.3;
+  o.catch_proportion = shared_catch ? kStudy1CatchShare : 0.3;
   const bool variance = selection == QuestSelection::MinVariance;
-  const char* name = unknown_criterion ? (variance ? "paper yes/no V_accel, criterion learnt, QUEST+ min-variance"
+  const char* name = unknown_criterion ? (variance ? (shared_catch ? "paper yes/no V_accel, criterion learnt, QUEST+ min-variance, study 1's shared catch trials"
+                                                             : "paper yes/no V_accel, criterion learnt, QUEST+ min-variance")
                                                    : "paper yes/no V_accel, criterion learnt")
                                        : (variance ? "paper yes/no V_accel, criterion told, QUEST+ min-variance"
                                                    : "paper yes/no V_accel, criterion told");

@@ -2,7 +2,8 @@
 // threshold's bias and RMSE at each budget (bench/adaptive_scenarios.h holds the scenarios).
 // Each method is read two ways: by its own estimate (the staircase's reversals, QUEST+'s
 // posterior mean), and, for yes/no, as study reports read every method, by fitting the
-// signal-detection model to the run's trials and catch trials (threshold at d' = 0.25).
+// signal-detection model to the run's trials and catch trials (threshold at d' = 0.25); then
+// QUEST+'s own RMSE over the staircase's as a report reads it, budget by budget.
 // Run: build/quest_vs_levitt
 #include <cmath>
 #include <cstdio>
@@ -23,7 +24,8 @@ void row(const char* label, int trials, const staircase::BudgetSummary& levitt, 
 int main() {
   for (const scenarios::Scenario& sc :
        {scenarios::weibull_2afc(), scenarios::paper_yes_no(false), scenarios::paper_yes_no(true),
-        scenarios::paper_yes_no(true, staircase::QuestSelection::MinVariance)}) {
+        scenarios::paper_yes_no(true, staircase::QuestSelection::MinVariance),
+        scenarios::paper_yes_no(true, staircase::QuestSelection::MinVariance, true)}) {
     std::printf("%s: true level %.4f, %d runs%s\n", sc.name, sc.truth, sc.options.runs,
                 sc.options.catch_proportion > 0 ? ", catch trials not counted" : "");
     std::printf("  %-10s %-6s %-20s %-20s %s\n", "read by", "trials", "Levitt bias / rmse", "QUEST+ bias / rmse", "rmse ratio");
@@ -34,6 +36,10 @@ int main() {
       const auto levitt_fit = staircase::simulate_budgets(sc.levitt, sc.observer, sc.truth, sc.budgets, sc.options, scenarios::study_fit);
       const auto quest_fit = staircase::simulate_budgets(sc.quest, sc.observer, sc.truth, sc.budgets, sc.options, scenarios::study_fit);
       for (std::size_t b = 0; b < sc.budgets.size(); ++b) row("study fit", sc.budgets[b], levitt_fit[b], quest_fit[b]);
+      // QUEST+ read by its posterior against the staircase read as a study's report reads it.
+      std::printf("  QUEST+ posterior rmse / staircase study-fit rmse:");
+      for (std::size_t b = 0; b < sc.budgets.size(); ++b) std::printf("  %d trials %.2f", sc.budgets[b], quest[b].rmse / levitt_fit[b].rmse);
+      std::printf("\n");
     }
     std::printf("\n");
   }
