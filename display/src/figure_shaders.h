@@ -5,13 +5,13 @@ namespace ballistic::display::detail {
 
 // Motion blur without copies: a draw stands for a slice of the exposure, and an instance
 // holds each part at the slice's start and at its end. The vertex shaders draw the part where it
-// is in the middle of the slice, grown by half the distance it moves in the slice (and a pixel
-// and a half), and hand the fragment shaders the part's outline at both ends of the slice in the
-// target's pixels. A fragment shader then finds, in closed form, the fraction of the slice during
-// which each of its samples lies inside the moving outline (the outline moves linearly in the
-// slice), and keeps a sample if that fraction beats an ordered-dither threshold. Resolved, a
-// fast limb leaves a continuous smear of the right density; a still one has the exact outline,
-// anti-aliased by its samples.
+// is in the middle of the slice, grown by half of what it moves in the slice, along the move (and
+// half a pixel round), and hand the fragment shaders the part's outline at both ends of the
+// slice in the target's pixels. A fragment shader then finds, in closed form, the fraction of the
+// slice during which each of its samples lies inside the moving outline (the outline moves
+// linearly in the slice), and keeps a sample if that fraction beats a stratified dither
+// threshold. Resolved, a fast limb leaves a continuous smear of the right density; a still one
+// has its exact outline, anti-aliased by its samples.
 //
 // The viewer of a pass: u_eye = (eye point, 1) for the camera, (direction towards the light, 0)
 // for the light's orthographic view. The figure is lit by a directional light (towards it:
@@ -21,7 +21,7 @@ namespace ballistic::display::detail {
 // surface normal, so the vertex shaders hand the fragment shaders their coefficients.
 inline constexpr const char* kFigureCommon = R"(
 layout(location = 0) in vec2 a_corner;  // the unit shape (per vertex)
-layout(location = 2) in vec4 a_inst0;   // the part at the slice's start (per instance)
+layout(location = 2) in vec4 a_inst0;   // the part (per instance; each shader says how)
 layout(location = 3) in vec4 a_inst1;
 uniform mat4 u_vp;
 uniform vec4 u_eye, u_view_z;
