@@ -45,3 +45,24 @@ TEST(QuestPlusConvergence, BeatsTheStudy1StaircaseAsTheStudyReadsItAt100Trials) 
 }
 
 }  // namespace
+
+namespace {
+
+// As the study-1 example runs it: its four conditions share their catch trials (about 343 behind
+// each condition's 200 test trials), and QUEST+ picks levels by least expected posterior variance
+// of the threshold (examples/study1-quest.toml). At 50 and 100 trials its RMSE is at most 0.7 of
+// the staircase's as the study reads it. (At 200 it is 0.69-0.72 depending on the seed: both
+// methods are then near the bound the catch trials set on reading the criterion.)
+TEST(QuestPlusConvergence, BeatsTheStudy1StaircaseWithStudy1sSharedCatchTrials) {
+  auto sc = ballistic::scenarios::paper_yes_no(true, QuestSelection::MinVariance, true);
+  sc.budgets = {50, 100};
+  const auto levitt = simulate_budgets(sc.levitt, sc.observer, sc.truth, sc.budgets, sc.options, ballistic::scenarios::study_fit);
+  const auto quest = simulate_budgets(sc.quest, sc.observer, sc.truth, sc.budgets, sc.options);
+  print("study-1 fit", levitt);
+  print("QUEST+", quest);
+  EXPECT_GT(sc.options.catch_proportion, 0.6);
+  EXPECT_LE(quest[0].rmse, 0.7 * levitt[0].rmse);
+  EXPECT_LE(quest[1].rmse, 0.7 * levitt[1].rmse);
+}
+
+}  // namespace
