@@ -40,9 +40,10 @@ vec3 to_pixels(vec3 p) {
 float metres_for(float pixels, float w) { return pixels * w / u_px_per_m; }
 )";
 
-// A ball: the unit polygon a_corner spread over a disc that covers the sphere's outline through
-// the slice, in the basis x, y (across the view) and w (towards the viewer); at disc point q of
-// the outline the normal is (q, sqrt(1 - |q|^2)) in that basis. Instance: a_inst0 = (centre at
+// A ball: the polygon a_corner (on the unit circle, an edge along x at top and bottom) spread
+// over the sphere's outline and swept through the slice, in the basis x (along the centre's move
+// across the view), y and w (towards the viewer); at disc point q of the outline the normal is
+// (q, sqrt(1 - |q|^2)) in that basis. Instance: a_inst0 = (centre at
 // the slice's start, radius), a_inst1 = (centre at its end, radius), metres.
 inline constexpr const char* kBallVert = R"(
 flat out vec2 v_c0, v_c1;   // the centre at the slice's start and end, pixels
@@ -56,7 +57,10 @@ void main() {
   float d = length(u_eye.xyz - c);
   // Seen from a point, the outline is a little wider than the radius.
   float outline = u_eye.w > 0.5 ? r * d / sqrt(max(d * d - r * r, 1e-8)) : r;
-  vec3 x = any_perpendicular(w);
+  vec3 travel = a_inst1.xyz - a_inst0.xyz;
+  vec3 across = travel - dot(travel, w) * w;  // the move as the viewer sees it
+  float half_move = 0.5 * length(across);
+  vec3 x = half_move > 1e-9 ? normalize(across) : any_perpendicular(w);
   vec3 y = cross(w, x);
   vec3 pc = to_pixels(c);
   v_to_disc = inverse(mat2(to_pixels(c + outline * x).xy - pc.xy, to_pixels(c + outline * y).xy - pc.xy));
@@ -64,13 +68,10 @@ void main() {
   v_c1 = to_pixels(a_inst1.xyz).xy;
   v_light = vec3(dot(x, u_towards_light), dot(y, u_towards_light), dot(w, u_towards_light));
   v_depth = vec4(view_z(c), r * vec3(dot(x, u_view_z.xyz), dot(y, u_view_z.xyz), dot(w, u_view_z.xyz)));
-  // The polygon stretched along the centre's motion in the slice, each corner by as much of
-  // half the move as it faces (a Minkowski sum with the move, corners near its sides shifted
-  // part way), and half a pixel round.
-  vec2 move = 0.5 * vec2(dot(a_inst1.xyz - a_inst0.xyz, x), dot(a_inst1.xyz - a_inst0.xyz, y));
-  float moved = length(move);
-  vec2 shift = moved > 1e-9 ? clamp(3.0 * dot(a_corner, move) / moved, -1.0, 1.0) * move : vec2(0.0);
-  vec2 corner = (outline + metres_for(0.5, pc.z)) * a_corner + shift;
+  // The polygon, half a pixel wider, with each corner moved half the move forward or back as it
+  // faces: with its edges along the move at top and bottom, that is the polygon swept through the
+  // slice exactly (a Minkowski sum with the move), as a still ball is its polygon.
+  vec2 corner = (outline + metres_for(0.5, pc.z)) * a_corner + vec2(sign(a_corner.x) * half_move, 0.0);
   gl_Position = u_vp * vec4(c + corner.x * x + corner.y * y, 1.0);
 }
 )";
@@ -94,11 +95,15 @@ void main() {
   vec3 d = to - from;
   float len = length(d);
   d = len > 1e-6 ? d / len : vec3(0.0, 1.0, 0.0);
-  // Grown by half of what each end moves in the slice, along the axis and across it, and half a
-  // pixel round.
+  // Grown by half of what each end moves in the slice, along the axis and across it, by what the
+  // outline's corners swing out as the limb turns (r sin of half the turn), and half a pixel round.
   vec3 move_from = 0.5 * (a_inst2.xyz - a_inst0.xyz), move_to = 0.5 * (a_inst3.xyz - a_inst1.xyz);
+  vec3 axis0 = a_inst1.xyz - a_inst0.xyz, axis1 = a_inst3.xyz - a_inst2.xyz;
+  float turn_cos = dot(axis0, axis1) / max(length(axis0) * length(axis1), 1e-12);
+  float swing = sqrt(max(0.5 * (1.0 - turn_cos), 0.0));
   float margin = metres_for(0.5, to_pixels(from).z);
-  float along = a_corner.x < 0.5 ? -abs(dot(move_from, d)) - margin : len + abs(dot(move_to, d)) + margin;
+  float along = a_corner.x < 0.5 ? -abs(dot(move_from, d)) - swing * a_inst0.w - margin
+                                 : len + abs(dot(move_to, d)) + swing * a_inst1.w + margin;
   vec3 p = from + along * d;
   float r = a_corner.x < 0.5 ? a_inst0.w : a_inst1.w;
   vec3 side = cross(d, towards_viewer(p));
@@ -175,9 +180,10 @@ float coverage(vec2 q, out vec2 where) {
 // The camera pass: the samples this slice owns (u_first_sample on, u_owned_samples of
 // them, at u_sample_at within the pixel) that its part covers for more of the slice than a
 // dither threshold; the fragment is shaded where its first kept sample is. The thresholds are
-// stratified: every 8 pixels of a row, and every 8 of a column, take each eighth of [0, 1) once
-// ((y + 5 x) mod 8), a slice's own samples in a pixel are spread evenly over [0, 1) from there,
-// and the slices are turned apart, so a smear's density is right along and across the motion.
+// stratified: a slice's samples in a pixel take one place in each of the owned_samples equal
+// strata of [0, 1), a place that every 8 pixels of a row, and every 8 of a column, take each
+// eighth of once ((y + 5 x) mod 8), and the slices' places are turned apart; so each slice's
+// density is right on its own, along and across the motion.
 inline constexpr const char* kFigureShade = R"(
 uniform vec2 u_depth;
 uniform vec3 u_colour;
@@ -200,7 +206,7 @@ void main() {
   for (int j = 0; j < u_owned_samples; ++j) {
     int i = u_first_sample + j;
     vec2 where;
-    float threshold = fract(dither + float(j) / float(u_owned_samples) + float(slice) / float(u_samples));
+    float threshold = fract((float(j) + dither) / float(u_owned_samples) + float(slice) / float(u_samples));
     if (coverage(corner + u_sample_at[i], where) > threshold) {
       if (mask == 0) shade_where = where;
       mask |= 1 << i;
@@ -231,7 +237,8 @@ void shade_at(vec2 where) {
 )";
 
 // The shadow pass: a texel's coverage through the slice (the whole exposure; parts over each
-// other blend by their maximum).
+// other blend by their maximum, which undercounts a texel that one part covers early and another
+// late).
 inline constexpr const char* kCoverFrag = R"(
 out vec4 o_cover;
 float coverage(vec2 q, out vec2 where);

@@ -141,8 +141,9 @@ void Mesh::draw_instances(GLuint instances, std::size_t first, std::size_t secon
 
 Mesh polygon_mesh(int corners, GLuint instances, int vec4s) {
   std::vector<float> v;
+  const double turn = corners % 4 == 0 ? M_PI / corners : 0.0;
   for (int i = 0; i < corners; ++i) {
-    const double a = 2 * M_PI * i / corners;
+    const double a = 2 * M_PI * i / corners + turn;
     v.insert(v.end(), {static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a))});
   }
   std::vector<unsigned> order{0};  // 0, 1, n-1, 2, n-2, ...

@@ -44,7 +44,7 @@ GlObject link_program(const char* vertex_source, const char* fragment_source);
 void check_framebuffer(const char* what);
 
 // Indexed triangles with `components` floats a vertex at attribute 0; with an instance
-// buffer, each instance is a part at two times: attributes 2 on read `vec4s` vec4 of the part at
+// buffer, each instance is a part at two times: attributes 2 on hold `vec4s` vec4 of the part at
 // the first time, the next `vec4s` attributes the same part at the second (the buffer stays the
 // caller's, holding one run of parts per time).
 struct Mesh {
@@ -59,8 +59,8 @@ struct Mesh {
   // n instances: parts first.. at the first time, second.. at the second.
   void draw_instances(GLuint instances, std::size_t first, std::size_t second, int n) const;
 };
-// The regular polygon with `corners` corners on the unit circle, as a zig-zag of triangles
-// (no slivers meeting in one point).
+// The regular polygon with `corners` corners on the unit circle, turned so that an edge lies along
+// x at its top and at its bottom, as a zig-zag of triangles (no slivers meeting in one point).
 Mesh polygon_mesh(int corners, GLuint instances, int vec4s);
 // The unit quad [0, 1] x [-1, 1].
 Mesh quad_mesh(GLuint instances, int vec4s);

@@ -142,6 +142,18 @@ int samples_for(int width, int height, const SceneOptions& options) {
   return samples;
 }
 
+// The samples per pixel the bound scene target was given: an OpenGL may give more than asked.
+// Throws if the slices cannot share them out, or if they are more than the figure shaders hold.
+int samples_given(int asked, int slices) {
+  if (asked <= 1) return asked;
+  GLint given = 0;
+  glGetIntegerv(GL_SAMPLES, &given);
+  if (given == asked) return asked;
+  if (given < asked || given > 16 || given % slices != 0)
+    throw std::invalid_argument("renderer: asked for " + std::to_string(asked) + " samples per pixel, this OpenGL gave " + std::to_string(given));
+  return given;
+}
+
 }  // namespace
 
 // Every GL object of a renderer, each freed with it (or with a constructor that throws).
@@ -179,6 +191,7 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
   g.empty_vao = detail::make_vertex_array();
   g.shadow = shadow_target(options_.shadow_size);
   g.scene = scene_target(width, height, samples_);
+  samples_ = samples_given(samples_, options_.blur_samples);
   set_fixed_uniforms();
   g.frame = colour_target(width, height, GL_NEAREST, "frame");
   g.background = colour_target(width, height, GL_NEAREST, "background");

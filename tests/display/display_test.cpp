@@ -493,7 +493,7 @@ double deepest_dip(const std::vector<double>& p) {
 }  // namespace
 
 // issue 12, Done 6: a limb crossing the view at the fastest built-in take-off speed leaves one
-// smear, not copies: at the default blur (4 slices of a 1/40 s exposure, 4x MSAA) the smear is
+// smear, not copies: at the default blur (2 slices of a 1/40 s exposure, 4x MSAA) the smear is
 // longer than the limb is wide, and no column inside it falls more than 10 % of its peak below
 // its neighbours. (Drawn at 4 instants instead, the copies of a hand at 2.7 m/s stood apart:
 // dips of 41 %.)
@@ -524,12 +524,12 @@ TEST(Render, AFastLimbLeavesOneSmearNotCopies) {
   EXPECT_LE(dip, 0.10);
 }
 
-// The same for a ball: one of 5 cm at 8 m/s, which moves twice its own width in half the
-// exposure, leaves one smear along the rows through its middle. (The studies' sphere is bigger
+// The same for a ball: one of 10 cm at 16 m/s, which moves its own width in each half of the
+// exposure, leaves one smear along the rows through its middle, as long as it moves. (The studies' sphere is bigger
 // and slower; this is the balls' coverage put to the test.)
 TEST(Render, AFastBallLeavesOneSmearNotCopies) {
-  Track track = crossing_limb(8.0);
-  track.sphere_radius = 0.05;
+  Track track = crossing_limb(16.0);
+  track.sphere_radius = 0.1;
   SceneOptions o;  // the defaults: blur, MSAA
   o.mode = Mode::Sphere;
   o.shadows = false;
@@ -538,12 +538,17 @@ TEST(Render, AFastBallLeavesOneSmearNotCopies) {
   const int w = 1280, h = 720;
   const Image with = render_image(track, 0.5, w, h, o), without = render_image(track, 0.5, w, h, empty);
   const Camera camera;
-  // 16 rows round the middle (0.7 of the radius either way): whole periods of the dither's 8.
-  const int middle = static_cast<int>(camera.project({0.75, 1.8, 0.0}, w, h).y), top = middle - 8, bottom = middle + 8;
-  ASSERT_GT(camera.project({0.75, 1.8, 0.0}, w, h).y - camera.project({0.75, 1.85, 0.0}, w, h).y, 10.0);  // the radius, px
+  // 32 rows round the middle (0.7 of the radius either way): whole periods of the dither's 8.
+  const int middle = static_cast<int>(camera.project({0.75, 1.8, 0.0}, w, h).y), top = middle - 16, bottom = middle + 16;
+  ASSERT_GT(camera.project({0.75, 1.8, 0.0}, w, h).y - camera.project({0.75, 1.9, 0.0}, w, h).y, 20.0);  // the radius, px
   const std::vector<double> profile = smear_profile(with, without, top, bottom);
-  ASSERT_GT(*std::max_element(profile.begin(), profile.end()), 20.0);
+  const double peak = *std::max_element(profile.begin(), profile.end());
+  ASSERT_GT(peak, 20.0);
+  int run = 0;
+  for (double v : profile) run += v > 0.05 * peak;
+  const double pixels_per_metre = camera.project({1.0, 1.8, 0.0}, w, h).x - camera.project({0.0, 1.8, 0.0}, w, h).x;
+  EXPECT_GT(run, (0.2 + 0.8 * 16.0 / 40.0) * pixels_per_metre);  // its width and most of its move
   const double dip = deepest_dip(profile);
-  std::printf("ball at 8 m/s: deepest dip %.1f %% of the peak\n", 100 * dip);
+  std::printf("ball at 16 m/s: deepest dip %.1f %% of the peak\n", 100 * dip);
   EXPECT_LE(dip, 0.10);
 }

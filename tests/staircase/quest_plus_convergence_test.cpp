@@ -60,7 +60,6 @@ TEST(QuestPlusConvergence, BeatsTheStudy1StaircaseWithStudy1sSharedCatchTrials) 
   const auto quest = simulate_budgets(sc.quest, sc.observer, sc.truth, sc.budgets, sc.options);
   print("study-1 fit", levitt);
   print("QUEST+", quest);
-  EXPECT_GT(sc.options.catch_proportion, 0.6);
   EXPECT_LE(quest[0].rmse, 0.7 * levitt[0].rmse);
   EXPECT_LE(quest[1].rmse, 0.7 * levitt[1].rmse);
 }

@@ -4,10 +4,11 @@
 // window.h); draws into its own framebuffers, so the same code serves the screen and offscreen
 // capture. Nothing is allocated per frame once a track of the same shape has been drawn.
 //
-// Samples per pixel are max(msaa, blur_samples); the blur_samples slices of the exposure (1, 2 or
-// 4) share them out, so each keeps msaa / blur_samples of them for its edges, and each sample
-// takes a part in proportion to the time of its slice it is covered for: a fast limb smears. The constructor
-// throws std::invalid_argument for a size, sample count or shadow size it cannot honour.
+// Samples per pixel are max(msaa, blur_samples) (or what the OpenGL gives, if more); the
+// blur_samples slices of the exposure (1, 2 or 4) share them out, each keeping samples /
+// blur_samples of them for its edges, and each sample takes a part in proportion to the time of
+// its slice it is covered for: a fast limb smears. The constructor throws std::invalid_argument
+// for a size, sample count or shadow size it cannot honour.
 #pragma once
 
 #include <array>
