@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <exception>
+#include <string>
 #include <vector>
 
 #include "ballistic/analysis/fit.h"
@@ -17,7 +18,7 @@
 namespace ballistic::scenarios {
 
 struct Scenario {
-  const char* name;
+  std::string name;
   staircase::Observer observer;
   double truth;  // the level each method estimates
   staircase::StaircaseConfig levitt;
@@ -98,12 +99,9 @@ inline Scenario paper_yes_no(bool unknown_criterion, staircase::QuestSelection s
   o.runs = 200;
   o.seed = 2003;
   o.catch_proportion = shared_catch ? kStudy1CatchShare : 0.3;
-  const bool variance = selection == QuestSelection::MinVariance;
-  const char* name = unknown_criterion ? (variance ? (shared_catch ? "paper yes/no V_accel, criterion learnt, QUEST+ min-variance, study 1's shared catch trials"
-                                                             : "paper yes/no V_accel, criterion learnt, QUEST+ min-variance")
-                                                   : "paper yes/no V_accel, criterion learnt")
-                                       : (variance ? "paper yes/no V_accel, criterion told, QUEST+ min-variance"
-                                                   : "paper yes/no V_accel, criterion told");
+  std::string name = std::string("paper yes/no V_accel, criterion ") + (unknown_criterion ? "learnt" : "told");
+  if (selection == QuestSelection::MinVariance) name += ", QUEST+ min-variance";
+  if (shared_catch) name += ", study 1's shared catch trials";
   return {name, Observer(sdt), (0.25 + 0.25) / 2.32, s, q, o, {50, 100, 200}};
 }
 

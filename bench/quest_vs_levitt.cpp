@@ -26,7 +26,7 @@ int main() {
        {scenarios::weibull_2afc(), scenarios::paper_yes_no(false), scenarios::paper_yes_no(true),
         scenarios::paper_yes_no(true, staircase::QuestSelection::MinVariance),
         scenarios::paper_yes_no(true, staircase::QuestSelection::MinVariance, true)}) {
-    std::printf("%s: true level %.4f, %d runs%s\n", sc.name, sc.truth, sc.options.runs,
+    std::printf("%s: true level %.4f, %d runs%s\n", sc.name.c_str(), sc.truth, sc.options.runs,
                 sc.options.catch_proportion > 0 ? ", catch trials not counted" : "");
     std::printf("  %-10s %-6s %-20s %-20s %s\n", "read by", "trials", "Levitt bias / rmse", "QUEST+ bias / rmse", "rmse ratio");
     const auto levitt = staircase::simulate_budgets(sc.levitt, sc.observer, sc.truth, sc.budgets, sc.options);

@@ -6,6 +6,20 @@
 
 namespace ballistic::analysis {
 
+void share_y_ranges(std::vector<Panel>& panels, int columns) {
+  for (int c = 0; c < columns; ++c) {
+    double top = 0;
+    for (std::size_t i = c; i < panels.size(); i += columns) {
+      for (const auto& s : panels[i].series) for (double y : s.y) if (std::isfinite(y)) top = std::max(top, y);
+      for (const auto& m : panels[i].markers) if (m.kind == Marker::Kind::Horizontal) top = std::max(top, m.value);
+    }
+    for (std::size_t i = c; i < panels.size() && top > 0; i += columns) {
+      panels[i].y_min = 0;
+      panels[i].y_max = top;
+    }
+  }
+}
+
 Data binned_levels(const Data& d, int bins) {
   if (bins < 1) throw std::invalid_argument("binned_levels: bins must be at least 1");
   std::vector<double> nonzero;

@@ -624,22 +624,6 @@ std::vector<analysis::Panel> track_panels(const Session& s, const std::vector<Co
   return panels;
 }
 
-// Small multiples in `columns` columns: each column's panels get one y range, from 0 to the
-// highest value any of them shows, so that participants compare at a glance.
-void share_y_ranges(std::vector<analysis::Panel>& panels, int columns) {
-  for (int c = 0; c < columns; ++c) {
-    double top = 0;
-    for (std::size_t i = c; i < panels.size(); i += columns) {
-      for (const auto& s : panels[i].series) for (double y : s.y) if (std::isfinite(y)) top = std::max(top, y);
-      for (const auto& m : panels[i].markers) if (m.kind == analysis::Marker::Kind::Horizontal) top = std::max(top, m.value);
-    }
-    for (std::size_t i = c; i < panels.size() && top > 0; i += columns) {
-      panels[i].y_min = 0;
-      panels[i].y_max = top;
-    }
-  }
-}
-
 // The first kTrackSessions sessions' staircases, as small multiples.
 constexpr std::size_t kTrackSessions = 24;
 
@@ -844,7 +828,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
     tracks.insert(tracks.end(), mine.begin(), mine.end());
   }
   const int track_columns = std::max<int>(1, static_cast<int>(staircase_slots(config).size()));
-  share_y_ranges(tracks, track_columns);
+  analysis::share_y_ranges(tracks, track_columns);
   if (!fit_panels.empty()) drawing().write_plot(fit_panels, out / "fits.png", 900, 460, 1);
   if (!comparison_panels.empty()) drawing().write_plot(comparison_panels, out / "comparisons.png", 900, 480, 1);
   std::vector<analysis::Panel> roc_panels;

@@ -492,6 +492,32 @@ double deepest_dip(const std::vector<double>& p) {
 
 }  // namespace
 
+// A track drawn at the defaults (blur, MSAA; no shadow) in `mode` at t = 0.5 s, and its smear along
+// rows [top, bottom): the profile's peak, how long the smear is (m, columns above 5 % of the
+// peak, at the track's depth), and its deepest dip (in parts of the peak).
+struct Smear {
+  double peak = 0, length = 0, dip = 0;
+};
+
+Smear smear_at_defaults(const Track& track, Mode mode, int top, int bottom) {
+  SceneOptions o;
+  o.mode = mode;
+  o.shadows = false;
+  SceneOptions empty = o;
+  empty.draw_figure = false;
+  const int w = 1280, h = 720;
+  const std::vector<double> profile =
+      smear_profile(render_image(track, 0.5, w, h, o), render_image(track, 0.5, w, h, empty), top, bottom);
+  Smear s;
+  s.peak = *std::max_element(profile.begin(), profile.end());
+  int run = 0;
+  for (double v : profile) run += v > 0.05 * s.peak;
+  const Camera camera;
+  s.length = run / (camera.project({1.0, 1.8, 0.0}, w, h).x - camera.project({0.0, 1.8, 0.0}, w, h).x);
+  s.dip = deepest_dip(profile);
+  return s;
+}
+
 // issue 12, Done 6: a limb crossing the view at the fastest built-in take-off speed leaves one
 // smear, not copies: at the default blur (2 slices of a 1/40 s exposure, 4x MSAA) the smear is
 // longer than the limb is wide, and no column inside it falls more than 10 % of its peak below
@@ -501,27 +527,15 @@ TEST(Render, AFastLimbLeavesOneSmearNotCopies) {
   double speed = 0;
   for (const SyntheticJumpParams& p : builtin_jump_params()) speed = std::max(speed, std::hypot(p.takeoff_horizontal, p.takeoff_vertical));
   ASSERT_GT(speed, 2.0);
-  const Track track = crossing_limb(speed);
-  SceneOptions o;  // the defaults: blur, MSAA, shadows
-  o.shadows = false;
-  SceneOptions empty = o;
-  empty.draw_figure = false;
-  const int w = 1280, h = 720;
-  const Image with = render_image(track, 0.5, w, h, o), without = render_image(track, 0.5, w, h, empty);
   const Camera camera;
-  const int top = static_cast<int>(camera.project({0.75, 1.85, 0.0}, w, h).y), bottom = static_cast<int>(camera.project({0.75, 1.7, 0.0}, w, h).y);
+  const int top = static_cast<int>(camera.project({0.75, 1.85, 0.0}, 1280, 720).y), bottom = static_cast<int>(camera.project({0.75, 1.7, 0.0}, 1280, 720).y);
   ASSERT_GT(bottom - top, 10);
-  const std::vector<double> profile = smear_profile(with, without, top, bottom);
-  const double peak = *std::max_element(profile.begin(), profile.end());
-  ASSERT_GT(peak, 20.0);
+  const Smear smear = smear_at_defaults(crossing_limb(speed), Mode::Human, top, bottom);
+  ASSERT_GT(smear.peak, 20.0);
   // Longer than the limb is wide: the exposure moves it speed / 40 m.
-  int run = 0;
-  for (double v : profile) run += v > 0.05 * peak;
-  const double pixels_per_metre = camera.project({1.0, 1.8, 0.0}, w, h).x - camera.project({0.0, 1.8, 0.0}, w, h).x;
-  EXPECT_GT(run, (0.05 + 0.8 * speed / 40.0) * pixels_per_metre);
-  const double dip = deepest_dip(profile);
-  std::printf("speed %.2f m/s, smear %d px, deepest dip %.1f %% of the peak\n", speed, run, 100 * dip);
-  EXPECT_LE(dip, 0.10);
+  EXPECT_GT(smear.length, 0.05 + 0.8 * speed / 40.0);
+  std::printf("speed %.2f m/s, smear %.3f m, deepest dip %.1f %% of the peak\n", speed, smear.length, 100 * smear.dip);
+  EXPECT_LE(smear.dip, 0.10);
 }
 
 // The same for a ball: one of 10 cm at 16 m/s, which moves its own width in each half of the
@@ -530,25 +544,13 @@ TEST(Render, AFastLimbLeavesOneSmearNotCopies) {
 TEST(Render, AFastBallLeavesOneSmearNotCopies) {
   Track track = crossing_limb(16.0);
   track.sphere_radius = 0.1;
-  SceneOptions o;  // the defaults: blur, MSAA
-  o.mode = Mode::Sphere;
-  o.shadows = false;
-  SceneOptions empty = o;
-  empty.draw_figure = false;
-  const int w = 1280, h = 720;
-  const Image with = render_image(track, 0.5, w, h, o), without = render_image(track, 0.5, w, h, empty);
   const Camera camera;
   // 32 rows round the middle (0.7 of the radius either way): whole periods of the dither's 8.
-  const int middle = static_cast<int>(camera.project({0.75, 1.8, 0.0}, w, h).y), top = middle - 16, bottom = middle + 16;
-  ASSERT_GT(camera.project({0.75, 1.8, 0.0}, w, h).y - camera.project({0.75, 1.9, 0.0}, w, h).y, 20.0);  // the radius, px
-  const std::vector<double> profile = smear_profile(with, without, top, bottom);
-  const double peak = *std::max_element(profile.begin(), profile.end());
-  ASSERT_GT(peak, 20.0);
-  int run = 0;
-  for (double v : profile) run += v > 0.05 * peak;
-  const double pixels_per_metre = camera.project({1.0, 1.8, 0.0}, w, h).x - camera.project({0.0, 1.8, 0.0}, w, h).x;
-  EXPECT_GT(run, (0.2 + 0.8 * 16.0 / 40.0) * pixels_per_metre);  // its width and most of its move
-  const double dip = deepest_dip(profile);
-  std::printf("ball at 16 m/s: deepest dip %.1f %% of the peak\n", 100 * dip);
-  EXPECT_LE(dip, 0.10);
+  const int middle = static_cast<int>(camera.project({0.75, 1.8, 0.0}, 1280, 720).y);
+  ASSERT_GT(camera.project({0.75, 1.8, 0.0}, 1280, 720).y - camera.project({0.75, 1.9, 0.0}, 1280, 720).y, 20.0);  // the radius, px
+  const Smear smear = smear_at_defaults(track, Mode::Sphere, middle - 16, middle + 16);
+  ASSERT_GT(smear.peak, 20.0);
+  EXPECT_GT(smear.length, 0.2 + 0.8 * 16.0 / 40.0);  // its width and most of its move
+  std::printf("ball at 16 m/s: deepest dip %.1f %% of the peak\n", 100 * smear.dip);
+  EXPECT_LE(smear.dip, 0.10);
 }

@@ -49,6 +49,12 @@ struct Panel {
 inline constexpr int kPlotBins = 12;
 Data binned_levels(const Data& data, int bins);
 
+// Small multiples laid out in `columns` columns (panel i in column i % columns): each column's
+// panels get one fixed y range, from 0 to the highest value any of them shows (series and
+// horizontal markers), so that they compare at a glance. A column with nothing above 0 keeps
+// its own ranges.
+void share_y_ranges(std::vector<Panel>& panels, int columns);
+
 // A fitted psychometric function over its data (binned by binned_levels; point area
 // proportional to trials) with the threshold and its interval.
 Panel psychometric_panel(const Data& data, const FitResult& fit, double threshold, const std::array<double, 2>& ci,
