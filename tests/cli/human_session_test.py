@@ -43,6 +43,12 @@ class Session:
         time.sleep(wait)
         subprocess.run(["xdotool", "key", "--window", w, key], check=True)
 
+    def press_last(self, state, key):
+        """A key that ends the program: sent as a key press only, since the program acts on the
+        press and its window may be gone before a release could reach it (X's BadWindow)."""
+        w = self.window(state)
+        subprocess.run(["xdotool", "keydown", "--window", w, key], check=True)
+
     def answer(self, key, wait=1.3):
         """The next trial's answer: after its jump, at its prompt."""
         self.window("jump")
@@ -77,7 +83,7 @@ def rating_scheme(configs, out):
     s.press("quit", "n")
     s.press("answer", "9", 1.3)
     s.answer("q")                         # Q, "yes": stopped
-    s.press("quit", "y")
+    s.press_last("quit", "y")
     status, out_text, err = s.end()
     assert status == STOPPED, (status, out_text, err)
     assert "stopped by the participant" in out_text, out_text
@@ -139,7 +145,7 @@ def confidence_scheme(configs, out):
     s.answer("e")
     s.press("confidence", "5")
     s.answer("q")
-    s.press("quit", "y")
+    s.press_last("quit", "y")
     status, out_text, err = s.end()
     assert status == STOPPED, (status, out_text, err)
     t = trials(out, "human-confidence")
