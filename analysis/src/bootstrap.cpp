@@ -41,15 +41,23 @@ void parallel_for(int n, int threads, F&& f) {
   for (auto& th : pool) th.join();
 }
 
-double quantile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
+// The q point of sorted values, interpolated between order statistics.
+double quantile_of_sorted(const std::vector<double>& v, double q) {
+  const double pos = q * static_cast<double>(v.size() - 1);
   const std::size_t i = static_cast<std::size_t>(std::floor(pos));
-  const double w = pos - i;
+  const double w = pos - static_cast<double>(i);
   return i + 1 < v.size() ? v[i] * (1 - w) + v[i + 1] * w : v[i];
 }
 
 }  // namespace
+
+Interval percentile_interval(std::vector<double> values, double level) {
+  values.erase(std::remove_if(values.begin(), values.end(), [](double x) { return !std::isfinite(x); }), values.end());
+  if (values.size() < 10) return {NAN, NAN};
+  std::sort(values.begin(), values.end());
+  const double lo = 0.5 * (1 - level);
+  return {quantile_of_sorted(values, lo), quantile_of_sorted(values, 1 - lo)};
+}
 
 BootstrapResult bootstrap(const Data& data, const FitOptions& options, const FitResult& fitted, const BootstrapOptions& b) {
   if (b.samples < 10) throw std::invalid_argument("bootstrap: need at least 10 samples");
@@ -85,11 +93,10 @@ BootstrapResult bootstrap(const Data& data, const FitOptions& options, const Fit
   }
   out.used = static_cast<int>(th.size());
   if (out.used < 10) throw std::runtime_error("bootstrap: fewer than 10 refits succeeded");
-  const double lo = 0.5 * (1 - b.level), hi = 1 - lo;
-  out.threshold_ci = {quantile(th, lo), quantile(th, hi)};
-  out.alpha_ci = {quantile(al, lo), quantile(al, hi)};
-  out.beta_ci = {quantile(be, lo), quantile(be, hi)};
-  out.lambda_ci = {quantile(la, lo), quantile(la, hi)};
+  out.threshold_ci = percentile_interval(std::move(th), b.level);
+  out.alpha_ci = percentile_interval(std::move(al), b.level);
+  out.beta_ci = percentile_interval(std::move(be), b.level);
+  out.lambda_ci = percentile_interval(std::move(la), b.level);
   out.deviance_p = (1.0 + exceed) / (1.0 + out.used);
   return out;
 }

@@ -434,15 +434,6 @@ std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(const StudyCon
   return out;
 }
 
-// The 2.5 % and 97.5 % points of finite values (NaN for fewer than 10).
-std::array<double, 2> interval95(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.size() < 10) return {NAN, NAN};
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double q) { return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))]; };
-  return {at(0.025), at(0.975)};
-}
-
 // Both conditions' fitted functions over their data in one panel (a in blue, b in green).
 analysis::Panel comparison_panel(const analysis::Data& da, const analysis::Data& db, const analysis::ComparisonResult& r,
                                  const ConditionSummary& ca, const ConditionSummary& cb, const Condition& ka, const Condition& kb,
@@ -479,7 +470,7 @@ ComparisonSummary compare_pair(const StudyTrials& trials, const Condition& ka, c
   std::vector<double> ratios;
   for (std::size_t i = 0; i < std::min(ca.threshold_samples.size(), cb.threshold_samples.size()); ++i)
     ratios.push_back(cb.threshold_samples[i] / ca.threshold_samples[i]);
-  s.ratio_ci = interval95(ratios);
+  s.ratio_ci = analysis::percentile_interval(std::move(ratios));
   const analysis::Data da = data_for(trials.all, ka, f.yes_no), db = data_for(trials.all, kb, f.yes_no);
   try {
     analysis::ComparisonOptions co;

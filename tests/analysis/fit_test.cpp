@@ -222,6 +222,20 @@ TEST(Comparison, SignFlipCountsSignPatterns) {
   EXPECT_LT(sign_flip_p(std::vector<double>(24, 1.0)), 1e-4);
 }
 
+// 0, 1, ..., 100 shuffled, with NaNs and infinities among them: the central 90 % runs from 5 to
+// 95, and the central 95 % from 2.5 to 97.5 (halfway between order statistics).
+TEST(Bootstrap, PercentileIntervalsInterpolateFiniteValues) {
+  std::vector<double> v;
+  for (int i = 100; i >= 0; --i) v.push_back(i % 2 ? i : 100 - i);
+  v.insert(v.begin() + 7, {NAN, INFINITY, -INFINITY});
+  const Interval ninety = percentile_interval(v, 0.9), central = percentile_interval(v);
+  EXPECT_NEAR(ninety[0], 5.0, 1e-12);
+  EXPECT_NEAR(ninety[1], 95.0, 1e-12);
+  EXPECT_NEAR(central[0], 2.5, 1e-12);
+  EXPECT_NEAR(central[1], 97.5, 1e-12);
+  EXPECT_TRUE(std::isnan(percentile_interval({1, 2, 3, 4, 5, 6, 7, 8, 9, NAN})[0]));  // 9 finite values
+}
+
 TEST(Bootstrap, ThresholdSamplesPairByIndex) {
   std::mt19937_64 rng(9);
   const Data d = simulated(Family::CumulativeNormal, Task::TwoInterval, {0.25, 0.1, 0.0, 0.5}, 0.5, 30, rng);
@@ -264,7 +278,7 @@ TEST(Fit, BestFamilyIsTheOneOfHighestLikelihood) {
     o.family = f;
     try {
       const FitResult own = fit(data, o);
-      if (own.converged) EXPECT_GE(best.loglik, own.loglik - 1e-9) << family_name(f);
+      if (own.converged) { EXPECT_GE(best.loglik, own.loglik - 1e-9) << family_name(f); }
     } catch (const std::invalid_argument&) {
     }
   }

@@ -30,6 +30,10 @@ struct BootstrapResult {
   std::vector<double> threshold_samples;
 };
 
+// The central `level` interval of the finite values among `values` (linear interpolation between
+// order statistics); NaN ends when fewer than 10 are finite.
+Interval percentile_interval(std::vector<double> values, double level = 0.95);
+
 // Simulates `samples` data sets from the fitted function at the data's levels and counts,
 // refits each, and takes percentile intervals. Throws std::invalid_argument for samples < 10.
 BootstrapResult bootstrap(const Data& data, const FitOptions& options, const FitResult& fitted, const BootstrapOptions& b);
