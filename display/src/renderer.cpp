@@ -24,11 +24,15 @@
 // - Only the rectangles that the figure and its shadow can reach (over the exposure) are
 //   drawn again into a multisampled target (sky and ground in one ray-cast pass, the shadow
 //   map read only in the shadow's rectangle, then the figure, with depth) and resolved onto it.
-// - Motion blur integrates the exposure (blur_span before t) in blur_samples slices, each drawn
-//   once with its parts where they are at the slice's start and end. Its fragment shaders keep
-//   only the slice's own share of each pixel's samples, each sample kept in proportion to the
-//   part of the slice it is covered for (figure_shaders.h), so resolving the samples blends a
-//   continuous smear, not copies. Each slice keeps msaa / blur_samples samples for its edges.
+// - Motion blur integrates the exposure (blur_span before t) in one draw, with the parts where
+//   they are at its start and end (moving linearly between). The exposure's blur_samples slices
+//   share out each pixel's samples, and each sample is kept in proportion to the part of its
+//   slice it is covered for (figure_shaders.h), so resolving the samples blends a continuous
+//   smear, not copies. Each slice keeps msaa / blur_samples samples for its edges; each pixel
+//   is drawn once and shaded once per slice it keeps samples for.
+// - The fragment shaders' loops over samples and slices have counts fixed when the renderer is
+//   made (they are compiled in), so they unroll and index the sample positions by constants:
+//   with the counts as uniforms, a frame took 1.4 times as long.
 // - The figure is smooth-shaded balls and tapered limbs drawn as camera-facing polygons whose
 //   fragment shader computes the true surface normal and depth: a ball is a 10- to 48-gon, a
 //   limb one quad (its silhouette), so a figure is a few hundred large triangles whose edges
@@ -59,7 +63,7 @@ void put(std::vector<float>& out, int vec4s, std::size_t i, const glm::dvec3& a,
 struct Program {
   detail::GlObject object;
   GLint vp = -1, eye = -1, view_z = -1, depth = -1, towards_light = -1, colour = -1;  // figure
-  GLint viewport = -1, px_per_m = -1, sample_at = -1, first_sample = -1, owned_samples = -1, samples = -1;
+  GLint viewport = -1, px_per_m = -1, sample_at = -1;
   GLint inv_vp = -1, light_vp = -1, eye_light_z = -1, base_light = -1, sky = -1, half_size = -1, shadow_weight = -1, shadow = -1;  // ground
   Program() = default;
   GLuint id() const { return object.id(); }
@@ -69,7 +73,6 @@ struct Program {
     vp = at("u_vp"); eye = at("u_eye"); view_z = at("u_view_z"); depth = at("u_depth");
     towards_light = at("u_towards_light"); colour = at("u_colour");
     viewport = at("u_viewport"); px_per_m = at("u_px_per_m"); sample_at = at("u_sample_at");
-    first_sample = at("u_first_sample"); owned_samples = at("u_owned_samples"); samples = at("u_samples");
     inv_vp = at("u_inv_vp"); light_vp = at("u_light_vp"); eye_light_z = at("u_eye_light_z"); base_light = at("u_base_light");
     sky = at("u_sky"); half_size = at("u_half_size"); shadow_weight = at("u_shadow_weight"); shadow = at("u_shadow");
   }
@@ -174,10 +177,14 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
   view_ = camera_.view();
   projection_ = camera_.projection(static_cast<double>(width_) / height_);
   Gl& g = *gl_;
+  g.scene = scene_target(width, height, samples_);
+  samples_ = samples_given(samples_, options_.blur_samples);
   const std::string v330 = "#version 330 core\n", v400 = "#version 400 core\n";  // 4.0: gl_SampleMask
   const std::string ball_vert = v400 + detail::kFigureCommon + detail::kBallVert, limb_vert = v400 + detail::kFigureCommon + detail::kLimbVert;
-  g.ball = Program(ball_vert, v400 + detail::kFigureShade + detail::kBallCoverage + detail::kBallShade);
-  g.limb = Program(limb_vert, v400 + detail::kFigureShade + detail::kLimbCoverage + detail::kLimbShade);
+  const std::string shade = v400 + "#define SAMPLES " + std::to_string(samples_) + "\n#define SLICES " +
+                            std::to_string(options_.blur_samples) + "\n" + detail::kFigureShade;
+  g.ball = Program(ball_vert, shade + detail::kBallCoverage + detail::kBallShade);
+  g.limb = Program(limb_vert, shade + detail::kLimbCoverage + detail::kLimbShade);
   g.ball_cover = Program(ball_vert, v400 + detail::kCoverFrag + detail::kBallCoverage);
   g.limb_cover = Program(limb_vert, v400 + detail::kCoverFrag + detail::kLimbCoverage);
   g.ground = Program(detail::kGroundVert, v330 + detail::kGroundFrag);
@@ -190,15 +197,13 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
   g.limb_quad = detail::quad_mesh(g.limb_instances.id(), 2);
   g.empty_vao = detail::make_vertex_array();
   g.shadow = shadow_target(options_.shadow_size);
-  g.scene = scene_target(width, height, samples_);
-  samples_ = samples_given(samples_, options_.blur_samples);
   set_fixed_uniforms();
   g.frame = colour_target(width, height, GL_NEAREST, "frame");
   g.background = colour_target(width, height, GL_NEAREST, "background");
 
   // The background: sky and ground without the figure, as every frame draws them.
   const Region all{0, 0, width_, height_};
-  draw_region(all, {}, 0, glm::mat4(1.0f));
+  draw_region(all, {}, false, glm::mat4(1.0f));
   copy(all, g.scene.fbo.id(), g.background.fbo.id());
   copy(all, g.background.fbo.id(), g.frame.fbo.id());
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -249,7 +254,6 @@ struct Renderer::Reach {
 };
 
 void Renderer::count_parts(const Track& track) {
-  const int n = options_.blur_samples;
   const bool sphere = options_.mode == Mode::Sphere;
   const bool head = !sphere && track.head >= 0 && track.head_end >= 0;
   big_balls_ = small_balls_ = limbs_ = 0;
@@ -262,10 +266,10 @@ void Renderer::count_parts(const Track& track) {
     }
     limbs_ = static_cast<int>(track.bones.size());
   }
-  // Sized once per track shape: the parts at the n + 1 ends of the slices.
+  // Sized once per track shape: the parts at the exposure's start and end.
   if (static_cast<int>(pose_.size()) != track.joints) pose_.resize(track.joints);
-  ball_data_.resize(static_cast<std::size_t>(n + 1) * (big_balls_ + small_balls_) * 4);
-  limb_data_.resize(static_cast<std::size_t>(n + 1) * limbs_ * 8);
+  ball_data_.resize(std::size_t{2} * (big_balls_ + small_balls_) * 4);
+  limb_data_.resize(std::size_t{2} * limbs_ * 8);
 }
 
 void Renderer::pose_at(const Track& track, int k, double tk, Reach& reach) {
@@ -326,9 +330,9 @@ void Renderer::fill_instances(const Track& track, double t) {
   reach.height = height_;
   reach.light = light;
   reach.ground_shadow = options_.shadows && light.y < -1e-3;
-  // Slice s of the exposure runs from time s to time s + 1 (without blur: t to t).
-  for (int k = 0; k <= n && big_balls_ + small_balls_ > 0; ++k)
-    pose_at(track, k, n == 1 ? t : t - options_.blur_span * (1.0 - static_cast<double>(k) / n), reach);
+  // The exposure runs from pose 0 to pose 1 (without blur: t to t).
+  for (int k = 0; k < 2 && big_balls_ + small_balls_ > 0; ++k)
+    pose_at(track, k, k == 1 || n == 1 ? t : t - options_.blur_span, reach);
   upload_instances();
   bounds_lo_ = reach.lo;
   bounds_hi_ = reach.hi;
@@ -357,7 +361,6 @@ void Renderer::set_fixed_uniforms() const {
     glUniform2f(p->viewport, static_cast<float>(width_), static_cast<float>(height_));
     glUniform1f(p->px_per_m, static_cast<float>(projection_[1][1] * 0.5 * height_));
     glUniform2fv(p->sample_at, 16, sample_at);
-    glUniform1i(p->samples, samples_);
     glUniform4f(p->eye, eye.x, eye.y, eye.z, 1.0f);
     glUniform4fv(p->view_z, 1, glm::value_ptr(view_z));
     glUniform2fv(p->depth, 1, glm::value_ptr(depth));
@@ -382,26 +385,18 @@ void Renderer::set_fixed_uniforms() const {
   }
 }
 
-void Renderer::draw_figure(int from, int to, bool shadow_pass) const {
+void Renderer::draw_figure(bool shadow_pass) const {
   const Gl& g = *gl_;
-  // The parts' runs at the two times (pose `from` and pose `to`).
+  // The parts' runs at the exposure's start (pose 0) and end (pose 1).
   const std::size_t balls = static_cast<std::size_t>(big_balls_ + small_balls_), limbs = static_cast<std::size_t>(limbs_);
-  const std::size_t first_ball = static_cast<std::size_t>(from) * balls, last_ball = static_cast<std::size_t>(to) * balls;
-  const Program& ball = shadow_pass ? g.ball_cover : g.ball;
-  const Program& limb = shadow_pass ? g.limb_cover : g.limb;
-  const int per = samples_ / options_.blur_samples;  // samples each slice owns
-  glUseProgram(ball.id());
-  glUniform1i(ball.first_sample, from * per);
-  glUniform1i(ball.owned_samples, per);
-  (options_.mode == Mode::Sphere ? g.fine_ball : g.big_ball).draw_instances(g.ball_instances.id(), first_ball, last_ball, big_balls_);
-  g.small_ball.draw_instances(g.ball_instances.id(), first_ball + big_balls_, last_ball + big_balls_, small_balls_);
-  glUseProgram(limb.id());
-  glUniform1i(limb.first_sample, from * per);
-  glUniform1i(limb.owned_samples, per);
-  g.limb_quad.draw_instances(g.limb_instances.id(), static_cast<std::size_t>(from) * limbs, static_cast<std::size_t>(to) * limbs, limbs_);
+  glUseProgram((shadow_pass ? g.ball_cover : g.ball).id());
+  (options_.mode == Mode::Sphere ? g.fine_ball : g.big_ball).draw_instances(g.ball_instances.id(), 0, balls, big_balls_);
+  g.small_ball.draw_instances(g.ball_instances.id(), big_balls_, balls + big_balls_, small_balls_);
+  glUseProgram((shadow_pass ? g.limb_cover : g.limb).id());
+  g.limb_quad.draw_instances(g.limb_instances.id(), 0, limbs, limbs_);
 }
 
-void Renderer::draw_region(const Region& r, const Region& shadowed, int slices, const glm::mat4& light_vp) {
+void Renderer::draw_region(const Region& r, const Region& shadowed, bool figure, const glm::mat4& light_vp) {
   const Gl& g = *gl_;
 
   glBindFramebuffer(GL_FRAMEBUFFER, g.scene.fbo.id());
@@ -419,7 +414,7 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int slices, 
     glUseProgram(p->id());
     glUniformMatrix4fv(p->light_vp, 1, GL_FALSE, glm::value_ptr(light_vp));
     glUniform3f(p->eye_light_z, eye_light.x, eye_light.y, eye_z);
-    glUniform1f(p->shadow_weight, options_.shadows && slices > 0 ? 1.0f : 0.0f);
+    glUniform1f(p->shadow_weight, options_.shadows && figure ? 1.0f : 0.0f);
   }
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, g.shadow.tex.id());
@@ -427,22 +422,21 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, int slices, 
   glUseProgram(g.ground.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);
   // Where the shadow can fall, with the shadow map (its lookup is most of the ground's cost).
-  if (options_.shadows && slices > 0 && shadowed.w > 0 && shadowed.h > 0) {
+  if (options_.shadows && figure && shadowed.w > 0 && shadowed.h > 0) {
     glScissor(shadowed.x, shadowed.y, shadowed.w, shadowed.h);
     glUseProgram(g.shadowed_ground.id());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glScissor(r.x, r.y, r.w, r.h);
   }
   glDepthFunc(GL_LESS);
-  // Each slice's figure into its own samples (its fragment shaders pick them).
-  for (int s = 0; s < slices; ++s) draw_figure(s, s + 1, false);
+  // The figure over the exposure, each slice into its own samples (the fragment shaders pick them).
+  if (figure) draw_figure(false);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_SCISSOR_TEST);
 }
 
 void Renderer::draw(const Track& track, double t) {
   Gl& g = *gl_;
-  const int n = options_.blur_samples;
   fill_instances(track, t);
 
   // Start from the background, where the last frame drew.
@@ -472,15 +466,15 @@ void Renderer::draw(const Track& track, double t) {
       glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(light_vp));
       glUniform1f(p->px_per_m, static_cast<float>(0.5 * options_.shadow_size / radius));
     }
-    // The whole exposure in one slice: a soft shadow needs no finer steps.
+    // The whole exposure as one slice: a soft shadow needs no finer steps.
     glEnable(GL_BLEND);
     glBlendEquation(GL_MAX);  // parts over each other: the most covered
-    draw_figure(0, n, true);
+    draw_figure(true);
     glBlendEquation(GL_FUNC_ADD);
     glDisable(GL_BLEND);
   }
 
-  draw_region(body_reach_, shadow_reach_, n, light_vp);
+  draw_region(body_reach_, shadow_reach_, true, light_vp);
   dirty_ = {body_reach_, options_.shadows ? shadow_reach_ : Region{}};
   for (const Region& d : dirty_) copy(d, g.scene.fbo.id(), g.frame.fbo.id());  // resolving the samples
   glBindFramebuffer(GL_FRAMEBUFFER, 0);

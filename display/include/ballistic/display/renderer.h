@@ -7,7 +7,8 @@
 // Samples per pixel are max(msaa, blur_samples) (or what the OpenGL gives, if more); the
 // blur_samples slices of the exposure (1, 2 or 4) share them out, each keeping samples /
 // blur_samples of them for its edges, and each sample takes a part in proportion to the time of
-// its slice it is covered for: a fast limb smears. The constructor throws std::invalid_argument
+// its slice it is covered for: a fast limb smears. Each part moves linearly through the
+// exposure, from where it is at its start to where it is at its end. The constructor throws std::invalid_argument
 // for a size, sample count or shadow size it cannot honour.
 #pragma once
 
@@ -53,20 +54,20 @@ class Renderer {
   void fill_instances(const Track& track, double t);
   // How many balls (big, small) and limbs a pose has; the scratch buffers sized for them.
   void count_parts(const Track& track);
-  // The parts at the k-th end of the slices, time t (s), into the instance data and `reach`.
+  // The parts at the exposure's start (k = 0) or end (k = 1), time t (s), into the instance data
+  // and `reach`.
   void pose_at(const Track& track, int k, double t, Reach& reach);
   void upload_instances();
   // Draws sky and ground into regions `r` and `shadowed` of the multisampled scene (the
-  // figure's shadow in `shadowed`) and, with slices > 0, the figure into `r`.
-  void draw_region(const Region& r, const Region& shadowed, int slices, const glm::mat4& light_vp);
+  // figure's shadow in `shadowed`) and, with `figure`, the figure into `r`.
+  void draw_region(const Region& r, const Region& shadowed, bool figure, const glm::mat4& light_vp);
   // Copies (resolving samples) region r from one framebuffer to another.
   void copy(const Region& r, unsigned from_fbo, unsigned to_fbo) const;
   // The uniforms that stay as they are for this renderer's camera, light and mode.
   void set_fixed_uniforms() const;
-  // The figure through the slices from `from` to `to` (their ends' poses; the camera pass
-  // draws one slice into its own samples), seen by the camera or (shadow pass: coverage only)
-  // by the light.
-  void draw_figure(int from, int to, bool shadow_pass) const;
+  // The figure through the exposure, seen by the camera (each slice of the exposure into its
+  // own samples) or (shadow pass: coverage only) by the light.
+  void draw_figure(bool shadow_pass) const;
 
   std::unique_ptr<Gl> gl_;
   int width_, height_;

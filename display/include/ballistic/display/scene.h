@@ -19,7 +19,7 @@ enum class Mode { Human, Sphere };
 
 struct SceneOptions {
   Mode mode = Mode::Human;
-  int blur_samples = 2;               // slices of the exposure, each drawn once: 1 (no blur), 2, 4
+  int blur_samples = 2;               // slices of the exposure sharing the samples: 1 (no blur), 2, 4
   double blur_span = 1.0 / 40.0;      // s: the exposure, ending at the frame's time
   int msaa = 4;                       // samples per pixel: 0 or 1 (none), 2, 4, 8, 16
   bool shadows = true;

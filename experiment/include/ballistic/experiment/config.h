@@ -129,7 +129,7 @@ struct StudyConfig {
   // on stderr when it cannot present content_rate, "refuse" stops there, "off" skips it.
   std::string timing_check = "warn";
   double sphere_radius = 0.12;
-  int blur_samples = 2;         // slices of the 1/40 s exposure drawn per frame: 1 (no blur), 2 or 4
+  int blur_samples = 2;         // slices of the 1/40 s exposure sharing the samples: 1 (no blur), 2 or 4
   int msaa = 4;                 // anti-aliasing samples per pixel: 0 (none), 1, 2, 4, 8 or 16
   int shadow_size = 256;        // shadow map texels across the figure's light box
   // [instructions]: texts that replace the participant screens' defaults, one list of lines per
