@@ -118,7 +118,9 @@ void main() {
   // outline's corners swing out as the limb turns (r sin of half the turn), and half a pixel round.
   vec3 move_from = 0.5 * (a_inst2.xyz - a_inst0.xyz), move_to = 0.5 * (a_inst3.xyz - a_inst1.xyz);
   vec3 axis0 = a_inst1.xyz - a_inst0.xyz, axis1 = a_inst3.xyz - a_inst2.xyz;
-  float turn_cos = dot(axis0, axis1) / max(length(axis0) * length(axis1), 1e-12);
+  // (A limb of no length at either end of the exposure has no turn: it draws as a sliver.)
+  float lengths = length(axis0) * length(axis1);
+  float turn_cos = lengths > 1e-12 ? dot(axis0, axis1) / lengths : 1.0;
   float swing = sqrt(max(0.5 * (1.0 - turn_cos), 0.0));
   float margin = metres_for(0.5, to_pixels(from).z);
   float along = a_corner.x < 0.5 ? -abs(dot(move_from, d)) - swing * a_inst0.w - margin

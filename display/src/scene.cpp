@@ -117,7 +117,10 @@ Track make_track(const stimulus::Motion& motion, const stimulus::SphereOptions& 
     if (joint.parent < 0) continue;
     const auto [r0, r1] = bone_radii(motion.skeleton.joints[joint.parent].name);
     if (r0 <= 0) continue;
-    t.bones.push_back({joint.parent, j, r0, r1});
+    // A bone of no length (CMU's hip joints and lower back sit on the root) has no outline of its
+    // own: its joints' balls, which take its radii, draw it.
+    const bool moves_apart = std::any_of(joint.channels.begin(), joint.channels.end(), [](stimulus::Channel c) { return !stimulus::is_rotation(c); });
+    if (glm::length(joint.offset) > 1e-9 || moves_apart) t.bones.push_back({joint.parent, j, r0, r1});
     t.joint_radius[joint.parent] = std::max(t.joint_radius[joint.parent], r0);
     t.joint_radius[j] = std::max(t.joint_radius[j], r1);
   }

@@ -134,6 +134,58 @@ TEST(Render, CharacterLiesInsideItsProjectedJoints) {
   }
 }
 
+// Every pixel the figure changes lies on one of its parts: inside a joint's ball as projected,
+// or nearer a limb's projected axis than its larger radius (plus 2 px for the anti-aliasing and
+// the perspective). Without blur, shadow or head (drawn to its own rule), in the crouch, at take-off
+// and in flight, with a bone of no length added at a hand, wider than the hand's ball. (Bones
+// of no length, as CMU's hips have, once drew a slab 2 r wide and 1.4 r long round their joint.)
+TEST(Render, EveryDrawnPixelLiesOnAPart) {
+  Track track = make_track(builtin_jump(1));
+  track.head = track.head_end = -1;
+  int hand = -1;
+  for (int j = 0; j < track.joints; ++j)
+    if (track.joint_radius[j] > 0 && (hand < 0 || track.joint_radius[j] < track.joint_radius[hand])) hand = j;
+  ASSERT_GE(hand, 0);
+  track.bones.push_back({hand, hand, 4 * track.joint_radius[hand], 4 * track.joint_radius[hand]});
+  const Camera camera;
+  const int w = 1280, h = 720;
+  SceneOptions without = plain();
+  without.draw_figure = false;
+  const Image empty = render_image(track, 0.5, w, h, without);
+  for (double t : {0.9, 1.3, 1.5}) {
+    SCOPED_TRACE("t = " + std::to_string(t));
+    std::vector<glm::dvec3> pose(track.joints);
+    glm::dvec3 com;
+    track.pose_at(t, pose, com);
+    const auto pixels_for = [&](const glm::dvec3& p, double r) {  // a radius r (m) at p, in pixels
+      return glm::length(camera.project(p + glm::dvec3(0, r, 0), w, h) - camera.project(p, w, h));
+    };
+    const auto on_a_part = [&](glm::dvec2 q) {
+      for (int j = 0; j < track.joints; ++j)
+        if (track.joint_radius[j] > 0 && glm::length(q - camera.project(pose[j], w, h)) <= pixels_for(pose[j], track.joint_radius[j]) + 2)
+          return true;
+      for (const Track::Bone& b : track.bones) {
+        const glm::dvec2 a = camera.project(pose[b.from], w, h), e = camera.project(pose[b.to], w, h);
+        const double l2 = glm::dot(e - a, e - a), u = l2 > 0 ? std::clamp(glm::dot(q - a, e - a) / l2, 0.0, 1.0) : 0.0;
+        const double r = std::max(pixels_for(pose[b.from], b.r0), pixels_for(pose[b.to], b.r1));
+        if (glm::length(q - (a + u * (e - a))) <= r + 2) return true;
+      }
+      return false;
+    };
+    const Image drawn = render_image(track, t, w, h, plain());
+    int changed = 0, stray = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = (static_cast<std::size_t>(y) * w + x) * 3;
+        if (std::abs(drawn.rgb[i] - empty.rgb[i]) + std::abs(drawn.rgb[i + 1] - empty.rgb[i + 1]) + std::abs(drawn.rgb[i + 2] - empty.rgb[i + 2]) <= 6) continue;
+        ++changed;
+        stray += on_a_part({x + 0.5, y + 0.5}) ? 0 : 1;
+      }
+    ASSERT_GT(changed, 2000);
+    EXPECT_EQ(stray, 0) << "of " << changed << " pixels drawn";
+  }
+}
+
 TEST(Render, SphereIsADiscAtTheProjectedCentreOfMassInFlightAndOnTheGroundBefore) {
   const Track track = make_track(builtin_jump(2));
   const Camera camera;
