@@ -102,6 +102,11 @@ out vec3 v_depth;                // view z of the axis, and r times the view-z t
 // r(u) = r.x + (r.y - r.x) u; the point is inside while every bound is <= 0.
 void outline_bounds(vec2 origin, vec2 a, vec2 b, vec2 r, out vec4 g, out vec4 gx, out vec4 gy) {
   vec2 axis = b - a, e = origin - a;
+  if (dot(axis, axis) < 1e-6) {  // no length on the screen: its joints' balls are its outline
+    g = vec4(1.0);
+    gx = gy = vec4(0.0);
+    return;
+  }
   float l2 = max(dot(axis, axis), 1e-12), il = inversesqrt(l2), dr = r.y - r.x;
   vec2 du = axis / l2, ds = vec2(-axis.y, axis.x) * il;  // the gradients of u and s
   float u = dot(e, du), s = dot(e, ds);

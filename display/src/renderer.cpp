@@ -28,7 +28,7 @@
 //   they are at its start and end (moving linearly between). The exposure's blur_samples slices
 //   share out each pixel's samples, and each sample is kept in proportion to the part of its
 //   slice it is covered for (figure_shaders.h), so resolving the samples blends a continuous
-//   smear, not copies. Each slice keeps msaa / blur_samples samples for its edges; each pixel
+//   smear, not copies. Each slice keeps samples / blur_samples samples for its edges; each pixel
 //   is drawn once and shaded once per slice it keeps samples for.
 // - The fragment shaders' loops over samples and slices have counts fixed when the renderer is
 //   made (they are compiled in), so they unroll and index the sample positions by constants:

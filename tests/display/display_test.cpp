@@ -136,17 +136,18 @@ TEST(Render, CharacterLiesInsideItsProjectedJoints) {
 
 // Every pixel the figure changes lies on one of its parts: inside a joint's ball as projected,
 // or nearer a limb's projected axis than its larger radius (plus 2 px for the anti-aliasing and
-// the perspective). Without blur, shadow or head (drawn to its own rule), in the crouch, at take-off
-// and in flight, with a bone of no length added at a hand, wider than the hand's ball. (Bones
-// of no length, as CMU's hips have, once drew a slab 2 r wide and 1.4 r long round their joint.)
+// the perspective); a limb of no length has no outline of its own. Without blur, shadow or head
+// (drawn to its own rule), in the crouch, at take-off and in flight, with a bone of no length
+// added at the smallest ball (a fingertip), four times as wide. (Bones of no length, as CMU's hips
+// have, once drew a slab 2 r wide and 1.4 r long round their joint.)
 TEST(Render, EveryDrawnPixelLiesOnAPart) {
   Track track = make_track(builtin_jump(1));
   track.head = track.head_end = -1;
-  int hand = -1;
+  int tip = -1;
   for (int j = 0; j < track.joints; ++j)
-    if (track.joint_radius[j] > 0 && (hand < 0 || track.joint_radius[j] < track.joint_radius[hand])) hand = j;
-  ASSERT_GE(hand, 0);
-  track.bones.push_back({hand, hand, 4 * track.joint_radius[hand], 4 * track.joint_radius[hand]});
+    if (track.joint_radius[j] > 0 && (tip < 0 || track.joint_radius[j] < track.joint_radius[tip])) tip = j;
+  ASSERT_GE(tip, 0);
+  track.bones.push_back({tip, tip, 4 * track.joint_radius[tip], 4 * track.joint_radius[tip]});
   const Camera camera;
   const int w = 1280, h = 720;
   SceneOptions without = plain();
@@ -166,7 +167,9 @@ TEST(Render, EveryDrawnPixelLiesOnAPart) {
           return true;
       for (const Track::Bone& b : track.bones) {
         const glm::dvec2 a = camera.project(pose[b.from], w, h), e = camera.project(pose[b.to], w, h);
-        const double l2 = glm::dot(e - a, e - a), u = l2 > 0 ? std::clamp(glm::dot(q - a, e - a) / l2, 0.0, 1.0) : 0.0;
+        const double l2 = glm::dot(e - a, e - a);
+        if (l2 < 1e-6) continue;
+        const double u = std::clamp(glm::dot(q - a, e - a) / l2, 0.0, 1.0);
         const double r = std::max(pixels_for(pose[b.from], b.r0), pixels_for(pose[b.to], b.r1));
         if (glm::length(q - (a + u * (e - a))) <= r + 2) return true;
       }
@@ -184,6 +187,23 @@ TEST(Render, EveryDrawnPixelLiesOnAPart) {
     ASSERT_GT(changed, 2000);
     EXPECT_EQ(stray, 0) << "of " << changed << " pixels drawn";
   }
+}
+
+// The built-in jumps have CMU's skeleton, whose hip joints, lower back, neck and shoulders sit
+// on their parents: those bones have no length, so the track leaves them out and gives their
+// radii to the joints' balls (the hip joints' 0.14 m, the end of the hips' bone).
+TEST(Track, BonesOfNoLengthAreLeftToTheirJointsBalls) {
+  const Motion jump = builtin_jump(1);
+  const Track track = make_track(jump);
+  std::vector<glm::dvec3> pose(track.joints);
+  glm::dvec3 com;
+  track.pose_at(0.0, pose, com);
+  ASSERT_GT(track.bones.size(), 10u);
+  for (const Track::Bone& b : track.bones) EXPECT_GT(glm::length(pose[b.to] - pose[b.from]), 0.01) << jump.skeleton.joints[b.to].name;
+  const int hip = jump.skeleton.find("LHipJoint");
+  ASSERT_GE(hip, 0);
+  EXPECT_TRUE(std::none_of(track.bones.begin(), track.bones.end(), [&](const Track::Bone& b) { return b.to == hip; }));
+  EXPECT_DOUBLE_EQ(track.joint_radius[hip], 0.14);
 }
 
 TEST(Render, SphereIsADiscAtTheProjectedCentreOfMassInFlightAndOnTheGroundBefore) {

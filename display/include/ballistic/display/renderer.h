@@ -49,8 +49,8 @@ class Renderer {
   struct Region { int x = 0, y = 0, w = 0, h = 0; };  // GL pixels, origin bottom left
 
   struct Reach;  // where a frame's figure and its shadow can be
-  // Poses at the ends of every slice into the instance buffers, their bounding box, and the screen
-  // rectangle that the figure and its shadow can reach.
+  // Poses at the exposure's start and end into the instance buffers, their bounding box, and the
+  // screen rectangle that the figure and its shadow can reach.
   void fill_instances(const Track& track, double t);
   // How many balls (big, small) and limbs a pose has; the scratch buffers sized for them.
   void count_parts(const Track& track);
@@ -77,7 +77,7 @@ class Renderer {
   int samples_ = 1;
   // Per-frame scratch, sized once per track shape.
   std::vector<glm::dvec3> pose_;
-  std::vector<float> ball_data_, limb_data_;  // 4 and 8 floats a part, one run of parts per slice end
+  std::vector<float> ball_data_, limb_data_;  // 4 and 8 floats a part, one run of parts per end of the exposure
   int big_balls_ = 0, small_balls_ = 0, limbs_ = 0;  // per pose
   glm::dvec3 bounds_lo_{0.0}, bounds_hi_{0.0};      // m, over the exposure
   Region body_reach_, shadow_reach_;  // where the figure can be, where its shadow can
