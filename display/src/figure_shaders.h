@@ -102,12 +102,13 @@ out vec3 v_depth;                // view z of the axis, and r times the view-z t
 // r(u) = r.x + (r.y - r.x) u; the point is inside while every bound is <= 0.
 void outline_bounds(vec2 origin, vec2 a, vec2 b, vec2 r, out vec4 g, out vec4 gx, out vec4 gy) {
   vec2 axis = b - a, e = origin - a;
-  if (dot(axis, axis) < 1e-6) {  // no length on the screen: its joints' balls are its outline
+  float l2 = dot(axis, axis);
+  if (l2 < 1e-6) {  // no length on the screen: its joints' balls are its outline
     g = vec4(1.0);
     gx = gy = vec4(0.0);
     return;
   }
-  float l2 = max(dot(axis, axis), 1e-12), il = inversesqrt(l2), dr = r.y - r.x;
+  float il = inversesqrt(l2), dr = r.y - r.x;
   vec2 du = axis / l2, ds = vec2(-axis.y, axis.x) * il;  // the gradients of u and s
   float u = dot(e, du), s = dot(e, ds);
   g = vec4(-u, u - 1.0, s - r.x - dr * u, -s - r.x - dr * u);
@@ -181,9 +182,15 @@ inline constexpr const char* kLimbCoverage = R"(
 flat in vec2 v_origin;
 flat in vec4 v_g0, v_g0x, v_g0y, v_g1, v_g1x, v_g1y;
 flat in float v_side_sign;
-float coverage(vec2 q, vec2 window, out float mid) {
+// The bounds at pixel point q at the exposure's start (g0) and end (g1).
+void bounds_at(vec2 q, out vec4 g0, out vec4 g1) {
   vec2 o = q - v_origin;
-  vec4 g0 = v_g0 + o.x * v_g0x + o.y * v_g0y, g1 = v_g1 + o.x * v_g1x + o.y * v_g1y;
+  g0 = v_g0 + o.x * v_g0x + o.y * v_g0y;
+  g1 = v_g1 + o.x * v_g1x + o.y * v_g1y;
+}
+float coverage(vec2 q, vec2 window, out float mid) {
+  vec4 g0, g1;
+  bounds_at(q, g0, g1);
   // Inside while every g(t) = g0 + t (g1 - g0) <= 0. Each g bounds t from above (rising) or
   // below (falling); a still one holds or fails for all t.
   vec4 slope = g1 - g0;
@@ -199,8 +206,9 @@ float coverage(vec2 q, vec2 window, out float mid) {
 }
 vec2 where_at(vec2 q, float mid) {
   // At the middle of the time covered, s = (g.z - g.w) / 2 and r(u) = -(g.z + g.w) / 2.
-  vec2 o = q - v_origin;
-  vec4 g = mix(v_g0 + o.x * v_g0x + o.y * v_g0y, v_g1 + o.x * v_g1x + o.y * v_g1y, mid);
+  vec4 g0, g1;
+  bounds_at(q, g0, g1);
+  vec4 g = mix(g0, g1, mid);
   return vec2(v_side_sign * clamp((g.z - g.w) / max(-(g.z + g.w), 1e-6), -1.0, 1.0), 0.0);
 }
 )";
@@ -217,7 +225,7 @@ vec2 where_at(vec2 q, float mid) {
 inline constexpr const char* kFigureShade = R"(
 uniform vec2 u_depth;
 uniform vec3 u_colour;
-uniform vec2 u_sample_at[16];
+uniform vec2 u_sample_at[16];  // kMaxSamples in renderer.cpp
 out vec4 o_colour;
 float coverage(vec2 q, vec2 window, out float mid);
 vec2 where_at(vec2 q, float mid);

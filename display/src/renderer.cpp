@@ -50,6 +50,7 @@ const glm::vec3 kFigure{0.78f, 0.62f, 0.50f};
 const glm::vec3 kBall{0.85f, 0.35f, 0.2f};
 constexpr float kGroundHalfSize = 150.0f;  // m
 constexpr double kBigBall = 0.06;          // m: balls this big get more corners
+constexpr int kMaxSamples = 16;            // per pixel: the figure shaders' u_sample_at holds this many
 
 // Part i of `out`, whose parts are `vec4s` vec4 long: (a, aw) and, for two, (b, bw).
 void put(std::vector<float>& out, int vec4s, std::size_t i, const glm::dvec3& a, double aw, const glm::dvec3& b = {}, double bw = 0) {
@@ -152,7 +153,7 @@ int samples_given(int asked, int slices) {
   GLint given = 0;
   glGetIntegerv(GL_SAMPLES, &given);
   if (given == asked) return asked;
-  if (given < asked || given > 16 || given % slices != 0)
+  if (given < asked || given > kMaxSamples || given % slices != 0)
     throw std::invalid_argument("renderer: asked for " + std::to_string(asked) + " samples per pixel, this OpenGL gave " + std::to_string(given));
   return given;
 }
@@ -348,9 +349,9 @@ void Renderer::set_fixed_uniforms() const {
   const glm::vec4 view_z(view_[0][2], view_[1][2], view_[2][2], view_[3][2]);
   const glm::vec2 depth(projection_[2][2], projection_[3][2]);
   // Where each sample lies in its pixel (a single-sampled target: the centre).
-  float sample_at[32];
+  float sample_at[2 * kMaxSamples];
   glBindFramebuffer(GL_FRAMEBUFFER, g.scene.fbo.id());
-  for (int i = 0; i < 16; ++i) {
+  for (int i = 0; i < kMaxSamples; ++i) {
     sample_at[2 * i] = sample_at[2 * i + 1] = 0.5f;
     if (samples_ > 1 && i < samples_) glGetMultisamplefv(GL_SAMPLE_POSITION, static_cast<GLuint>(i), sample_at + 2 * i);
   }
@@ -360,7 +361,7 @@ void Renderer::set_fixed_uniforms() const {
     glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(vp));
     glUniform2f(p->viewport, static_cast<float>(width_), static_cast<float>(height_));
     glUniform1f(p->px_per_m, static_cast<float>(projection_[1][1] * 0.5 * height_));
-    glUniform2fv(p->sample_at, 16, sample_at);
+    glUniform2fv(p->sample_at, kMaxSamples, sample_at);
     glUniform4f(p->eye, eye.x, eye.y, eye.z, 1.0f);
     glUniform4fv(p->view_z, 1, glm::value_ptr(view_z));
     glUniform2fv(p->depth, 1, glm::value_ptr(depth));

@@ -53,14 +53,18 @@ struct Mask {
   double cx = 0, cy = 0;
 };
 
+// How much two renders differ at byte offset i (a pixel's red): the sum over its channels.
+int pixel_change(const Image& a, const Image& b, std::size_t i) {
+  return std::abs(a.rgb[i] - b.rgb[i]) + std::abs(a.rgb[i + 1] - b.rgb[i + 1]) + std::abs(a.rgb[i + 2] - b.rgb[i + 2]);
+}
+
 // Pixels where two renders differ.
 Mask difference(const Image& a, const Image& b, int threshold = 24) {
   Mask m;
   for (int y = 0; y < a.height; ++y)
     for (int x = 0; x < a.width; ++x) {
       const std::size_t i = (static_cast<std::size_t>(y) * a.width + x) * 3;
-      const int d = std::abs(a.rgb[i] - b.rgb[i]) + std::abs(a.rgb[i + 1] - b.rgb[i + 1]) + std::abs(a.rgb[i + 2] - b.rgb[i + 2]);
-      if (d <= threshold) continue;
+      if (pixel_change(a, b, i) <= threshold) continue;
       ++m.count;
       m.x0 = std::min(m.x0, x); m.x1 = std::max(m.x1, x);
       m.y0 = std::min(m.y0, y); m.y1 = std::max(m.y1, y);
@@ -180,7 +184,7 @@ TEST(Render, EveryDrawnPixelLiesOnAPart) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const std::size_t i = (static_cast<std::size_t>(y) * w + x) * 3;
-        if (std::abs(drawn.rgb[i] - empty.rgb[i]) + std::abs(drawn.rgb[i + 1] - empty.rgb[i + 1]) + std::abs(drawn.rgb[i + 2] - empty.rgb[i + 2]) <= 6) continue;
+        if (pixel_change(drawn, empty, i) <= 6) continue;
         ++changed;
         stray += on_a_part({x + 0.5, y + 0.5}) ? 0 : 1;
       }
@@ -510,6 +514,7 @@ TEST(Render, GroundFadesToItsMeanTowardsTheHorizon) {
         step += std::abs(luminance(img, {x + 1.5, y + 0.5}) - l) + std::abs(luminance(img, {x + 0.5, y + 1.5}) - l);
       }
     EXPECT_LT(step / n, 0.05 * contrast);
+    std::printf("near the horizon: mean neighbour step %.2f, %.1f %% of the checker's contrast (%.0f)\n", step / n, 100 * step / n / contrast, contrast);
   }
 }
 

@@ -44,10 +44,6 @@ TEST(QuestPlusConvergence, BeatsTheStudy1StaircaseAsTheStudyReadsItAt100Trials) 
   EXPECT_LE(quest[0].rmse, 0.7 * levitt[0].rmse);
 }
 
-}  // namespace
-
-namespace {
-
 // As the study-1 example runs it: its four conditions share their catch trials (about 343 behind
 // each condition's 200 test trials), and QUEST+ picks levels by least expected posterior variance
 // of the threshold (examples/study1-quest.toml). At 50 and 100 trials its RMSE is at most 0.7 of

@@ -296,6 +296,7 @@ TEST_P(Stimulus, EveryErrorLandsWhereTheSourceLands) {
   const auto src_com = centre_of_mass_path(s.motion);
   const glm::dvec3 dir = s.com_fit.direction();
   const auto d2y = [](const std::vector<glm::dvec3>& p, int f) { return p[f + 1].y - 2 * p[f].y + p[f - 1].y; };
+  double worst_landing = 0;  // m, over every variety and placement
   for (const Deseam where : {Deseam::Paper, Deseam::AfterLanding})
     for (const Case& c : every_variety(where)) {
       SCOPED_TRACE(c.name);
@@ -337,6 +338,7 @@ TEST_P(Stimulus, EveryErrorLandsWhereTheSourceLands) {
       // From five frames after landing the root is at the source's height, a whole number of
       // frames later; the joint angles from the landing frame on are the source's within a frame.
       for (int f = L2 + 5; f < out_m.frames; ++f) ASSERT_NEAR(out[f].y, src[f - shift].y, 0.01) << "frame " << f;
+      for (int f = L2 + 5; f < out_m.frames; ++f) worst_landing = std::max(worst_landing, std::abs(out[f].y - src[f - shift].y));
       for (int f = L2; f < out_m.frames; ++f)
         for (int col = 3; col < channels; ++col) {
           const int g = f - shift;
@@ -372,6 +374,7 @@ TEST_P(Stimulus, EveryErrorLandsWhereTheSourceLands) {
         ASSERT_LE(std::abs(d2y(out, f) - d2y(src, f - shift)), (after + (f == L2 ? in_flight : 0.0)) * dt * dt + 1e-9)
             << "frame " << f;
     }
+  std::printf("%s: root height from 5 frames after landing within %.4f m of the source's\n", source().name.c_str(), worst_landing);
 }
 
 // Done 2: the paper's Deseam on a vertical error is the appendix's cubic, computed here from the

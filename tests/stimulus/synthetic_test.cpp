@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <algorithm>
 #include <cmath>
 
@@ -56,8 +57,11 @@ TEST(Synthetic, RootsMoveThroughTheFlightAsCapturedOnesDo) {
     EXPECT_LE(r.mean_vertical_acceleration, -9.3) << clip.filename();
   }
   EXPECT_GT(cmu_range, 0.1);  // capture noise and limb motion: never zero
+  std::printf("CMU roots: largest horizontal speed range %.3f m/s\n", cmu_range);
   for (int i = 1; i <= 7; ++i) {
     const RootInFlight r = root_in_flight(builtin_jump(i));
+    std::printf("built-in jump %d: horizontal speed range %.3f m/s, mean vertical acceleration %.2f m/s^2\n", i,
+                r.horizontal_speed_range, r.mean_vertical_acceleration);
     EXPECT_LE(r.horizontal_speed_range, 1.5 * cmu_range) << "built-in jump " << i;
     EXPECT_GE(r.mean_vertical_acceleration, -10.3) << "built-in jump " << i;
     EXPECT_LE(r.mean_vertical_acceleration, -9.3) << "built-in jump " << i;
