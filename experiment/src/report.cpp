@@ -242,9 +242,8 @@ Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
 }
 
 // The pooled fit of one condition with its bootstrap interval; its plot panel, if it fits.
-std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const Condition& k, const Fitting& f, const NoiseTrials& noise,
-                                              ConditionSummary& c) {
-  const analysis::Data d = data_for(all, k, f.yes_no);
+std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const analysis::Data& d, const Condition& k, const Fitting& f,
+                                              const NoiseTrials& noise, ConditionSummary& c) {
   for (const auto* t : all) c.n_trials += t->kind == "test" && t->condition == k.id && !t->put_back;
   analysis::FitResult fit;
   try {
@@ -378,8 +377,8 @@ void add_group_marker(analysis::Panel& p, const Condition& k, const ConditionSum
   p.markers.push_back(m);
 }
 
-ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config, const Condition& k, const Fitting& f,
-                           std::vector<analysis::Panel>& panels) {
+ConditionSummary summarise(const StudyTrials& trials, const analysis::Data& pooled, const StudyConfig& config, const Condition& k,
+                           const Fitting& f, std::vector<analysis::Panel>& panels) {
   ConditionSummary c;
   c.id = k.id;
   c.error = std::string(stimulus::variety_name(k.variety));
@@ -387,8 +386,9 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
                                                              : (k.sign > 0 ? "acceleration" : "deceleration");
   c.render = k.render == Render::Sphere ? "sphere" : "human";
   c.unit = k.unit();
+  c.zero = k.signed_value(0.0);
   const NoiseTrials noise = noise_trials(trials.all, k);  // none in 2AFC
-  std::optional<analysis::Panel> panel = add_pooled_fit(trials.all, k, f, noise, c);
+  std::optional<analysis::Panel> panel = add_pooled_fit(trials.all, pooled, k, f, noise, c);
   c.catch_trials = noise.trials;
   if (noise.trials > 0) c.false_alarm_rate = static_cast<double>(noise.false_alarms) / noise.trials;
   if (k.variety == stimulus::ErrorVariety::Composite && std::isfinite(c.threshold)) {
@@ -398,7 +398,7 @@ ConditionSummary summarise(const StudyTrials& trials, const StudyConfig& config,
   if (const auto p = paper_threshold(k, f.bootstrap.target.value)) { c.paper = *p; c.has_paper = true; }
   const std::string observer = k.observer.empty() ? config.observer : k.observer;
   if (observer == "paper" && c.has_paper) {  // Table 2's threshold, scaled as the simulation scales it
-    c.planted = k.signed_value(planted_scale(config, k) * std::abs(c.paper - k.signed_value(0.0)));
+    c.planted = k.signed_value(planted_scale(config, k) * std::abs(c.paper - c.zero));
     c.has_planted = true;
   }
   const std::vector<PersonData> people = per_participant(trials, k, f.yes_no);  // once, for both
@@ -458,8 +458,8 @@ analysis::Panel comparison_panel(const analysis::Data& da, const analysis::Data&
 
 // One pair compared: thresholds and their ratio with its interval, the likelihood-ratio test of
 // one shared function, and the paired test across participants; its panel into `panels`.
-ComparisonSummary compare_pair(const StudyTrials& trials, const Condition& ka, const Condition& kb, const ConditionSummary& ca,
-                               const ConditionSummary& cb, const Fitting& f, const ReportOptions& o,
+ComparisonSummary compare_pair(const analysis::Data& da, const analysis::Data& db, const Condition& ka, const Condition& kb,
+                               const ConditionSummary& ca, const ConditionSummary& cb, const Fitting& f, const ReportOptions& o,
                                std::vector<analysis::Panel>& panels) {
   ComparisonSummary s;
   s.a = ka.id;
@@ -471,7 +471,6 @@ ComparisonSummary compare_pair(const StudyTrials& trials, const Condition& ka, c
   for (std::size_t i = 0; i < std::min(ca.threshold_samples.size(), cb.threshold_samples.size()); ++i)
     ratios.push_back(cb.threshold_samples[i] / ca.threshold_samples[i]);
   s.ratio_ci = analysis::percentile_interval(std::move(ratios));
-  const analysis::Data da = data_for(trials.all, ka, f.yes_no), db = data_for(trials.all, kb, f.yes_no);
   try {
     analysis::ComparisonOptions co;
     co.samples = o.bootstrap;
@@ -647,8 +646,8 @@ std::string recovery_table(const std::vector<ConditionSummary>& rows) {
       md = "\n## Against the planted thresholds (simulated observers)\n\nHow far each estimate's magnitude lies from the "
            "threshold the simulation planted, in % of the planted error (+: larger).\n\n| condition | planted | group | pooled | mean of participants |\n"
            "|---|---|---|---|---|\n";
-    const double zero = c.unit == "m/s^2" ? core::kGravity : 0.0, size = std::abs(c.planted - zero);
-    const auto off = [&](double v) { return format("%.3f (%+.0f %%)", v, 100 * (std::abs(v - zero) - size) / size); };
+    const double size = std::abs(c.planted - c.zero);
+    const auto off = [&](double v) { return format("%.3f (%+.0f %%)", v, 100 * (std::abs(v - c.zero) - size) / size); };
     md += "| " + c.id + " | " + format("%.3f %s", c.planted, c.unit.c_str()) + " | " + off(c.group_threshold) + " | " + off(c.threshold) +
           " | " + off(c.group_mean) + " |\n";
   }
@@ -759,6 +758,20 @@ std::string left_out_section(const std::vector<LeftOut>& left_out) {
   return md;
 }
 
+// Every condition summarised (its fit panel into `fit_panels`) and every pair compared (into
+// `comparison_panels`), each condition's pooled data gathered once for both.
+void summarise_all(const StudyTrials& trials, const StudyConfig& config, const Fitting& f, const ReportOptions& o, Report& result,
+                   std::vector<analysis::Panel>& fit_panels, std::vector<analysis::Panel>& comparison_panels) {
+  std::vector<analysis::Data> pooled;
+  for (const Condition& k : config.conditions) {
+    pooled.push_back(data_for(trials.all, k, f.yes_no));
+    result.conditions.push_back(summarise(trials, pooled.back(), config, k, f, fit_panels));
+  }
+  for (const auto& [i, j] : comparison_pairs(config))
+    result.comparisons.push_back(compare_pair(pooled[i], pooled[j], config.conditions[i], config.conditions[j], result.conditions[i],
+                                              result.conditions[j], f, o, comparison_panels));
+}
+
 }  // namespace
 
 std::vector<logging::SessionCheck> check_sessions(const fs::path& dir) {
@@ -778,13 +791,8 @@ Report summarise_study(const fs::path& dir, const ReportOptions& o) {
   Report result;
   const std::vector<Session> sessions = read_sessions(dir, o, result.left_out);
   const StudyConfig& config = sessions.front().config;
-  const Fitting f = fitting_for(config, o);
   std::vector<analysis::Panel> unused;
-  const StudyTrials trials = gather(sessions);
-  for (const Condition& k : config.conditions) result.conditions.push_back(summarise(trials, config, k, f, unused));
-  for (const auto& [i, j] : comparison_pairs(config))
-    result.comparisons.push_back(compare_pair(trials, config.conditions[i], config.conditions[j], result.conditions[i],
-                                              result.conditions[j], f, o, unused));
+  summarise_all(gather(sessions), config, fitting_for(config, o), o, result, unused, unused);
   result.sessions = session_summaries(sessions);
   return result;
 }
@@ -799,20 +807,13 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
 
   const StudyConfig& config = sessions.front().config;  // the study's conditions
   const Fitting f = fitting_for(config, o);
-  std::vector<ConditionSummary>& rows = result.conditions;
-  std::vector<analysis::Panel> fit_panels;
-  json conditions = json::array();
   const StudyTrials trials = gather(sessions);
-  for (const Condition& k : config.conditions) {
-    rows.push_back(summarise(trials, config, k, f, fit_panels));
-    conditions.push_back(condition_json(rows.back()));
-  }
-  std::vector<analysis::Panel> comparison_panels;
-  json comparisons = json::array();
-  for (const auto& [i, j] : comparison_pairs(config)) {
-    result.comparisons.push_back(compare_pair(trials, config.conditions[i], config.conditions[j], rows[i], rows[j], f, o, comparison_panels));
-    comparisons.push_back(comparison_json(result.comparisons.back()));
-  }
+  std::vector<analysis::Panel> fit_panels, comparison_panels;
+  summarise_all(trials, config, f, o, result, fit_panels, comparison_panels);
+  const std::vector<ConditionSummary>& rows = result.conditions;
+  json conditions = json::array(), comparisons = json::array();
+  for (const ConditionSummary& c : rows) conditions.push_back(condition_json(c));
+  for (const ComparisonSummary& c : result.comparisons) comparisons.push_back(comparison_json(c));
   std::vector<analysis::Panel> tracks;
   for (std::size_t i = 0; i < std::min(sessions.size(), kTrackSessions); ++i) {
     std::vector<analysis::Panel> mine = track_panels(sessions[i], rows);

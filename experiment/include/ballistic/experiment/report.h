@@ -39,6 +39,7 @@ struct LeftOut {
 
 struct ConditionSummary {
   std::string id, error, direction, render, unit;
+  double zero = 0;                      // the value of no error: 0 m/s, or the constant gravity -9.8 m/s^2
   double threshold = 0;                 // Table 2's terms: signed m/s, or the gravitational constant
   std::array<double, 2> threshold_ci{};
   int n_trials = 0;
