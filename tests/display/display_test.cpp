@@ -23,6 +23,8 @@ using namespace ballistic::display;
 namespace {
 
 constexpr int kW = 640, kH = 360;
+// The studies' window (examples' [display]): the tests of what a participant sees render at it.
+constexpr int kStudyW = 1280, kStudyH = 720;
 
 // A ball moving at constant velocity v (m/s) along +X at height 0.6 m, for `seconds`.
 Motion moving_ball(double v, double seconds) {
@@ -153,7 +155,7 @@ TEST(Render, EveryDrawnPixelLiesOnAPart) {
   ASSERT_GE(tip, 0);
   track.bones.push_back({tip, tip, 4 * track.joint_radius[tip], 4 * track.joint_radius[tip]});
   const Camera camera;
-  const int w = 1280, h = 720;
+  const int w = kStudyW, h = kStudyH;
   SceneOptions without = plain();
   without.draw_figure = false;
   const Image empty = render_image(track, 0.5, w, h, without);
@@ -485,7 +487,7 @@ TEST(GlObjects, ShaderFailuresCarryTheDriversLog) {
 // where point sampling gives differences of the contrast's order.
 TEST(Render, GroundFadesToItsMeanTowardsTheHorizon) {
   const Track track = make_track(builtin_jump(1));
-  const int w = 1280, h = 720;
+  const int w = kStudyW, h = kStudyH;
   const Camera camera;
   const int top = static_cast<int>(std::ceil(camera.project({0.75, 0.0, -150.0}, w, h).y)) + 2;
   const int bottom = static_cast<int>(camera.project({0.75, 0.0, -50.0}, w, h).y);
@@ -582,7 +584,7 @@ Smear smear_at_defaults(const Track& track, Mode mode, int top, int bottom) {
   o.shadows = false;
   SceneOptions empty = o;
   empty.draw_figure = false;
-  const int w = 1280, h = 720;
+  const int w = kStudyW, h = kStudyH;
   const std::vector<double> profile =
       smear_profile(render_image(track, 0.5, w, h, o), render_image(track, 0.5, w, h, empty), top, bottom);
   Smear s;
@@ -605,7 +607,7 @@ TEST(Render, AFastLimbLeavesOneSmearNotCopies) {
   for (const SyntheticJumpParams& p : builtin_jump_params()) speed = std::max(speed, std::hypot(p.takeoff_horizontal, p.takeoff_vertical));
   ASSERT_GT(speed, 2.0);
   const Camera camera;
-  const int top = static_cast<int>(camera.project({0.75, 1.85, 0.0}, 1280, 720).y), bottom = static_cast<int>(camera.project({0.75, 1.7, 0.0}, 1280, 720).y);
+  const int top = static_cast<int>(camera.project({0.75, 1.85, 0.0}, kStudyW, kStudyH).y), bottom = static_cast<int>(camera.project({0.75, 1.7, 0.0}, kStudyW, kStudyH).y);
   ASSERT_GT(bottom - top, 10);
   const Smear smear = smear_at_defaults(crossing_limb(speed), Mode::Human, top, bottom);
   ASSERT_GT(smear.peak, 20.0);
@@ -623,8 +625,8 @@ TEST(Render, AFastBallLeavesOneSmearNotCopies) {
   track.sphere_radius = 0.1;
   const Camera camera;
   // 32 rows round the middle (0.7 of the radius either way): whole periods of the dither's 8.
-  const int middle = static_cast<int>(camera.project({0.75, 1.8, 0.0}, 1280, 720).y);
-  ASSERT_GT(camera.project({0.75, 1.8, 0.0}, 1280, 720).y - camera.project({0.75, 1.9, 0.0}, 1280, 720).y, 20.0);  // the radius, px
+  const int middle = static_cast<int>(camera.project({0.75, 1.8, 0.0}, kStudyW, kStudyH).y);
+  ASSERT_GT(camera.project({0.75, 1.8, 0.0}, kStudyW, kStudyH).y - camera.project({0.75, 1.9, 0.0}, kStudyW, kStudyH).y, 20.0);  // the radius, px
   const Smear smear = smear_at_defaults(track, Mode::Sphere, middle - 16, middle + 16);
   ASSERT_GT(smear.peak, 20.0);
   EXPECT_GT(smear.length, 0.2 + 0.8 * 16.0 / 40.0);  // its width and most of its move
