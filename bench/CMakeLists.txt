@@ -7,7 +7,8 @@ add_executable(bench_staircase bench_staircase.cpp)
 target_link_libraries(bench_staircase PRIVATE ballistic::staircase benchmark::benchmark)
 
 add_executable(bench_analysis bench_analysis.cpp)
-target_link_libraries(bench_analysis PRIVATE ballistic::analysis benchmark::benchmark)
+target_link_libraries(bench_analysis PRIVATE ballistic::analysis ballistic::stimulus benchmark::benchmark)
+target_compile_definitions(bench_analysis PRIVATE BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}")
 
 add_executable(bench_display bench_display.cpp)
 target_link_libraries(bench_display PRIVATE ballistic::display benchmark::benchmark)
