@@ -9,6 +9,8 @@
 #include <glm/geometric.hpp>
 
 #include "ballistic/stimulus/centre_of_mass.h"
+#include "ballistic/stimulus/flight.h"
+#include "ballistic/stimulus/kinematics.h"
 #include "ballistic/stimulus/source_jump.h"
 
 namespace ballistic::analysis {
@@ -77,13 +79,14 @@ MetricResult evaluate_metric(const stimulus::Motion& m, const MetricThresholds& 
   stimulus::FlightOptions fo;
   fo.clearance = th.flight_clearance;
   MetricResult r;
-  r.flight = stimulus::detect_flights(m, fo).main();
+  const std::vector<glm::dvec3> joints = stimulus::joint_positions(m);  // one pass of kinematics for the flight and the centre of mass
+  r.flight = stimulus::detect_flights(stimulus::lowest_joint_heights(joints, m.skeleton.joints.size()), m.frame_time, fo).main();
   const int T = r.flight.start_frame, L = r.flight.end_frame;
   const double dt = m.frame_time;
   const int w = static_cast<int>(std::lround(th.window / dt));
   if (T < 1 || L + 1 >= m.frames) throw std::runtime_error("the flight touches the clip's first or last frame");
   if (L - T < w) throw std::runtime_error("the flight is shorter than one metric window");
-  const auto com = centre_of_mass_path(m);
+  const auto com = centre_of_mass_path(m.skeleton, joints);
   const glm::dvec3 dir = stimulus::fit_ballistic(com, T, L, dt).direction();
   // Central differences, at takeoff and landing too (the 7 cm rule's first and last flight
   // frames lie inside the airborne phase, so their neighbours are airborne as well).

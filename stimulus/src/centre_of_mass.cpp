@@ -54,15 +54,18 @@ glm::dvec3 CentreOfMass::operator()(std::span<const glm::dvec3> pos) const {
   return c;
 }
 
-std::vector<glm::dvec3> centre_of_mass_path(const Motion& m, ComModel model) {
-  const CentreOfMass com(m.skeleton, model);
-  std::vector<glm::dvec3> pose(m.skeleton.joints.size());
-  std::vector<glm::dvec3> path(m.frames);
-  for (int f = 0; f < m.frames; ++f) {
-    forward_kinematics(m.skeleton, m.frame(f), pose);
-    path[f] = com(pose);
-  }
+std::vector<glm::dvec3> centre_of_mass_path(const Skeleton& sk, std::span<const glm::dvec3> positions, ComModel model) {
+  const std::size_t n = sk.joints.size();
+  if (n == 0 || positions.size() % n != 0)
+    throw std::invalid_argument("centre of mass: the positions are not whole frames of the skeleton");
+  const CentreOfMass com(sk, model);
+  std::vector<glm::dvec3> path(positions.size() / n);
+  for (std::size_t f = 0; f < path.size(); ++f) path[f] = com(positions.subspan(f * n, n));
   return path;
+}
+
+std::vector<glm::dvec3> centre_of_mass_path(const Motion& m, ComModel model) {
+  return centre_of_mass_path(m.skeleton, joint_positions(m), model);
 }
 
 }  // namespace ballistic::stimulus

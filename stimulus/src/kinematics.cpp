@@ -38,8 +38,8 @@ void forward_kinematics(const Skeleton& sk, std::span<const double> frame, std::
     for (std::size_t k = 0; k < j.channels.size(); ++k) {
       const double v = frame[j.first_channel + k];
       const Channel c = j.channels[k];
-      if (is_rotation(c)) r = r * axis_rotation(channel_axis(c), v);
-      else t[channel_axis(c)] += v;
+      if (!is_rotation(c)) t[channel_axis(c)] += v;
+      else if (v != 0.0) r = r * axis_rotation(channel_axis(c), v);  // 0 degrees is the identity (most of the built-ins' angles)
     }
     if (j.parent < 0) {
       out[i] = t;
@@ -59,17 +59,18 @@ std::vector<glm::dvec3> joint_positions(const Motion& m) {
   return all;
 }
 
-std::vector<double> lowest_joint_heights(const Motion& m) {
-  const std::size_t n = m.skeleton.joints.size();
-  std::vector<glm::dvec3> pose(n);
-  std::vector<double> lowest(m.frames);
-  for (int f = 0; f < m.frames; ++f) {
-    forward_kinematics(m.skeleton, m.frame(f), pose);
+std::vector<double> lowest_joint_heights(std::span<const glm::dvec3> positions, std::size_t joints) {
+  if (joints == 0 || positions.size() % joints != 0)
+    throw std::invalid_argument("lowest_joint_heights: the positions are not whole frames of the skeleton");
+  std::vector<double> lowest(positions.size() / joints);
+  for (std::size_t f = 0; f < lowest.size(); ++f) {
     double y = std::numeric_limits<double>::infinity();
-    for (const auto& p : pose) y = std::min(y, p.y);
+    for (const auto& p : positions.subspan(f * joints, joints)) y = std::min(y, p.y);
     lowest[f] = y;
   }
   return lowest;
 }
+
+std::vector<double> lowest_joint_heights(const Motion& m) { return lowest_joint_heights(joint_positions(m), m.skeleton.joints.size()); }
 
 }  // namespace ballistic::stimulus

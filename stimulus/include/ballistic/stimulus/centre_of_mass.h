@@ -47,5 +47,9 @@ class CentreOfMass {
 
 // Centre of mass of every frame, metres.
 std::vector<glm::dvec3> centre_of_mass_path(const Motion& motion, ComModel model = ComModel::DeLeva1996);
+// The same from joint_positions' output for `skeleton` (throws std::invalid_argument unless it
+// holds whole frames), so one pass of kinematics can serve other uses too.
+std::vector<glm::dvec3> centre_of_mass_path(const Skeleton& skeleton, std::span<const glm::dvec3> positions,
+                                            ComModel model = ComModel::DeLeva1996);
 
 }  // namespace ballistic::stimulus

@@ -27,5 +27,8 @@ std::vector<glm::dvec3> joint_positions(const Motion& motion);
 
 // Height (metres) of the lowest joint or End Site in each frame.
 std::vector<double> lowest_joint_heights(const Motion& motion);
+// The same from joint_positions' output for a skeleton of `joints` joints (throws
+// std::invalid_argument unless it holds whole frames).
+std::vector<double> lowest_joint_heights(std::span<const glm::dvec3> positions, std::size_t joints);
 
 }  // namespace ballistic::stimulus
