@@ -87,3 +87,46 @@ TEST(CentreOfMass, SkeletonWithoutCmuNamesIsRefusedByName) {
   }
   EXPECT_NO_THROW(CentreOfMass(sk, ComModel::Root));
 }
+
+// Angles of exactly 0 (most of the built-ins' channels) are skipped as the identity: the chain
+// with a 0 beside a 1e-9 degree turn lands where a direct product of the turns puts it.
+TEST(Kinematics, ZeroAnglesGiveTheSamePoseAsNearZeroOnes) {
+  const std::string text =
+      "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+      " JOINT B\n {\n  OFFSET 1 0 0\n  CHANNELS 3 Zrotation Yrotation Xrotation\n  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\n"
+      "MOTION\nFrames: 2\nFrame Time: 0.1\n0.5 1 0 0 30 0 0 0 40\n0.5 1 0 1e-9 30 1e-9 1e-9 1e-9 40\n";
+  const Motion m = parse_bvh(text, "zeros", {1.0});
+  std::vector<glm::dvec3> exact(3), near_zero(3);
+  forward_kinematics(m.skeleton, m.frame(0), exact);
+  forward_kinematics(m.skeleton, m.frame(1), near_zero);
+  // B = A + R_y(30) (1, 0, 0); its End Site = B + R_y(30) R_x(40) (0, 1, 0).
+  const glm::dvec3 b = glm::dvec3(0.5, 1, 0) + axis_rotation(1, 30) * glm::dvec3(1, 0, 0);
+  const glm::dvec3 end = b + axis_rotation(1, 30) * axis_rotation(0, 40) * glm::dvec3(0, 1, 0);
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(glm::length(exact[j] - near_zero[j]), 0.0, 1e-9) << j;
+  EXPECT_NEAR(glm::length(exact[1] - b), 0.0, 1e-12);
+  EXPECT_NEAR(glm::length(exact[2] - end), 0.0, 1e-12);
+}
+
+// The lowest joint and the centre of mass from one pass of joint_positions are those of the
+// motion itself; positions that are not whole frames are refused.
+TEST(Kinematics, HeightsAndCentreOfMassFromJointPositions) {
+  const Motion m = builtin_jump(2);
+  const std::size_t n = m.skeleton.joints.size();
+  const std::vector<glm::dvec3> all = joint_positions(m);
+  const std::vector<double> lowest = lowest_joint_heights(all, n);
+  const std::vector<glm::dvec3> com = centre_of_mass_path(m.skeleton, all);
+  ASSERT_EQ(lowest.size(), static_cast<std::size_t>(m.frames));
+  ASSERT_EQ(com.size(), static_cast<std::size_t>(m.frames));
+  const CentreOfMass mass(m.skeleton);
+  std::vector<glm::dvec3> pose(n);
+  for (int f = 0; f < m.frames; f += 17) {
+    forward_kinematics(m.skeleton, m.frame(f), pose);
+    double y = pose[0].y;
+    for (const auto& p : pose) y = std::min(y, p.y);
+    EXPECT_EQ(lowest[f], y) << f;
+    EXPECT_EQ(com[f], mass(pose)) << f;
+  }
+  const std::span<const glm::dvec3> partial(all.data(), n + 1);
+  EXPECT_THROW(lowest_joint_heights(partial, n), std::invalid_argument);
+  EXPECT_THROW(centre_of_mass_path(m.skeleton, partial), std::invalid_argument);
+}
