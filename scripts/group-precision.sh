@@ -5,7 +5,8 @@
 # thresholds (the paper's way) and the pooled fit: the mean estimate's bias and the spread
 # between studies (both in % of the planted value) and how many of the 95 % intervals hold the
 # planted value; last, the group's mean jackknife and design standard errors beside its spread.
-# CRITERION_SPREAD, when given, gives every simulated participant their own criterion.
+# CRITERION_SPREAD, when given, gives every simulated participant their own criterion. With 40
+# seeds or more it adds each block of 20 seeds (what issue 11 judges) for the group threshold.
 #   bash scripts/group-precision.sh [CONFIG=examples/study1-acceleration.toml] [SEEDS=20] [PARTICIPANTS=12] [BUILD=build] [CRITERION_SPREAD]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -55,4 +56,20 @@ for i, c in enumerate(reports[0]["conditions"]):
     row += f"   {100 * statistics.stdev(g) / size:>7.1f}% {100 * statistics.mean(se) / size:>5.1f}% {100 * statistics.mean(design) / size:>5.1f}%"
     print(row)
 print("(bias and sd in % of the planted magnitude; se: the mean jackknife s.e.; design: the mean s.e. the design promised)")
+if seeds >= 40:
+    # Issue 11's Done 1 judges a block of 20 seeds: how each block of 20 fares, since a mean of 20
+    # studies with a spread of 15 % is itself uncertain by 15 / sqrt(20) = 3.4 %.
+    print("\ngroup threshold, by block of 20 seeds: bias / covered")
+    for i, c in enumerate(reports[0]["conditions"]):
+        planted = c["planted"]
+        ref = -9.8 if c["unit"] == "m/s^2" else 0.0
+        size = abs(planted - ref)
+        row = f"{c['id']:<9}"
+        for start in range(0, seeds - 19, 20):
+            block = reports[start:start + 20]
+            xs = [abs(r["conditions"][i]["group_threshold"] - ref) for r in block if r["conditions"][i]["group_threshold"] is not None]
+            covered = sum(1 for r in block if None not in r["conditions"][i]["group_threshold_ci"] and
+                          r["conditions"][i]["group_threshold_ci"][0] <= planted <= r["conditions"][i]["group_threshold_ci"][1])
+            row += f"   {start + 1}-{start + 20}: {100 * (statistics.mean(xs) - size) / size:+5.1f}% {covered:>2d}/20"
+        print(row)
 PY
