@@ -234,7 +234,7 @@ Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
   f.bootstrap.samples = o.bootstrap;
   f.bootstrap.seed = o.seed;
   f.bootstrap.threads = o.threads;
-  f.bootstrap.target = analysis::Target::dprime(o.target_dprime);
+  f.bootstrap.target = analysis::Target::dprime(std::isnan(o.target_dprime) ? config.target_dprime : o.target_dprime);
   // Cumulative normal and logistic are not among them: in yes/no they explain the catch trials'
   // false alarms by their own lower tail instead of a guess rate, which makes their d' nonsense.
   f.families = {core::Family::SignalDetection, core::Family::SignalDetectionLinear, core::Family::Weibull};
@@ -836,7 +836,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
     left.push_back({{"session", l.session}, {"problem", l.problem}, {"records_used", l.used}, {"left_out", l.dropped}});
   const json report{{"study", config.name},
                     {"task", core::task_name(config.task)},
-                    {"target_dprime", o.target_dprime},
+                    {"target_dprime", f.bootstrap.target.value},
                     {"participants", people.size()},
                     {"sessions", sessions.size()},
                     {"conditions", conditions},
@@ -845,7 +845,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
                     {"left_out", left}};
   core::write_file_atomically(out / "report.json", report.dump(2) + "\n");
   std::ostringstream md;
-  md << "# " << config.name << ": thresholds at d' = " << o.target_dprime << "\n\n";
+  md << "# " << config.name << ": thresholds at d' = " << f.bootstrap.target.value << "\n\n";
   md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
   md << thresholds_table(rows) << recovery_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << roc_table(rows) << comparisons_table(result.comparisons)
      << (comparison_panels.empty() ? "" : "\n![comparisons](comparisons.png)\n") << sessions_table(result.sessions)

@@ -138,7 +138,8 @@ void add_report_command(CLI::App& app) {
   auto a = std::make_shared<Args>();
   cmd->add_option("DIR", a->dir, "Folder of session logs (simulate's or run's --out)")->required();
   cmd->add_option("--out", a->out, "Report folder")->required();
-  cmd->add_option("--target-dprime", a->options.target_dprime, "Threshold at this d'")->capture_default_str()->check(CLI::Range(0.01, 5.0));
+  cmd->add_option("--target-dprime", a->options.target_dprime, "Threshold at this d' (default: the study config's [analysis] target_dprime, 0.25 unless set)")
+      ->check(CLI::Range(0.01, 5.0));
   cmd->add_option("--bootstrap", a->options.bootstrap, "Bootstrap samples")->capture_default_str()->check(CLI::Range(20, 100000));
   cmd->add_flag("--force", a->options.force, "Use the records that verify of a damaged session (the report lists what it left out)");
   cmd->add_flag("--include-incomplete", a->options.include_incomplete, "Use running (crashed) and aborted sessions too");

@@ -711,6 +711,29 @@ TEST(Study, CompositeConditionsTakeTheirPartsAsWeightsOfTheLevel) {
   EXPECT_NE(read_file(dir / "report" / "report.md").find("eq. 8"), std::string::npos);
 }
 
+// The report reads its thresholds at the study config's [analysis] target_dprime unless
+// --target-dprime says otherwise: d' rises with the error, so the threshold at d' = 1 lies
+// above the one at the paper's 0.25.
+TEST(Study, TheReportReadsThresholdsAtTheConfigsTargetUnlessTold) {
+  const fs::path dir = scratch("target");
+  fs::create_directories(dir);
+  {
+    std::ofstream config(dir / "study.toml");
+    config << read_file(kConfigs / "composite.toml") << "\n[analysis]\ntarget_dprime = 1.0\n";
+  }
+  ASSERT_EQ(run("simulate " + quoted(dir / "study.toml") + " --participants 2 --out " + quoted(dir / "logs")).status, 0);
+  const auto report = [&](const std::string& flags, const std::string& name) {
+    const Outcome r = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / name) + " --bootstrap 20" + flags);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(read_file(dir / name / "report.json"));
+  };
+  const auto configured = report("", "configured"), told = report(" --target-dprime 0.25", "told");
+  EXPECT_EQ(configured["target_dprime"].get<double>(), 1.0);
+  EXPECT_EQ(told["target_dprime"].get<double>(), 0.25);
+  EXPECT_GT(configured["conditions"][0]["threshold"].get<double>(), told["conditions"][0]["threshold"].get<double>());
+  EXPECT_NE(read_file(dir / "configured" / "report.md").find("thresholds at d' = 1\n"), std::string::npos);
+}
+
 // Issue 11, Done 5: a yes/no study with a sphere condition has sphere catch trials, answered by
 // an observer of that render mode, and the report gives each mode's false-alarm rate.
 TEST(Study, EachRenderModeHasItsOwnCatchTrialsAndFalseAlarmRate) {

@@ -18,7 +18,9 @@
 namespace ballistic::experiment {
 
 struct ReportOptions {
-  double target_dprime = core::kPaperTargetDprime;
+  // The d' of every threshold; NaN (the default): the study config's [analysis] target_dprime
+  // (the paper's 0.25 unless the config sets it).
+  double target_dprime = NAN;
   int bootstrap = 500;
   std::uint64_t seed = 1;
   int threads = 2;  // of the bootstrap
