@@ -50,6 +50,8 @@ Response Observer::respond(double level, std::mt19937_64& rng) const {
 }
 
 double Observer::level_for(double p, double lo, double hi) const {
+  if (kind_ == Kind::SignalDetection) lo = std::max(lo, 0.0);  // d' is of |E|: the levels are magnitudes
+  if (!(lo <= hi)) throw std::domain_error("level_for: the range holds no level" + std::string(kind_ == Kind::SignalDetection ? " of 0 or more" : ""));
   double flo = probability(lo) - p, fhi = probability(hi) - p;
   if (flo * fhi > 0) throw std::domain_error("level_for: probability " + std::to_string(p) + " is not reached in the range");
   for (int i = 0; i < 200; ++i) {

@@ -115,6 +115,18 @@ TEST(PaperObserver, PlantsTable2AtDprimeQuarter) {
   }
 }
 
+// A signal-detection observer's d' is of |E|, so the level of a probability is a magnitude
+// even when the range searched reaches below 0 (staircase-sim's bracket round its start): for
+// the 2AFC paper observer on H_accel (d' = 2.44 |E|), P(correct) = 0.7071 at d' = sqrt(2)
+// z(0.7071).
+TEST(PaperObserver, TheLevelOfAProbabilityIsAMagnitude) {
+  const Observer o(paper_observer(PaperCondition::HorizontalAcceleration, Task::TwoInterval));
+  const double p = 1 / std::numbers::sqrt2, expected = std::numbers::sqrt2 * normal_quantile(p) / 2.44;
+  EXPECT_NEAR(o.level_for(p, -1500.0, 1500.0), expected, 1e-9);
+  EXPECT_NEAR(o.level_for(p, 0.0, 2.0), expected, 1e-9);
+  EXPECT_THROW(o.level_for(p, -2.0, -1.0), std::domain_error);  // nothing of [0, -1] reaches it
+}
+
 TEST(PaperObserver, SpreadScalesSensitivityBetweenParticipants) {
   const SignalDetection mean = paper_observer(PaperCondition::HorizontalAcceleration, Task::YesNo, 0.3, 0.0);
   const SignalDetection keen = paper_observer(PaperCondition::HorizontalAcceleration, Task::YesNo, 0.3, 1.0);

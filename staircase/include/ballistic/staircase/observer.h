@@ -55,7 +55,8 @@ class Observer {
   double probability(double level) const;
   // One response to a stimulus at `level` (for yes/no, level 0 is a catch trial).
   Response respond(double level, std::mt19937_64& rng) const;
-  // The level where probability(level) = p, by bisection in [lo, hi]; throws if not bracketed.
+  // The level where probability(level) = p, by bisection in [lo, hi] (for a signal-detection
+  // observer, whose d' is of |E|, in [max(lo, 0), hi]); throws std::domain_error if not bracketed.
   double level_for(double p, double lo, double hi) const;
 
  private:
