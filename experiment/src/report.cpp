@@ -804,6 +804,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   fs::create_directories(out, ec);
   if (ec) throw std::runtime_error(out.string() + ": cannot create (" + ec.message() + ")");
   write_trials(sessions, out / "trials.csv");
+  result.files.push_back("trials.csv");
 
   const StudyConfig& config = sessions.front().config;  // the study's conditions
   const Fitting f = fitting_for(config, o);
@@ -821,13 +822,18 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   }
   const int track_columns = std::max<int>(1, static_cast<int>(staircase_slots(config).size()));
   analysis::share_y_ranges(tracks, track_columns);
-  if (!fit_panels.empty()) drawing().write_plot(fit_panels, out / "fits.png", 900, 460, 1);
-  if (!comparison_panels.empty()) drawing().write_plot(comparison_panels, out / "comparisons.png", 900, 480, 1);
   std::vector<analysis::Panel> roc_panels;
   for (const ConditionSummary& c : rows)
     if (!c.roc.empty()) roc_panels.push_back(roc_panel(c));
-  if (!roc_panels.empty()) drawing().write_plot(roc_panels, out / "roc.png", 900, 460, 1);
-  if (!tracks.empty()) drawing().write_plot(tracks, out / "staircases.png", 300 * track_columns, 170, track_columns);
+  const auto plot = [&](const std::vector<analysis::Panel>& panels, const char* name, int width, int height, int columns) {
+    if (panels.empty()) return;
+    drawing().write_plot(panels, out / name, width, height, columns);
+    result.files.push_back(name);
+  };
+  plot(fit_panels, "fits.png", 900, 460, 1);
+  plot(comparison_panels, "comparisons.png", 900, 480, 1);
+  plot(roc_panels, "roc.png", 900, 460, 1);
+  plot(tracks, "staircases.png", 300 * track_columns, 170, track_columns);
 
   const auto& people = trials.by_participant;
   result.sessions = session_summaries(sessions);
@@ -844,18 +850,25 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
                     {"by_session", sessions_json(result.sessions)},
                     {"left_out", left}};
   core::write_file_atomically(out / "report.json", report.dump(2) + "\n");
+  result.files.push_back("report.json");
   std::ostringstream md;
   md << "# " << config.name << ": thresholds at d' = " << f.bootstrap.target.value << "\n\n";
   md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
   md << thresholds_table(rows) << recovery_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << roc_table(rows) << comparisons_table(result.comparisons)
      << (comparison_panels.empty() ? "" : "\n![comparisons](comparisons.png)\n") << sessions_table(result.sessions)
      << left_out_section(result.left_out);
-  md << "\n## Plots\n\nEach condition's pooled fit over its trials (binned by level; area: trials), with the pooled threshold "
-        "(red) and the group threshold (green) and their 95 % intervals:\n\n![fits](fits.png)\n\nEvery participant's "
-        "staircases (a row per session" << (sessions.size() > kTrackSessions ? ", the first " + std::to_string(kTrackSessions) : std::string())
-     << "; a column per staircase): filled, a positive answer; ring, a negative one; red rings, reversals; green, the group "
-        "threshold.\n\n![staircases](staircases.png)\n\nAll trials: `trials.csv`.\n";
+  md << "\n## Plots\n\n";
+  if (!fit_panels.empty())
+    md << "Each condition's pooled fit over its trials (binned by level; area: trials), with the pooled threshold (red) and the "
+          "group threshold (green) and their 95 % intervals:\n\n![fits](fits.png)\n\n";
+  if (!tracks.empty())
+    md << "Every participant's staircases (a row per session"
+       << (sessions.size() > kTrackSessions ? ", the first " + std::to_string(kTrackSessions) : std::string())
+       << "; a column per staircase): filled, a positive answer; ring, a negative one; red rings, reversals; green, the group "
+          "threshold.\n\n![staircases](staircases.png)\n\n";
+  md << "All trials: `trials.csv`.\n";
   core::write_file_atomically(out / "report.md", md.str());
+  result.files.push_back("report.md");
   return result;
 }
 

@@ -167,7 +167,9 @@ void add_report_command(CLI::App& app) {
                   s.counts.put_backs, s.counts.shown_late, s.counts.fast, s.counts.anticipated, s.counts.reshown);
     for (const LeftOut& l : report.left_out)
       std::fprintf(stderr, "warning: %s: used %d records, left out %d (%s)\n", l.session.c_str(), l.used, l.dropped, l.problem.c_str());
-    std::printf("report written to %s (report.md, report.json, fits.png, staircases.png, trials.csv)\n", a->out.c_str());
+    std::string files;
+    for (const std::string& f : report.files) files += (files.empty() ? "" : ", ") + f;
+    std::printf("report written to %s (%s)\n", a->out.c_str(), files.c_str());
   });
 }
 

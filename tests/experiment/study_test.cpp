@@ -650,6 +650,32 @@ TEST(Study, CheckDesignSummarisesSimulatedStudiesAndEnforcesTolerances) {
   EXPECT_NE(bad.out.find("FAILS"), std::string::npos) << bad.out;
 }
 
+// What the report says it wrote, it wrote, and report.md shows no picture it did not draw: a
+// fixed-level study has no staircases (and its one level no fit), a staircase study has both.
+TEST(Study, TheReportNamesAndLinksOnlyTheFilesItWrote) {
+  const fs::path dir = scratch("files");
+  for (const char* config : {"human.toml", "composite.toml"}) {
+    const fs::path logs = dir / config / "logs", out = dir / config / "report";
+    ASSERT_EQ(run("simulate " + quoted(kConfigs / config) + " --participants 2 --out " + quoted(logs)).status, 0);
+    const Outcome r = run("report " + quoted(logs) + " --out " + quoted(out) + " --bootstrap 20");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::size_t open = r.out.rfind('('), close = r.out.rfind(')');
+    ASSERT_TRUE(open != std::string::npos && close > open) << r.out;
+    std::set<std::string> named;
+    std::stringstream list(r.out.substr(open + 1, close - open - 1));
+    for (std::string name; std::getline(list >> std::ws, name, ',');) named.insert(name);
+    std::set<std::string> written;
+    for (const auto& e : fs::directory_iterator(out)) written.insert(e.path().filename().string());
+    EXPECT_EQ(named, written) << config;
+    const std::string md = read_file(out / "report.md");
+    for (std::size_t at = md.find("]("); at != std::string::npos; at = md.find("](", at + 2)) {
+      const std::string target = md.substr(at + 2, md.find(')', at) - at - 2);
+      EXPECT_TRUE(written.count(target)) << config << " links " << target;
+    }
+    EXPECT_EQ(written.count("staircases.png"), std::string(config) == "composite.toml" ? 1u : 0u) << config;
+  }
+}
+
 // report uses complete sessions only: an aborted (or crashed, still running) one is left out and
 // listed, unless --include-incomplete; a folder of unfinished sessions alone is refused.
 TEST(Study, ReportLeavesOutUnfinishedSessionsAndSaysSo) {

@@ -128,6 +128,7 @@ struct Report {
   std::vector<ComparisonSummary> comparisons;
   std::vector<SessionSummary> sessions;  // those used, in folder order
   std::vector<LeftOut> left_out;         // what was not used whole, and why
+  std::vector<std::string> files;        // write_report: the files it wrote into `out`, in order
 };
 
 // The per-condition summaries of every session under `dir`, as write_report finds them, with
