@@ -36,20 +36,23 @@ import json, statistics, sys
 work, seeds = sys.argv[1], int(sys.argv[2])
 reports = [json.load(open(f"{work}/report-{s}/report.json")) for s in range(1, seeds + 1)]
 estimates = (("group", "group_threshold", "group_threshold_ci"), ("mean", "group_mean", "group_ci"), ("pooled", "threshold", "threshold_ci"))
+def zero(c): return -9.8 if c["unit"] == "m/s^2" else 0.0
+def magnitudes(rs, i, value):  # condition i's estimates as error magnitudes, over reports rs
+    return [abs(r["conditions"][i][value] - zero(r["conditions"][i])) for r in rs if r["conditions"][i][value] is not None]
+def covered(rs, i, interval, planted):  # how many of those reports' intervals hold the planted value
+    return sum(1 for r in rs if None not in r["conditions"][i][interval] and
+               r["conditions"][i][interval][0] <= planted <= r["conditions"][i][interval][1])
 print(f"{'':<9} {'':>8}" + "".join(f"   {name + ': bias':>13} {'sd':>5} {'covered':>7}" for name, _, _ in estimates) +
       f"   {'group sd':>8} {'se':>6} {'design':>6}")
 for i, c in enumerate(reports[0]["conditions"]):
     planted = c["planted"]
-    ref = -9.8 if c["unit"] == "m/s^2" else 0.0
-    size = abs(planted - ref)
+    size = abs(planted - zero(c))
     row = f"{c['id']:<9} {planted:>8.3f}"
     for _, value, interval in estimates:
-        xs = [abs(r["conditions"][i][value] - ref) for r in reports if r["conditions"][i][value] is not None]
-        cis = [r["conditions"][i][interval] for r in reports]
-        covered = sum(1 for lo, hi in cis if lo is not None and hi is not None and lo <= planted <= hi)
+        xs = magnitudes(reports, i, value)
         bias = 100 * (statistics.mean(xs) - size) / size
         sd = 100 * statistics.stdev(xs) / size
-        row += f"   {bias:>+12.1f}% {sd:>4.1f}% {covered:>3d}/{len(reports):<3d}"
+        row += f"   {bias:>+12.1f}% {sd:>4.1f}% {covered(reports, i, interval, planted):>3d}/{len(reports):<3d}"
     g = [r["conditions"][i]["group_threshold"] for r in reports if r["conditions"][i]["group_threshold"] is not None]
     se = [r["conditions"][i]["group_se"] for r in reports if r["conditions"][i]["group_se"] is not None]
     design = [r["conditions"][i]["group_design_se"] for r in reports if r["conditions"][i]["group_design_se"] is not None]
@@ -62,14 +65,11 @@ if seeds >= 40:
     print("\ngroup threshold, by block of 20 seeds: bias / covered")
     for i, c in enumerate(reports[0]["conditions"]):
         planted = c["planted"]
-        ref = -9.8 if c["unit"] == "m/s^2" else 0.0
-        size = abs(planted - ref)
+        size = abs(planted - zero(c))
         row = f"{c['id']:<9}"
         for start in range(0, seeds - 19, 20):
             block = reports[start:start + 20]
-            xs = [abs(r["conditions"][i]["group_threshold"] - ref) for r in block if r["conditions"][i]["group_threshold"] is not None]
-            covered = sum(1 for r in block if None not in r["conditions"][i]["group_threshold_ci"] and
-                          r["conditions"][i]["group_threshold_ci"][0] <= planted <= r["conditions"][i]["group_threshold_ci"][1])
-            row += f"   {start + 1}-{start + 20}: {100 * (statistics.mean(xs) - size) / size:+5.1f}% {covered:>2d}/20"
+            bias = 100 * (statistics.mean(magnitudes(block, i, "group_threshold")) - size) / size
+            row += f"   {start + 1}-{start + 20}: {bias:+5.1f}% {covered(block, i, 'group_threshold_ci', planted):>2d}/20"
         print(row)
 PY

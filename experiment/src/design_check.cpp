@@ -39,7 +39,6 @@ std::vector<ConditionSummary> one_study(StudyConfig config, const Sources& sourc
     run_session(config, sources, *responder, so);
   }
   ReportOptions ro;
-  ro.target_dprime = config.target_dprime;
   ro.bootstrap = o.bootstrap;
   ro.seed = config.seed;
   ro.threads = 1;

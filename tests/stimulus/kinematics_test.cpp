@@ -21,14 +21,25 @@ TEST(Kinematics, AxisRotationsAreRightHanded) {
   EXPECT_TRUE(near(axis_rotation(2, 90) * x, y));
 }
 
+namespace {
+
+// A root A with six channels, a child B 1 m along +X with three rotations (Z, Y, X), and B's End
+// Site at `end_site`; one frame per line of `frames` (9 channel values each).
+Motion chain(const std::string& end_site, const std::vector<std::string>& frames) {
+  std::string text =
+      "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+      " JOINT B\n {\n  OFFSET 1 0 0\n  CHANNELS 3 Zrotation Yrotation Xrotation\n  End Site\n  {\n   OFFSET " + end_site +
+      "\n  }\n }\n}\nMOTION\nFrames: " + std::to_string(frames.size()) + "\nFrame Time: 0.1\n";
+  for (const std::string& f : frames) text += f + "\n";
+  return parse_bvh(text, "chain", {1.0});
+}
+
+}  // namespace
+
 TEST(Kinematics, ChainMatchesHandComputation) {
   // Root at (1, 2, 3) turned 90 degrees about Y; a child 1 m along +X from it turned 90 about Z;
   // an End Site 1 m along +X from the child.
-  const std::string text =
-      "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
-      " JOINT B\n {\n  OFFSET 1 0 0\n  CHANNELS 3 Zrotation Yrotation Xrotation\n  End Site\n  {\n   OFFSET 1 0 0\n  }\n }\n}\n"
-      "MOTION\nFrames: 1\nFrame Time: 0.1\n1 2 3 0 90 0 90 0 0\n";
-  const Motion m = parse_bvh(text, "chain", {1.0});
+  const Motion m = chain("1 0 0", {"1 2 3 0 90 0 90 0 0"});
   std::vector<glm::dvec3> p(3);
   forward_kinematics(m.skeleton, m.frame(0), p);
   // Yaw 90 maps +X to -Z: B at (1, 2, 2). B's Z-roll turns its +X into +Y, then the root's yaw
@@ -91,11 +102,7 @@ TEST(CentreOfMass, SkeletonWithoutCmuNamesIsRefusedByName) {
 // Angles of exactly 0 (most of the built-ins' channels) are skipped as the identity: the chain
 // with a 0 beside a 1e-9 degree turn lands where a direct product of the turns puts it.
 TEST(Kinematics, ZeroAnglesGiveTheSamePoseAsNearZeroOnes) {
-  const std::string text =
-      "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
-      " JOINT B\n {\n  OFFSET 1 0 0\n  CHANNELS 3 Zrotation Yrotation Xrotation\n  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\n"
-      "MOTION\nFrames: 2\nFrame Time: 0.1\n0.5 1 0 0 30 0 0 0 40\n0.5 1 0 1e-9 30 1e-9 1e-9 1e-9 40\n";
-  const Motion m = parse_bvh(text, "zeros", {1.0});
+  const Motion m = chain("0 1 0", {"0.5 1 0 0 30 0 0 0 40", "0.5 1 0 1e-9 30 1e-9 1e-9 1e-9 40"});
   std::vector<glm::dvec3> exact(3), near_zero(3);
   forward_kinematics(m.skeleton, m.frame(0), exact);
   forward_kinematics(m.skeleton, m.frame(1), near_zero);
