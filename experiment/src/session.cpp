@@ -12,6 +12,7 @@
 #include "ballistic/analysis/bootstrap.h"
 #include "ballistic/analysis/metric.h"
 #include "ballistic/core/constants.h"
+#include "ballistic/core/hash.h"
 #include "ballistic/core/random.h"
 #include "ballistic/staircase/interleave.h"
 #include "ballistic/stimulus/bvh.h"
@@ -78,11 +79,11 @@ namespace {
 // What refuses a resume unless forced: another seed or config, a log that does not verify.
 void check_resumable(const StudyConfig& c, const logging::SessionCheck& check, bool force) {
   const fs::path manifest = check.dir / "manifest.json";
-  const std::string hash = logging::fnv1a_hex(c.text);
+  const std::string hash = logging::config_hash(c.text);
   if (check.manifest.seed != c.seed && !force)
     throw std::runtime_error(manifest.string() + ": the session was run with seed " + std::to_string(check.manifest.seed) + ", not " +
                              std::to_string(c.seed) + "; use --force to resume anyway");
-  if (check.manifest.config_hash != hash && !force)
+  if (!logging::config_hash_matches(check.manifest.config_hash, c.text) && !force)
     throw std::runtime_error(manifest.string() + ": the session was run with another config (hash " + check.manifest.config_hash +
                              ", now " + hash + "); use --force to resume anyway");
   if (!check.ok() && !force)
@@ -149,7 +150,7 @@ logging::Manifest new_manifest(const StudyConfig& c, const SessionOptions& o, co
   m.participant = o.participant;
   m.session = dir.filename().string();
   m.config = c.text;
-  m.config_hash = logging::fnv1a_hex(c.text);
+  m.config_hash = logging::config_hash(c.text);
   m.seed = c.seed;
   m.program_version = BALLISTIC_VERSION;
   m.git_commit = BALLISTIC_GIT_COMMIT;
@@ -472,11 +473,7 @@ TrialCounts count_trials(const std::vector<logging::TrialRecord>& log) {
   return n;
 }
 
-std::uint64_t participant_stream(std::string_view id) {
-  std::uint64_t h = 14695981039346656037ULL;
-  for (unsigned char ch : id) h = (h ^ ch) * 1099511628211ULL;
-  return h;
-}
+std::uint64_t participant_stream(std::string_view id) { return core::fnv1a64(id); }
 
 std::mt19937_64 trial_rng(std::uint64_t seed, std::uint64_t participant, int index) {
   return std::mt19937_64(core::mix_seed(seed ^ core::mix_seed(participant * 1000003ULL + 17) ^

@@ -23,6 +23,7 @@
 #include <zlib.h>
 
 #include "ballistic/core/atomic_file.h"
+#include "ballistic/core/hash.h"
 
 namespace ballistic::logging {
 
@@ -377,12 +378,11 @@ void truncate_log(const std::filesystem::path& path, std::size_t valid_bytes) {
     throw std::runtime_error(path.string() + ": cannot be repaired (" + std::strerror(errno) + ")");
 }
 
-std::string fnv1a_hex(std::string_view text) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : text) { h ^= c; h *= 1099511628211ULL; }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+std::string config_hash(std::string_view config_text) { return core::hex64(core::fnv1a64(config_text)); }
+
+bool config_hash_matches(std::string_view hash, std::string_view config_text) {
+  constexpr std::uint64_t kBefore03Basis = 1469598103934665603ULL;  // see log.h
+  return hash == config_hash(config_text) || hash == core::hex64(core::fnv1a64(config_text, kBefore03Basis));
 }
 
 std::string utc_now() {
@@ -424,6 +424,10 @@ SessionCheck check_session(const std::filesystem::path& dir) {
   c.manifest = read_manifest(dir / "manifest.json");
   const std::filesystem::path log = dir / "trials.jsonl";
   c.log = read_log(log);
+  if (!config_hash_matches(c.manifest.config_hash, c.manifest.config)) {
+    c.problem = (dir / "manifest.json").string() + ": config_hash " + c.manifest.config_hash + " is not the hash of its config text";
+    return c;
+  }
   if (!c.log.damage.empty()) {
     c.problem = c.log.damage;
     return c;

@@ -158,3 +158,14 @@ TEST(AtomicFile, WritesWholeFilesAndLeavesNothingOnFailure) {
   }
   fs::remove_all(dir);
 }
+
+// The published FNV-1a 64 test vectors (Fowler, Noll and Vo's reference: "", "a", "foobar").
+TEST(Hash, Fnv1a64MatchesThePublishedVectors) {
+  EXPECT_EQ(fnv1a64(""), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(fnv1a64("foobar"), 0x85944171f73967e8ULL);
+  EXPECT_EQ(hex64(fnv1a64("foobar")), "85944171f73967e8");
+  EXPECT_EQ(hex64(0), "0000000000000000");
+  // Continuing from a hash is hashing the concatenation.
+  EXPECT_EQ(fnv1a64("bar", fnv1a64("foo")), fnv1a64("foobar"));
+}

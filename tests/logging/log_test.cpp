@@ -187,3 +187,42 @@ TEST(Manifest, TheParticipantStreamIsOptional) {
   EXPECT_THROW(parse_manifest(wrong), std::invalid_argument);
   std::filesystem::remove(path);
 }
+
+// A finished session's manifest vouches for its config text by config_hash: the standard FNV-1a
+// 64 now, and the hash manifests before 0.3 wrote (its offset basis one digit short; the value
+// below was worked out apart from this code, by that formula) still verifies. A hash of another
+// text does not.
+TEST(Manifest, TheConfigHashIsStandardFnv1aAndOldManifestsStillVerify) {
+  const std::string text = "[study]\nname = \"tiny\"\n";
+  EXPECT_EQ(config_hash(text), "b379e85fc7c5172c");
+  EXPECT_EQ(config_hash(""), "cbf29ce484222325");  // FNV-1a 64's offset basis
+  const fs::path dir = fs::temp_directory_path() / ("ballistic-hash-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::uint32_t crc = 0;
+  {
+    TrialLog log(dir / "trials.jsonl");
+    log.append(sample_record());
+    crc = log.last_crc();
+  }
+  Manifest m;
+  m.study = "tiny";
+  m.participant = "p";
+  m.session = "session-001";
+  m.config = text;
+  m.state = "complete";
+  m.trials = 1;
+  m.log_crc = crc_hex(crc);
+  for (const char* hash : {"b379e85fc7c5172c", "e42c565a4f0091ea"}) {
+    m.config_hash = hash;
+    write_manifest(dir / "manifest.json", m);
+    const SessionCheck check = check_session(dir);
+    EXPECT_TRUE(check.ok()) << hash << ": " << check.problem;
+  }
+  m.config_hash = config_hash(text + " ");
+  write_manifest(dir / "manifest.json", m);
+  const SessionCheck edited = check_session(dir);
+  EXPECT_FALSE(edited.ok());
+  EXPECT_NE(edited.problem.find("config_hash"), std::string::npos) << edited.problem;
+  fs::remove_all(dir);
+}

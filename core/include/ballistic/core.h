@@ -1,7 +1,7 @@
 // ballistic::core: what every module shares and no module owns. The psychometric families and
 // tasks with their one formula, the normal distribution, portable random draws and seed
 // derivation, physical constants and the paper's defaults, the paper's Table 1 conditions,
-// enum name tables, and atomic file writes. It depends on the standard library alone.
+// enum name tables, the FNV-1a hash, and atomic file writes. It depends on the standard library alone.
 //
 // The namespace scheme, the same in every module: module M's public names live in
 // ballistic::M and its headers in ballistic/M/, its umbrella header is ballistic/M.h (this
@@ -12,6 +12,7 @@
 
 #include "ballistic/core/atomic_file.h"
 #include "ballistic/core/constants.h"
+#include "ballistic/core/hash.h"
 #include "ballistic/core/names.h"
 #include "ballistic/core/normal.h"
 #include "ballistic/core/paper.h"

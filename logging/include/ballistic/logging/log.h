@@ -125,7 +125,7 @@ void truncate_log(const std::filesystem::path& path, std::size_t valid_bytes);
 struct Manifest {
   std::string study, participant, session;
   std::string config;          // the config file's text
-  std::string config_hash;     // FNV-1a 64 of it, hex
+  std::string config_hash;     // config_hash(config): FNV-1a 64 of it, hex
   std::uint64_t seed = 0;
   std::string program_version, git_commit;
   std::string mode;            // "simulate" or "run"
@@ -151,8 +151,8 @@ Manifest read_manifest(const std::filesystem::path& path);                // thr
 // Throws std::invalid_argument naming the field for text that is not a manifest.
 Manifest parse_manifest(std::string_view text);
 
-// A session's files checked against each other: the log's chain, and for a finished session the
-// manifest's count and last checksum.
+// A session's files checked against each other: the manifest's config text against its hash,
+// the log's chain, and for a finished session the manifest's count and last checksum.
 struct SessionCheck {
   std::filesystem::path dir;
   Manifest manifest;
@@ -178,7 +178,11 @@ class SessionLock {
   int fd_ = -1;
 };
 
-std::string fnv1a_hex(std::string_view text);
+// What a manifest's config_hash holds: FNV-1a 64 of the config text (core::fnv1a64), 16 hex digits.
+std::string config_hash(std::string_view config_text);
+// Whether `hash` is config_hash(config_text), or the hash manifests before 0.3 wrote: FNV-1a
+// with an offset basis one digit short (1469598103934665603), which they still verify with.
+bool config_hash_matches(std::string_view hash, std::string_view config_text);
 std::string utc_now();  // ISO 8601
 
 // Letters, digits, '-' and '_' only, 1 to 64 of them: never a path.
