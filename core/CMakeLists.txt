@@ -5,4 +5,5 @@ ballistic_add_module(core SOURCES
   src/paper.cpp
   src/psychometric.cpp
   src/random.cpp
+  src/trial.cpp
 )

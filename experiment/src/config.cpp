@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "ballistic/core/constants.h"
+#include "ballistic/core/names.h"
 #include "ballistic/experiment/participant_texts.h"
 #include "ballistic/logging/log.h"
 #include "ballistic/staircase/observer.h"
@@ -168,15 +169,21 @@ std::optional<core::PaperCondition> Condition::paper_condition() const {
 
 namespace {
 
-// An observer spec of the config ("paper", "metric" or a staircase-sim spec), checked.
-void check_observer(const Reader& r, const toml::table& t, const char* key, const std::string& where, const std::string& spec,
-                    const char* also) {
-  if (spec.empty() || spec == "paper" || spec == "metric") return;
+// An observer of the config: "paper", "metric" (study-wide only) or a staircase-sim spec, checked.
+SimulatedObserver read_observer(const Reader& r, const toml::table& t, const std::string& where, bool study_wide) {
+  const std::string spec = r.string(t, "observer", where, "paper");
+  if (spec == "paper") return {ObserverKind::Paper, ""};
+  if (spec == "metric") {
+    if (!study_wide)
+      r.fail(*t.get("observer"), where + "observer", "the metric observer judges every condition alike: set it in [simulation]");
+    return {ObserverKind::Metric, ""};
+  }
   try {
     staircase::parse_observer(spec);
   } catch (const std::invalid_argument& e) {
-    r.fail(*t.get(key), where + key, std::string(e.what()) + also);
+    r.fail(*t.get("observer"), where + "observer", std::string(e.what()) + (study_wide ? " (or paper, metric)" : " (or paper)"));
   }
+  return {ObserverKind::Spec, spec};
 }
 
 void read_study(const Reader& r, const toml::table& root, StudyConfig& c) {
@@ -357,10 +364,9 @@ Condition read_condition(const Reader& r, const toml::table& t, const StudyConfi
                               ? r.string(t, "direction", w, "", {"decreased", "increased"}, true)
                               : r.string(t, "direction", w, "", {"acceleration", "deceleration"}, true);
   k.sign = (dir == "acceleration" || dir == "decreased") ? +1 : -1;
-  k.render = r.string(t, "render", w, "human", {"human", "sphere"}) == "sphere" ? Render::Sphere : Render::Human;
+  k.render = core::parse_render(r.string(t, "render", w, "human", {"human", "sphere"}));
   read_composite(r, t, k);
-  k.observer = r.string(t, "observer", w, k.observer);
-  check_observer(r, t, "observer", w, k.observer, "");
+  if (t.contains("observer")) k.observer = read_observer(r, t, w, false);
   k.threshold_scale = r.number(t, "threshold_scale", w, k.threshold_scale, 0.01, 100.0);
   k.stop_ci_width = r.number(t, "stop_ci_width", w, k.stop_ci_width, 0.0, 100.0);
   k.fixed_levels = r.numbers(t, "levels", w);
@@ -420,7 +426,9 @@ void read_display(const Reader& r, const toml::table& root, StudyConfig& c) {
   c.content_rate = r.number(*t, "content_rate", "display.", c.content_rate, 1.0, 240.0);
   c.sphere_radius = r.number(*t, "sphere_radius", "display.", c.sphere_radius, 0.01, 1.0);
   c.repeat_dropped = r.boolean(*t, "repeat_dropped", "display.", c.repeat_dropped);
-  c.timing_check = r.string(*t, "timing_check", "display.", c.timing_check, {"warn", "refuse", "off"});
+  constexpr core::NameTable<TimingPolicy, 3> kTimingNames{
+      {{TimingPolicy::Warn, "warn"}, {TimingPolicy::Refuse, "refuse"}, {TimingPolicy::Off, "off"}}};
+  c.timing_check = core::parse_name(kTimingNames, r.string(*t, "timing_check", "display.", "warn", {"warn", "refuse", "off"}), "timing_check");
   c.max_put_backs = r.integer(*t, "max_put_backs", "display.", c.max_put_backs, 0, 100);
 }
 
@@ -486,8 +494,7 @@ void read_simulation_and_analysis(const Reader& r, const toml::table& root, Stud
     r.only(*t, "simulation", {"observer", "spread", "criterion", "criterion_spread", "sphere_threshold_scale", "metric_noise"});
     c.criterion_spread = r.number(*t, "criterion_spread", "simulation.", c.criterion_spread, 0.0, 5.0);
     c.sphere_threshold_scale = r.number(*t, "sphere_threshold_scale", "simulation.", c.sphere_threshold_scale, 0.01, 100.0);
-    c.observer = r.string(*t, "observer", "simulation.", c.observer);
-    check_observer(r, *t, "observer", "simulation.", c.observer, " (or paper, metric)");
+    c.observer = read_observer(r, *t, "simulation.", true);
     c.observer_spread = r.number(*t, "spread", "simulation.", c.observer_spread, 0.0, 2.0);
     c.criterion = r.number(*t, "criterion", "simulation.", c.criterion, -5.0, 5.0);
     c.metric_noise = r.number(*t, "metric_noise", "simulation.", c.metric_noise, 0.0, 10.0);

@@ -3,9 +3,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
+
+#include "ballistic/core/psychometric.h"
 
 namespace ballistic::experiment {
 
@@ -18,5 +21,10 @@ inline std::string format(const char* fmt, auto... args) {
 
 // A number for JSON, or null when it is not finite (JSON has no NaN).
 inline nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+// A fitted model's family name, or `none` when no model was fitted.
+inline std::string model_name(const std::optional<core::Family>& family, const char* none = "-") {
+  return family ? std::string(core::family_name(*family)) : std::string(none);
+}
 
 }  // namespace ballistic::experiment

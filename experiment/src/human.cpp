@@ -61,7 +61,7 @@ class HumanResponder : public Responder {
         confidence_no_error_(window_, t.confidence_no_error), pause_(window_, t.pause), quit_(window_, t.quit) {
     human_ = std::make_unique<Renderer>(window_.width(), window_.height(), scene_options(c, Mode::Human));
     sphere_ = std::make_unique<Renderer>(window_.width(), window_.height(), scene_options(c, Mode::Sphere));
-    if (c.timing_check != "off") check_display();
+    if (c.timing_check != TimingPolicy::Off) check_display();
   }
 
   bool simulated() const override { return false; }
@@ -78,7 +78,7 @@ class HumanResponder : public Responder {
     Answer quit;
     quit.quit = true;
     // Practice is announced when it starts, and its end when the first test trial comes.
-    const bool training = s.kind == "training";
+    const bool training = s.kind == core::TrialKind::Training;
     if (training != in_practice_ && (training || shown_practice_)) {
       if (!message(training ? t_.practice : t_.test, training ? "practice" : "test")) return quit;
     }
@@ -126,7 +126,7 @@ class HumanResponder : public Responder {
     });
     drawn_rate_ = t.drawn_rate;
     if (t.ok()) return;
-    if (c_.timing_check == "refuse") throw DisplayError(t.problem + " ([display] timing_check = \"warn\" runs anyway)");
+    if (c_.timing_check == TimingPolicy::Refuse) throw DisplayError(t.problem + " ([display] timing_check = \"warn\" runs anyway)");
     std::fprintf(stderr, "warning: %s\n", t.problem.c_str());
   }
 

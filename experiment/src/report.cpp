@@ -16,6 +16,7 @@
 #include "ballistic/core/atomic_file.h"
 #include "ballistic/core/normal.h"
 #include "ballistic/core/random.h"
+#include "ballistic/experiment/condition_data.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
@@ -42,8 +43,8 @@ struct Session {
 std::vector<Session> read_sessions(const fs::path& dir, const ReportOptions& o, std::vector<LeftOut>& left_out) {
   std::vector<Session> sessions;
   for (const logging::SessionCheck& check : check_sessions(dir)) {
-    if (check.ok() && check.manifest.state != "complete" && !o.include_incomplete) {
-      left_out.push_back({check.dir.string(), "the session is " + check.manifest.state + ", not complete (--include-incomplete uses it)", 0,
+    if (check.ok() && check.manifest.state != logging::SessionState::Complete && !o.include_incomplete) {
+      left_out.push_back({check.dir.string(), "the session is " + std::string(logging::session_state_name(check.manifest.state)) + ", not complete (--include-incomplete uses it)", 0,
                           static_cast<int>(check.log.trials.size())});
       continue;
     }
@@ -56,7 +57,7 @@ std::vector<Session> read_sessions(const fs::path& dir, const ReportOptions& o, 
     s.trials = check.log.trials;
     if (!check.ok()) {
       s.trials.insert(s.trials.end(), check.log.salvaged.begin(), check.log.salvaged.end());
-      const int counted = check.manifest.state == "running" ? 0 : check.manifest.trials;
+      const int counted = check.manifest.state == logging::SessionState::Running ? 0 : check.manifest.trials;
       const int dropped = std::max(static_cast<int>(check.log.bad_lines.size()), counted - static_cast<int>(s.trials.size()));
       left_out.push_back({check.dir.string(), check.problem, static_cast<int>(s.trials.size()), dropped});
     }
@@ -94,29 +95,12 @@ std::optional<double> paper_threshold(const Condition& k, double target) {
   return k.signed_value((target - l.intercept) / l.slope);
 }
 
-// A catch trial is a noise trial of the conditions drawn as it was (logs without the field drew
-// every catch trial as the character).
-bool same_noise(const logging::TrialRecord& t, const Condition& k) { return t.render.value_or("human") == render_name(k.render); }
-
-// The condition's test trials (and, in yes/no, the catch trials of its render mode at level 0)
-// that count.
-analysis::Data data_for(const Trials& trials, const Condition& k, bool yes_no) {
-  std::vector<double> level;
-  std::vector<int> resp;
-  for (const auto* r : trials) {
-    if (r->put_back) continue;
-    if (r->kind == "test" && r->condition == k.id) { level.push_back(r->level); resp.push_back(r->positive); }
-    if (yes_no && r->kind == "catch" && same_noise(*r, k)) { level.push_back(0.0); resp.push_back(r->positive); }
-  }
-  return analysis::Data::trials(level, resp);
-}
-
 // The catch trials that count for condition k (those of its render mode) and their "error" answers.
 struct NoiseTrials { int trials = 0, false_alarms = 0; };
 NoiseTrials noise_trials(const Trials& all, const Condition& k) {
   NoiseTrials n;
   for (const auto* t : all)
-    if (!t->put_back && t->kind == "catch" && same_noise(*t, k)) { ++n.trials; n.false_alarms += t->positive; }
+    if (is_noise_for(*t, k)) { ++n.trials; n.false_alarms += t->positive; }
   return n;
 }
 
@@ -125,7 +109,7 @@ NoiseTrials noise_trials(const Trials& all, const Condition& k) {
 void add_sensitivity_line(const Trials& all, const Condition& k, bool yes_no, const NoiseTrials& noise, ConditionSummary& c) {
   std::vector<std::pair<double, bool>> tests;
   for (const auto* t : all)
-    if (!t->put_back && t->kind == "test" && t->condition == k.id) tests.push_back({t->level, t->positive});
+    if (counts_for(*t, k)) tests.push_back({t->level, t->positive});
   std::sort(tests.begin(), tests.end());
   std::vector<double> e, dp;
   for (int bin = 0; bin < 3 && tests.size() >= 9; ++bin) {
@@ -149,9 +133,9 @@ void add_roc(const Trials& all, const Condition& k, ConditionSummary& c) {
   std::vector<const logging::TrialRecord*> tests;
   analysis::RatingData noise;
   for (const auto* t : all) {
-    if (t->put_back || t->rating < 0 || t->rating > 9) continue;
-    if (t->kind == "test" && t->condition == k.id) tests.push_back(t);
-    if (t->kind == "catch" && same_noise(*t, k)) {
+    if (t->rating < 0 || t->rating > 9) continue;
+    if (counts_for(*t, k)) tests.push_back(t);
+    if (is_noise_for(*t, k)) {
       noise.noise[t->rating] += 1;
       noise.noise_n += 1;
       noise.noise_yes += t->positive;
@@ -244,7 +228,7 @@ Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
 // The pooled fit of one condition with its bootstrap interval; its plot panel, if it fits.
 std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const analysis::Data& d, const Condition& k, const Fitting& f,
                                               const NoiseTrials& noise, ConditionSummary& c) {
-  for (const auto* t : all) c.n_trials += t->kind == "test" && t->condition == k.id && !t->put_back;
+  for (const auto* t : all) c.n_trials += counts_for(*t, k);
   analysis::FitResult fit;
   try {
     fit = analysis::fit_best(d, f.fit, f.families, &f.bootstrap.target);
@@ -252,7 +236,7 @@ std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const analysis:
     c.threshold = NAN;  // no model fits these data and reaches the target
     return std::nullopt;
   }
-  c.family = std::string(core::family_name(fit.family));
+  c.family = fit.family;
   const double level = analysis::threshold(fit, f.bootstrap.target);
   c.threshold = k.signed_value(level);
   c.threshold_ci = {NAN, NAN};
@@ -281,11 +265,11 @@ struct PersonData {
   int tests = 0;
 };
 
-std::vector<PersonData> per_participant(const StudyTrials& trials, const Condition& k, bool yes_no) {
+std::vector<PersonData> per_participant(const StudyTrials& trials, const Condition& k, core::Task task) {
   std::vector<PersonData> out;
   for (const auto& [person, mine] : trials.by_participant) {
-    PersonData p{person, data_for(mine, k, yes_no), 0};
-    for (const auto* t : mine) p.tests += t->kind == "test" && t->condition == k.id && !t->put_back;
+    PersonData p{person, fit_data(mine, k, task), 0};
+    for (const auto* t : mine) p.tests += counts_for(*t, k);
     out.push_back(std::move(p));
   }
   return out;
@@ -296,7 +280,7 @@ std::vector<PersonData> per_participant(const StudyTrials& trials, const Conditi
 // error and t interval.
 void add_participants(const std::vector<PersonData>& people, const Condition& k, const Fitting& f, ConditionSummary& c) {
   analysis::FitOptions fo = f.fit;
-  if (!c.family.empty()) fo.family = core::parse_family(c.family);
+  if (c.family) fo.family = *c.family;
   analysis::BootstrapOptions bo = f.bootstrap;
   bo.samples = std::max(20, bo.samples / 5);
   std::vector<double> finite;
@@ -347,7 +331,7 @@ void add_group_threshold(const std::vector<PersonData>& tested, const Condition&
   }
   try {
     const analysis::GroupThreshold g = analysis::group_threshold(people, options, families, f.bootstrap.target);
-    c.group_family = std::string(core::family_name(g.fit.shared.family));
+    c.group_family = g.fit.shared.family;
     c.group_threshold = k.signed_value(g.threshold);
     c.group_se = g.se;
     c.group_design_se = g.design_se;
@@ -384,7 +368,7 @@ ConditionSummary summarise(const StudyTrials& trials, const analysis::Data& pool
   c.error = std::string(stimulus::variety_name(k.variety));
   c.direction = k.variety == stimulus::ErrorVariety::Gravity ? (k.sign > 0 ? "decreased" : "increased")
                                                              : (k.sign > 0 ? "acceleration" : "deceleration");
-  c.render = k.render == Render::Sphere ? "sphere" : "human";
+  c.render = std::string(core::render_name(k.render));
   c.unit = k.unit();
   c.zero = k.signed_value(0.0);
   const NoiseTrials noise = noise_trials(trials.all, k);  // none in 2AFC
@@ -396,12 +380,11 @@ ConditionSummary summarise(const StudyTrials& trials, const analysis::Data& pool
     c.composite = ConditionSummary::Composite{h, v, analysis::composite_error(h, v)};
   }
   if (const auto p = paper_threshold(k, f.bootstrap.target.value)) { c.paper = *p; c.has_paper = true; }
-  const std::string observer = k.observer.empty() ? config.observer : k.observer;
-  if (observer == "paper" && c.has_paper) {  // Table 2's threshold, scaled as the simulation scales it
+  if (observer_of(config, k).kind == ObserverKind::Paper && c.has_paper) {  // Table 2's threshold, scaled as the simulation scales it
     c.planted = k.signed_value(planted_scale(config, k) * std::abs(c.paper - c.zero));
     c.has_planted = true;
   }
-  const std::vector<PersonData> people = per_participant(trials, k, f.yes_no);  // once, for both
+  const std::vector<PersonData> people = per_participant(trials, k, f.fit.task);  // once, for both
   add_participants(people, k, f, c);
   add_group_threshold(people, k, f, c);
   if (config.rating() && f.yes_no) add_roc(trials.all, k, c);
@@ -477,7 +460,7 @@ ComparisonSummary compare_pair(const analysis::Data& da, const analysis::Data& d
     co.seed = core::mix_seed(o.seed + 0xC0);
     co.threads = o.threads;
     analysis::FitOptions fo = f.fit;  // the first condition's model for both
-    if (!ca.family.empty()) fo.family = core::parse_family(ca.family);
+    if (ca.family) fo.family = *ca.family;
     const analysis::ComparisonResult r = analysis::compare_conditions(da, db, fo, co);
     s.p_lr = r.p_monte_carlo;
     s.p_lr_asymptotic = r.p_asymptotic;
@@ -553,7 +536,7 @@ json condition_json(const ConditionSummary& c) {
           {"threshold", number_or_null(c.threshold)},
           {"threshold_ci", json::array({number_or_null(c.threshold_ci[0]), number_or_null(c.threshold_ci[1])})},
           {"pooled", number_or_null(c.threshold)},
-          {"family", c.family},
+          {"family", model_name(c.family, "")},
           {"group_mean", number_or_null(c.group_mean)},
           {"group_sem", number_or_null(c.group_sem)},
           {"group_ci", {number_or_null(c.group_ci[0]), number_or_null(c.group_ci[1])}},
@@ -562,7 +545,7 @@ json condition_json(const ConditionSummary& c) {
           {"group_threshold_ci", {number_or_null(c.group_threshold_ci[0]), number_or_null(c.group_threshold_ci[1])}},
           {"group_se", number_or_null(c.group_se)},
           {"group_design_se", number_or_null(c.group_design_se)},
-          {"group_family", c.group_family},
+          {"group_family", model_name(c.group_family, "")},
           {"n_trials", c.n_trials},
           {"catch_trials", c.catch_trials},
           {"false_alarm_rate", number_or_null(c.false_alarm_rate)},
@@ -583,7 +566,7 @@ std::vector<analysis::Panel> track_panels(const Session& s, const std::vector<Co
   const std::vector<StaircaseSlot> slots = staircase_slots(s.config);
   std::vector<std::vector<staircase::Trial>> by_stair(slots.size());
   for (const auto& t : s.trials)
-    if (t.kind == "test" && t.staircase >= 0 && t.staircase < static_cast<int>(slots.size()) && !t.put_back)
+    if (t.kind == core::TrialKind::Test && t.staircase >= 0 && t.staircase < static_cast<int>(slots.size()) && !t.put_back)
       by_stair[t.staircase].push_back({t.level, t.positive});
   std::vector<analysis::Panel> panels;
   for (std::size_t stair = 0; stair < slots.size(); ++stair) {
@@ -631,7 +614,7 @@ std::string thresholds_table(const std::vector<ConditionSummary>& rows) {
     md += format("| %s | %s | %.3f %s | [%.3f, %.3f] | %.3f (%.3f) | %.3f | [%.3f, %.3f] | %.3f ± %.3f (%d) | %s; %s | %d | %s |\n",
                  c.id.c_str(), c.render.c_str(), c.group_threshold, c.unit.c_str(), c.group_threshold_ci[0], c.group_threshold_ci[1],
                  c.group_se, c.group_design_se, c.threshold, c.threshold_ci[0], c.threshold_ci[1], c.group_mean, c.group_sem, c.group_n,
-                 c.group_family.empty() ? "-" : c.group_family.c_str(), c.family.empty() ? "-" : c.family.c_str(), c.n_trials,
+                 model_name(c.group_family).c_str(), model_name(c.family).c_str(), c.n_trials,
                  paper.c_str());
   }
   return md;
@@ -727,7 +710,7 @@ std::vector<SessionSummary> session_summaries(const std::vector<Session>& sessio
 json sessions_json(const std::vector<SessionSummary>& sessions) {
   json out = json::array();
   for (const SessionSummary& s : sessions)
-    out.push_back({{"participant", s.participant}, {"session", s.session}, {"state", s.state}, {"response_scheme", s.response_scheme},
+    out.push_back({{"participant", s.participant}, {"session", s.session}, {"state", logging::session_state_name(s.state)}, {"response_scheme", s.response_scheme},
                    {"trials", s.counts.trials}, {"put_backs", s.counts.put_backs}, {"shown_late", s.counts.shown_late},
                    {"fast", s.counts.fast}, {"anticipated", s.counts.anticipated}, {"reshown", s.counts.reshown}});
   return out;
@@ -741,7 +724,7 @@ std::string sessions_table(const std::vector<SessionSummary>& sessions) {
                    "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SessionSummary& s : sessions) {
     const TrialCounts& n = s.counts;
-    md += "| " + s.participant + " | " + s.session + " | " + s.state + " | " + s.response_scheme + " | " + std::to_string(n.trials) +
+    md += "| " + s.participant + " | " + s.session + " | " + std::string(logging::session_state_name(s.state)) + " | " + s.response_scheme + " | " + std::to_string(n.trials) +
           " | " + std::to_string(n.put_backs) + " | " + std::to_string(n.shown_late) + " | " + std::to_string(n.fast) + " | " +
           std::to_string(n.anticipated) + " | " + std::to_string(n.reshown) + " |\n";
   }
@@ -764,7 +747,7 @@ void summarise_all(const StudyTrials& trials, const StudyConfig& config, const F
                    std::vector<analysis::Panel>& fit_panels, std::vector<analysis::Panel>& comparison_panels) {
   std::vector<analysis::Data> pooled;
   for (const Condition& k : config.conditions) {
-    pooled.push_back(data_for(trials.all, k, f.yes_no));
+    pooled.push_back(fit_data(trials.all, k, config.task));
     result.conditions.push_back(summarise(trials, pooled.back(), config, k, f, fit_panels));
   }
   for (const auto& [i, j] : comparison_pairs(config))

@@ -14,6 +14,7 @@
 #include "ballistic/core/constants.h"
 #include "ballistic/core/hash.h"
 #include "ballistic/core/random.h"
+#include "ballistic/experiment/condition_data.h"
 #include "ballistic/staircase/interleave.h"
 #include "ballistic/stimulus/bvh.h"
 #include "ballistic/stimulus/synthetic.h"
@@ -48,7 +49,7 @@ void repair(OpenSession& s, const logging::SessionCheck& check) {
   logging::truncate_log(log, check.log.valid_bytes);
   s.manifest.repairs.push_back(check.problem + " (forced resume: kept the first " + std::to_string(check.log.trials.size()) +
                                " records, the damaged log is " + kept.filename().string() + ")");
-  s.manifest.state = "running";
+  s.manifest.state = logging::SessionState::Running;
   s.warning = "repaired " + check.problem;
 }
 
@@ -62,7 +63,7 @@ void check_new_participant(const StudyConfig& c, const SessionOptions& o) {
   for (const fs::path& dir : existing) {
     std::string state = "no manifest";
     try {
-      state = logging::read_manifest(dir / "manifest.json").state;
+      state = logging::session_state_name(logging::read_manifest(dir / "manifest.json").state);
     } catch (const std::exception&) {
     }
     listed += (listed.empty() ? "" : ", ") + dir.filename().string() + " (" + state + ")";
@@ -103,7 +104,7 @@ void check_before_run(const StudyConfig& c, const SessionOptions& o) {
   if (!dir || !fs::exists(*dir / "manifest.json", ec)) return;  // nothing to resume yet: it starts
   const logging::SessionCheck check = logging::check_session(*dir);
   check_resumable(c, check, o.force);
-  if (check.manifest.state == "complete") {
+  if (check.manifest.state == logging::SessionState::Complete) {
     char next[32];
     std::snprintf(next, sizeof next, "session-%03zu", logging::sessions(o.out, c.name, o.participant).size() + 1);
     throw std::runtime_error(dir->string() + " is complete (" + std::to_string(check.manifest.trials) +
@@ -140,7 +141,7 @@ OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
   }
   s.logged = check.log.trials;
   s.last_crc = check.log.last_crc;
-  s.complete = s.manifest.state == "complete";
+  s.complete = s.manifest.state == logging::SessionState::Complete;
   return s;
 }
 
@@ -225,7 +226,7 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
   Plan p;
   Stimulus& s = p.stimulus;
   if (index < c.training_trials) {
-    s.kind = "training";
+    s.kind = core::TrialKind::Training;
     s.condition = &c.conditions[core::uniform_below(rng, c.conditions.size())];
     const bool error = core::uniform_unit(rng) < c.training_error_fraction;
     s.level = error ? s.condition->training_level() : 0.0;
@@ -233,11 +234,11 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
     if (schedule.finished()) return std::nullopt;
     const bool open = schedule.staircases_open();
     if (c.task == core::Task::YesNo && core::uniform_unit(rng) < c.catch_proportion) {
-      s.kind = "catch";
+      s.kind = core::TrialKind::Catch;
       s.render = catch_render(c, rng);
       p.put_backs = schedule.catch_put_backs;
     } else {
-      s.kind = "test";
+      s.kind = core::TrialKind::Test;
       p.from_queue = !schedule.queue.empty() && (!open || core::uniform_unit(rng) < 0.5);
       if (p.from_queue) {
         s.condition = &c.conditions[schedule.queue.front().condition];
@@ -259,7 +260,7 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
   s.spec.deseam = c.deseam;
   if (c.gravity_from_source && s.spec.variety == stimulus::ErrorVariety::Gravity)  // from this source's own gravity
     s.spec.gravity += sources.jumps[s.source].com_fit.gravity - core::kGravity;
-  if (c.task == core::Task::TwoInterval && s.kind != "catch") s.interval_with_error = core::uniform_unit(rng) < 0.5 ? 1 : 2;
+  if (c.task == core::Task::TwoInterval && s.kind != core::TrialKind::Catch) s.interval_with_error = core::uniform_unit(rng) < 0.5 ? 1 : 2;
   s.other_source = s.source;
   if (c.different_sources && sources.jumps.size() > 1)  // any source but this one
     s.other_source = static_cast<int>((s.source + 1 + core::uniform_below(rng, sources.jumps.size() - 1)) % sources.jumps.size());
@@ -269,8 +270,8 @@ std::optional<Plan> plan_trial(const StudyConfig& c, const Sources& sources, Sch
 // A logged trial replays only as the trial this config and seed plan at its place.
 void check_replay(const logging::TrialRecord& rec, const Plan& p, const Sources& sources, const fs::path& log, int index) {
   const Stimulus& s = p.stimulus;
-  if (rec.index != index || rec.kind != s.kind || rec.staircase != p.staircase || (s.kind == "test" && rec.level != s.level) ||
-      rec.source != sources.names[s.source] || (rec.render && *rec.render != render_name(s.render)) ||
+  if (rec.index != index || rec.kind != s.kind || rec.staircase != p.staircase || (s.kind == core::TrialKind::Test && rec.level != s.level) ||
+      rec.source != sources.names[s.source] || (rec.render && *rec.render != s.render) ||
       rec.other_source.value_or(sources.names[s.source]) != sources.names[s.other_source] ||
       std::abs(rec.error_gravity - (s.spec.variety == stimulus::ErrorVariety::Gravity ? s.spec.gravity : core::kGravity)) > 1e-9)
     throw std::runtime_error(log.string() + ":" + std::to_string(index + 1) + ": the log does not replay under this config and seed");
@@ -300,13 +301,13 @@ logging::TrialRecord make_record(const StudyConfig& c, const Sources& sources, c
   // max_put_backs times; then it counts, and its dropped_frames (or fast) flag it.
   const bool late = a.dropped_frames > 0 && c.repeat_dropped;
   const bool rejected = rec.fast.value_or(false) && c.reject_fast;
-  rec.put_back = (late || rejected) && s.kind != "training" && p.put_backs < c.max_put_backs;
+  rec.put_back = (late || rejected) && s.kind != core::TrialKind::Training && p.put_backs < c.max_put_backs;
   rec.response = a.response;
   rec.positive = a.positive;
   rec.rating = a.rating;
   rec.reaction_time = a.reaction_time;
   rec.dropped_frames = a.dropped_frames;
-  rec.render = render_name(s.render);
+  rec.render = s.render;
   if (a.anticipations) rec.anticipations = a.anticipations;
   rec.reshown = a.reshown;
   return rec;
@@ -319,15 +320,11 @@ void retire_converged(const StudyConfig& c, const std::vector<logging::TrialReco
   for (std::size_t k = 0; k < c.conditions.size(); ++k) {
     const Condition& cond = c.conditions[k];
     if (cond.stop_ci_width <= 0) continue;
-    std::vector<double> level;
-    std::vector<int> resp;
-    for (const auto& r : logged) {
-      if (r.put_back || r.index > upto) continue;
-      if (r.kind == "test" && r.condition == cond.id) { level.push_back(r.level); resp.push_back(r.positive); }
-      if (r.kind == "catch") { level.push_back(0.0); resp.push_back(r.positive); }
-    }
+    TrialRefs so_far;
+    for (const auto& r : logged)
+      if (r.index <= upto) so_far.push_back(&r);
     try {
-      const analysis::Data d = analysis::Data::trials(level, resp);
+      const analysis::Data d = fit_data(so_far, cond, c.task);
       analysis::FitOptions fo;
       fo.family = core::Family::SignalDetection;
       fo.task = c.task;
@@ -349,7 +346,7 @@ void retire_converged(const StudyConfig& c, const std::vector<logging::TrialReco
 // A catch trial's answer goes to every controller (QUEST+ learns the false-alarm rate from it).
 bool settle(const StudyConfig& c, Schedule& schedule, const Plan& p, const logging::TrialRecord& rec) {
   const Stimulus& s = p.stimulus;
-  if (s.kind == "catch") {
+  if (s.kind == core::TrialKind::Catch) {
     schedule.catch_put_backs = rec.put_back ? schedule.catch_put_backs + 1 : 0;
     // A catch trial is a noise trial of the conditions drawn as it was.
     if (schedule.interleaver && !rec.put_back)
@@ -429,7 +426,7 @@ void close_session(OpenSession& session, logging::TrialLog& log, SessionResult& 
   logging::Manifest& manifest = session.manifest;
   manifest.put_backs = result.put_backs;
   manifest.shown_late = result.shown_late;
-  manifest.state = result.aborted ? "aborted" : "complete";
+  manifest.state = result.aborted ? logging::SessionState::Aborted : logging::SessionState::Complete;
   manifest.ended = logging::utc_now();
   manifest.trials = result.trials;
   manifest.log_crc = logging::crc_hex(log.last_crc());
@@ -465,7 +462,7 @@ TrialCounts count_trials(const std::vector<logging::TrialRecord>& log) {
   n.trials = static_cast<int>(log.size());
   for (const logging::TrialRecord& r : log) {
     n.put_backs += r.put_back;
-    n.shown_late += !r.put_back && r.dropped_frames > 0 && r.kind != "training";
+    n.shown_late += !r.put_back && r.dropped_frames > 0 && r.kind != core::TrialKind::Training;
     n.fast += r.fast.value_or(false);
     n.anticipated += r.anticipations && !r.anticipations->empty();
     n.reshown += r.reshown.value_or(0) > 0;
@@ -523,7 +520,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   const std::uint64_t stream = manifest.participant_stream.value_or(static_cast<std::uint64_t>(o.participant_index));
   manifest.participant_stream = stream;
   manifest.response_scheme = response_scheme_name(c.response);
-  manifest.state = "running";
+  manifest.state = logging::SessionState::Running;
   logging::write_manifest(session.dir / "manifest.json", manifest);
   // People's answers are fsync'd one by one; a simulation's log once, at the end (README).
   logging::TrialLog log(session.dir / "trials.jsonl", session.last_crc,
@@ -558,7 +555,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
       logged.push_back(std::move(*rec));
       if (o.on_trial) o.on_trial(index);
     }
-    if (plan->stimulus.kind == "training" || !settle(c, schedule, *plan, logged[index])) continue;
+    if (plan->stimulus.kind == core::TrialKind::Training || !settle(c, schedule, *plan, logged[index])) continue;
     if (++test_trials % c.block_trials != 0) continue;
     const int block = test_trials / c.block_trials;
     retire_converged(c, logged, schedule, block, index);

@@ -24,8 +24,8 @@ class ModelResponder : public Responder {
     const double v = std::clamp(core::uniform_unit(rng), 1e-12, 1 - 1e-12);
     const double criterion = c.criterion + c.criterion_spread * core::normal_quantile(v);  // and criterion
     for (const Condition& k : c.conditions) {
-      const std::string spec = k.observer.empty() ? c.observer : k.observer;
-      if (spec == "paper") {
+      const SimulatedObserver& observer = observer_of(c, k);
+      if (observer.kind == ObserverKind::Paper) {
         // composite: the horizontal line, the more visible part
         const core::PaperCondition pc = k.paper_condition().value_or(core::PaperCondition::HorizontalAcceleration);
         staircase::SignalDetection sd = staircase::paper_observer(pc, c.task, c.observer_spread, z);
@@ -34,7 +34,7 @@ class ModelResponder : public Responder {
         if (c.rating()) for (int i = 0; i < 9; ++i) sd.rating_criteria.push_back(criterion - 2.0 + 0.5 * i);
         observers_.emplace_back(sd);
       } else {
-        observers_.push_back(staircase::parse_observer(spec));
+        observers_.push_back(staircase::parse_observer(observer.spec));
       }
     }
     conditions_ = &c.conditions;
@@ -49,7 +49,7 @@ class ModelResponder : public Responder {
       while (k + 1 < conditions_->size() && (*conditions_)[k].render != s.render) ++k;
     const Observer& o = observers_[k];
     // The models see the level, a magnitude: |E| in m/s, or |G' - core::kGravity| in m/s^2 for gravity.
-    const double level = s.kind == "catch" ? 0.0 : s.level;
+    const double level = s.kind == core::TrialKind::Catch ? 0.0 : s.level;
     const staircase::Response r = o.respond(level, rng);
     Answer a;
     a.positive = r.positive;
@@ -102,7 +102,7 @@ class MetricResponder : public Responder {
 }  // namespace
 
 std::unique_ptr<Responder> make_simulated_responder(const StudyConfig& c, int participant) {
-  if (c.observer == "metric") return std::make_unique<MetricResponder>(c);
+  if (c.observer.kind == ObserverKind::Metric) return std::make_unique<MetricResponder>(c);
   return std::make_unique<ModelResponder>(c, participant);
 }
 

@@ -14,6 +14,7 @@
 #include "ballistic/experiment/report.h"
 #include "ballistic/experiment/session.h"
 #include "drawing.h"
+#include "formatting.h"
 
 namespace ballistic::experiment {
 namespace {
@@ -152,7 +153,7 @@ void add_report_command(CLI::App& app) {
     for (const auto& c : rows) {
       char paper[32] = "-";
       if (c.has_paper) std::snprintf(paper, sizeof paper, "%.3f", c.paper);
-      const std::string model = (c.group_family.empty() ? "-" : c.group_family) + "; " + (c.family.empty() ? "-" : c.family);
+      const std::string model = model_name(c.group_family) + "; " + model_name(c.family);
       std::printf("%-14s %-7s %9.3f %-6s [%9.3f, %9.3f] %9.3f %9.3f %-6s [%9.3f, %9.3f] %-16s %7d %9s\n", c.id.c_str(), c.render.c_str(),
                   c.group_threshold, c.unit.c_str(), c.group_threshold_ci[0], c.group_threshold_ci[1], c.group_se, c.threshold,
                   c.unit.c_str(), c.threshold_ci[0], c.threshold_ci[1], model.c_str(), c.n_trials, paper);
@@ -163,7 +164,7 @@ void add_report_command(CLI::App& app) {
     std::printf("\n%-12s %-12s %-9s %7s %9s %5s %5s %12s %8s\n", "participant", "session", "state", "trials", "put back", "late", "fast",
                 "anticipated", "reshown");
     for (const SessionSummary& s : report.sessions)
-      std::printf("%-12s %-12s %-9s %7d %9d %5d %5d %12d %8d\n", s.participant.c_str(), s.session.c_str(), s.state.c_str(), s.counts.trials,
+      std::printf("%-12s %-12s %-9s %7d %9d %5d %5d %12d %8d\n", s.participant.c_str(), s.session.c_str(), std::string(logging::session_state_name(s.state)).c_str(), s.counts.trials,
                   s.counts.put_backs, s.counts.shown_late, s.counts.fast, s.counts.anticipated, s.counts.reshown);
     for (const LeftOut& l : report.left_out)
       std::fprintf(stderr, "warning: %s: used %d records, left out %d (%s)\n", l.session.c_str(), l.used, l.dropped, l.problem.c_str());
@@ -184,7 +185,7 @@ void add_verify_command(CLI::App& app) {
       const int n = static_cast<int>(c.log.trials.size());
       trials += n;
       if (c.ok()) {
-        std::printf("ok       %s: %d trials, %s%s\n", c.dir.string().c_str(), n, c.manifest.state.c_str(),
+        std::printf("ok       %s: %d trials, %s%s\n", c.dir.string().c_str(), n, std::string(logging::session_state_name(c.manifest.state)).c_str(),
                     c.manifest.repairs.empty() ? "" : " (resumed past a damaged log)");
       } else {
         ++damaged;

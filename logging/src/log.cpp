@@ -24,6 +24,7 @@
 
 #include "ballistic/core/atomic_file.h"
 #include "ballistic/core/hash.h"
+#include "ballistic/core/names.h"
 
 namespace ballistic::logging {
 
@@ -101,7 +102,19 @@ std::string csv_field(const std::string& s) {
   return out + '"';
 }
 
+constexpr core::NameTable<SessionState, 3> kStateNames{
+    {{SessionState::Running, "running"}, {SessionState::Complete, "complete"}, {SessionState::Aborted, "aborted"}}};
+
+// The enums of records as their names.
+std::string name_of(core::TrialKind k) { return std::string(core::trial_kind_name(k)); }
+std::string name_of(core::Render r) { return std::string(core::render_name(r)); }
+std::string name_of(SessionState s) { return std::string(core::name_of(kStateNames, s)); }
+template <class T>
+concept Named = requires(T v) { name_of(v); };
+
 std::string csv_value(const std::string& s) { return csv_field(s); }
+template <Named E>
+std::string csv_value(E e) { return name_of(e); }
 std::string csv_value(bool b) { return b ? "1" : "0"; }
 std::string csv_value(int i) { return std::to_string(i); }
 std::string csv_value(double d) {
@@ -121,19 +134,30 @@ std::string csv_value(const std::optional<T>& v) {
   return v ? csv_value(*v) : std::string();
 }
 
+template <class T>
+constexpr bool is_optional = false;
+template <class T>
+constexpr bool is_optional<std::optional<T>> = true;
+
+// A field into a JSON object (an enum by its name); an empty optional is left out.
+template <class T>
+void put(json& j, const char* key, const T& field) {
+  if constexpr (is_optional<T>) {
+    if (field) put(j, key, *field);
+  } else if constexpr (Named<T>) {
+    j[key] = name_of(field);
+  } else {
+    j[key] = field;
+  }
+}
+
 }  // namespace
 
 void to_json(json& j, const KeyEvent& k) { j = json{{"key", k.key}, {"time", k.time}}; }
 
 std::string to_json_line(const TrialRecord& r) {
   json j = json::object();
-  for_each_field(r, [&](const char* key, const auto& field) {
-    if constexpr (requires { field.has_value(); }) {  // an unset optional is left out
-      if (field) j[key] = *field;
-    } else {
-      j[key] = field;
-    }
-  });
+  for_each_field(r, [&](const char* key, const auto& field) { put(j, key, field); });
   return j.dump();
 }
 
@@ -184,6 +208,22 @@ bool read_value(const json& v, std::vector<std::string>& out) {
   return true;
 }
 
+// An enum from its name: false for any other string.
+template <class E, class Parse>
+bool read_name(const json& v, E& out, Parse parse) {
+  std::string name;
+  if (!read_value(v, name)) return false;
+  try {
+    out = parse(name);
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+  return true;
+}
+bool read_value(const json& v, core::TrialKind& out) { return read_name(v, out, core::parse_trial_kind); }
+bool read_value(const json& v, core::Render& out) { return read_name(v, out, core::parse_render); }
+bool read_value(const json& v, SessionState& out) { return read_name(v, out, parse_session_state); }
+
 bool read_value(const json& v, std::vector<KeyEvent>& out) {
   if (!v.is_array()) return false;
   out.clear();
@@ -196,20 +236,6 @@ bool read_value(const json& v, std::vector<KeyEvent>& out) {
   return true;
 }
 
-template <class T>
-constexpr bool is_optional = false;
-template <class T>
-constexpr bool is_optional<std::optional<T>> = true;
-
-// A field into a JSON object; an empty optional is left out.
-template <class T>
-void put(json& j, const char* key, const T& field) {
-  if constexpr (is_optional<T>) {
-    if (field) j[key] = *field;
-  } else {
-    j[key] = field;
-  }
-}
 
 // Every field of `schema`'s visitor from object `j`; throws std::invalid_argument naming the
 // first that is missing or of the wrong type or range.
@@ -378,6 +404,9 @@ void truncate_log(const std::filesystem::path& path, std::size_t valid_bytes) {
     throw std::runtime_error(path.string() + ": cannot be repaired (" + std::strerror(errno) + ")");
 }
 
+std::string_view session_state_name(SessionState s) { return core::name_of(kStateNames, s); }
+SessionState parse_session_state(std::string_view s) { return core::parse_name(kStateNames, s, "session state"); }
+
 std::string config_hash(std::string_view config_text) { return core::hex64(core::fnv1a64(config_text)); }
 
 bool config_hash_matches(std::string_view hash, std::string_view config_text) {
@@ -432,11 +461,11 @@ SessionCheck check_session(const std::filesystem::path& dir) {
     c.problem = c.log.damage;
     return c;
   }
-  if (c.manifest.state == "running") return c;  // still being written, or killed: resume carries on
+  if (c.manifest.state == SessionState::Running) return c;  // still being written, or killed: resume carries on
   const int n = static_cast<int>(c.log.trials.size());
   if (c.log.torn || c.manifest.trials != n)
     c.problem = log.string() + ":" + std::to_string(n + 1) + ": the manifest counts " + std::to_string(c.manifest.trials) +
-                " trials of this " + c.manifest.state + " session, the log holds " + std::to_string(n) + " that verify" +
+                " trials of this " + name_of(c.manifest.state) + " session, the log holds " + std::to_string(n) + " that verify" +
                 (c.log.torn ? " and a torn line" : "");
   else if (c.manifest.log_crc != crc_hex(c.log.last_crc))
     c.problem = log.string() + ":" + std::to_string(n) + ": the last checksum is " + crc_hex(c.log.last_crc) + ", the manifest says " +

@@ -54,7 +54,7 @@ std::vector<std::string> sequence(const StudyConfig& c, const Sources& sources, 
   EXPECT_TRUE(r.complete);
   std::vector<std::string> seen;
   for (const auto& t : logging::read_log(r.dir / "trials.jsonl").trials)
-    seen.push_back(t.kind + " " + t.condition + " " + t.source + " " + std::to_string(t.level));
+    seen.push_back(std::string(ballistic::core::trial_kind_name(t.kind)) + " " + t.condition + " " + t.source + " " + std::to_string(t.level));
   return seen;
 }
 
@@ -112,11 +112,11 @@ TEST(Session, LateFramesPutATrialBackAtMostTwiceThenItCountsFlagged) {
   int put_back = 0, late = 0, counted_tests = 0;
   std::map<int, std::vector<const logging::TrialRecord*>> by_staircase;
   for (const auto& t : log) {
-    if (t.kind == "training") continue;
+    if (t.kind == ballistic::core::TrialKind::Training) continue;
     EXPECT_GT(t.dropped_frames, 0);
     put_back += t.put_back;
     late += !t.put_back;
-    if (t.kind == "test") {
+    if (t.kind == ballistic::core::TrialKind::Test) {
       by_staircase[t.staircase].push_back(&t);
       counted_tests += !t.put_back;
     }
@@ -137,7 +137,7 @@ TEST(Session, LateFramesPutATrialBackAtMostTwiceThenItCountsFlagged) {
   ASSERT_TRUE(m.put_backs && m.shown_late);
   EXPECT_EQ(*m.put_backs, put_back);
   EXPECT_EQ(*m.shown_late, late);
-  EXPECT_EQ(m.state, "complete");
+  EXPECT_EQ(m.state, ballistic::logging::SessionState::Complete);
   fs::remove_all(dir);
 }
 

@@ -29,7 +29,7 @@ TrialRecord sample_record() {
   r.error_vertical = 0;
   r.error_gravity = -9.8;
   r.source = "clips/jump \"best\", take 2.bvh";
-  r.kind = "test";
+  r.kind = ballistic::core::TrialKind::Catch;
   r.interval_with_error = 0;
   r.put_back = true;
   r.response = "no error";
@@ -39,7 +39,7 @@ TrialRecord sample_record() {
   r.dropped_frames = 1;
   r.started = 12.5;
   r.ended = 15.25;
-  r.render = "sphere";
+  r.render = ballistic::core::Render::Sphere;
   r.anticipations = std::vector<KeyEvent>{{"X", 0.25}, {"KP_3", 1.5}};
   r.fast = true;
   r.reshown = 1;
@@ -123,12 +123,45 @@ TEST(TrialsCsv, PythonsCsvModuleReadsBackTheSameFields) {
   EXPECT_EQ(rows[1]["source"], "");
   EXPECT_EQ(row["render"], "sphere");
   EXPECT_EQ(rows[1]["render"], "");  // not recorded
+  EXPECT_EQ(row["kind"], "catch");
+  EXPECT_EQ(rows[1]["kind"], "test");
   // A line from before the field reads with it unset; one written without it leaves it out.
   const std::string line = to_json_line(TrialRecord{});
   EXPECT_EQ(line.find("render"), std::string::npos);
   EXPECT_FALSE(from_json_line(line).render.has_value());
-  EXPECT_EQ(from_json_line(to_json_line(r)).render, std::optional<std::string>("sphere"));
+  EXPECT_EQ(from_json_line(to_json_line(r)).render, std::optional(ballistic::core::Render::Sphere));
   fs::remove_all(dir);
+}
+
+// A record's kind and render mode, and a manifest's state, are written by name and read back
+// only from their names: any other string is refused, naming the field.
+TEST(TrialRecord, KindsRenderModesAndStatesAreNamed) {
+  TrialRecord r = sample_record();
+  r.kind = ballistic::core::TrialKind::Training;
+  const std::string line = to_json_line(r);
+  EXPECT_NE(line.find("\"kind\":\"training\""), std::string::npos) << line;
+  EXPECT_NE(line.find("\"render\":\"sphere\""), std::string::npos) << line;
+  EXPECT_EQ(from_json_line(line).kind, ballistic::core::TrialKind::Training);
+  for (const auto& [field, bad] : {std::pair{"kind", "Test"}, {"kind", "practice"}, {"render", "cube"}}) {
+    nlohmann::json j = nlohmann::json::parse(line);
+    j[field] = bad;
+    try {
+      from_json_line(j.dump());
+      ADD_FAILURE() << field << " = " << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("'") + field + "'"), std::string::npos) << e.what();
+    }
+  }
+  Manifest m;
+  m.state = SessionState::Aborted;
+  const fs::path path = fs::temp_directory_path() / ("ballistic-state-" + std::to_string(::getpid()) + ".json");
+  write_manifest(path, m);
+  EXPECT_EQ(read_manifest(path).state, SessionState::Aborted);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(path));
+  EXPECT_EQ(j["state"], "aborted");
+  j["state"] = "finished";
+  EXPECT_THROW(parse_manifest(j.dump()), std::invalid_argument);
+  fs::remove(path);
 }
 
 // A simulation's log (fsync'd once, at close) still writes each record at once: a program that
@@ -210,7 +243,7 @@ TEST(Manifest, TheConfigHashIsStandardFnv1aAndOldManifestsStillVerify) {
   m.participant = "p";
   m.session = "session-001";
   m.config = text;
-  m.state = "complete";
+  m.state = SessionState::Complete;
   m.trials = 1;
   m.log_crc = crc_hex(crc);
   for (const char* hash : {"b379e85fc7c5172c", "e42c565a4f0091ea"}) {

@@ -1,7 +1,8 @@
 // ballistic::core: what every module shares and no module owns. The psychometric families and
-// tasks with their one formula, the normal distribution, portable random draws and seed
-// derivation, physical constants and the paper's defaults, the paper's Table 1 conditions,
-// enum name tables, the FNV-1a hash, and atomic file writes. It depends on the standard library alone.
+// tasks with their one formula, the trial vocabulary (kinds, render modes), the normal
+// distribution, portable random draws and seed derivation, physical constants and the paper's
+// defaults, the paper's Table 1 conditions, enum name tables, the FNV-1a hash, and atomic file
+// writes. It depends on the standard library alone.
 //
 // The namespace scheme, the same in every module: module M's public names live in
 // ballistic::M and its headers in ballistic/M/, its umbrella header is ballistic/M.h (this
@@ -18,3 +19,4 @@
 #include "ballistic/core/paper.h"
 #include "ballistic/core/psychometric.h"
 #include "ballistic/core/random.h"
+#include "ballistic/core/trial.h"

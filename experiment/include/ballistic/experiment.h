@@ -6,6 +6,7 @@
 #pragma once
 
 #include "ballistic/experiment/commands.h"
+#include "ballistic/experiment/condition_data.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/design_check.h"
 #include "ballistic/experiment/participant_texts.h"

@@ -15,6 +15,7 @@
 #include "ballistic/core/constants.h"
 #include "ballistic/core/paper.h"
 #include "ballistic/core/psychometric.h"
+#include "ballistic/core/trial.h"
 #include "ballistic/staircase/interleave.h"
 #include "ballistic/staircase/quest_plus.h"
 #include "ballistic/staircase/staircase.h"
@@ -27,7 +28,7 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class Render { Human, Sphere };
+using core::Render;
 
 // How a participant answers ([task] response):
 //   YesNo            E or N.
@@ -38,7 +39,20 @@ enum class Render { Human, Sphere };
 //   TwoInterval      1 or 2 (the 2AFC task's only scheme).
 enum class ResponseScheme { YesNo, Rating, YesNoConfidence, TwoInterval };
 const char* response_scheme_name(ResponseScheme s);
-inline const char* render_name(Render r) { return r == Render::Sphere ? "sphere" : "human"; }
+
+// Who answers for a simulated participant ([simulation] observer, or a condition's observer):
+// the paper's observer (Table 1's lines, as planted), the metric observer (judges the generated
+// motion by the paper's section 5; for a whole study only), or an observer spec as
+// `staircase-sim --observer` takes it.
+enum class ObserverKind { Paper, Metric, Spec };
+struct SimulatedObserver {
+  ObserverKind kind = ObserverKind::Paper;
+  std::string spec;  // kind Spec: the spec, checked at load
+};
+
+// Before a person's first trial the display is checked (display::check_timing): Warn says on
+// stderr when it cannot present the content rate, Refuse stops there, Off skips the check.
+enum class TimingPolicy { Warn, Refuse, Off };
 
 struct Condition {
   std::string id;
@@ -58,7 +72,7 @@ struct Condition {
   bool two_staircases = false;  // one starting high (start) and one low (low_start)
   double low_start = 0;
   double stop_ci_width = 0;     // > 0: stop once the running fit's interval is this narrow
-  std::string observer;         // simulation: this condition's observer spec ("" = the study's)
+  std::optional<SimulatedObserver> observer;  // simulation: this condition's observer (none: the study's)
   double threshold_scale = 1.0; // simulation: the paper observer's thresholds here are this many times Table 2's
   std::vector<double> fixed_levels;  // method of constant stimuli instead of a staircase
   int repeats = 0;                   // with fixed_levels: trials per level
@@ -125,9 +139,7 @@ struct StudyConfig {
   bool fullscreen = false;
   int monitor = 0;
   double content_rate = 30.0;
-  // Before a person's first trial the display is checked (display::check_timing): "warn" says
-  // on stderr when it cannot present content_rate, "refuse" stops there, "off" skips it.
-  std::string timing_check = "warn";
+  TimingPolicy timing_check = TimingPolicy::Warn;  // "warn", "refuse" or "off"
   double sphere_radius = 0.12;
   int blur_samples = 2;         // slices of the 1/40 s exposure sharing the samples: 1 (no blur), 2 or 4
   int msaa = 4;                 // anti-aliasing samples per pixel: 0 (none), 1, 2, 4, 8 or 16
@@ -136,7 +148,7 @@ struct StudyConfig {
   // screen (see participant_texts.h for the names).
   std::map<std::string, std::vector<std::string>> instructions;
   // simulation
-  std::string observer = "paper";  // paper | metric | an observer spec (see staircase-sim)
+  SimulatedObserver observer;      // "paper" (default), "metric" or an observer spec (see staircase-sim)
   double observer_spread = 0.15;   // between participants (paper observer)
   double criterion = 0.5;          // yes/no criterion of simulated observers ...
   double criterion_spread = 0.0;   // ... each participant's drawn around it with this standard deviation
@@ -153,6 +165,9 @@ struct StudyConfig {
     double min_coverage = 0;     // share of 95 % intervals holding the planted threshold
   } check;
 };
+
+// Condition k's simulated observer: its own, or the study's.
+inline const SimulatedObserver& observer_of(const StudyConfig& c, const Condition& k) { return k.observer ? *k.observer : c.observer; }
 
 // The factor on condition k's planted thresholds in simulation: its threshold_scale, times
 // sphere_threshold_scale when it is drawn as a sphere.

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ballistic/core/constants.h"
+#include "ballistic/core/psychometric.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
 
@@ -57,7 +58,7 @@ struct ConditionSummary {
   // The model: the family of highest likelihood on the pooled data among the power-law SDT
   // ("sdt"), the SDT line with an intercept ("sdt-linear", Table 1's form) and Weibull, of those
   // that reach the target; the per-participant fits use it too.
-  std::string family;
+  std::optional<core::Family> family;  // none: no model fits and reaches the target
   // The paper's way: each participant's threshold with its bootstrap interval, then the group
   // mean of the finite ones with its standard error and 95 % t interval (NaN for fewer than 2).
   struct Participant {
@@ -77,7 +78,7 @@ struct ConditionSummary {
   // paper's line without lapses; 2AFC chooses among the pooled fit's families.
   double group_threshold = NAN, group_se = NAN, group_design_se = NAN;
   std::array<double, 2> group_threshold_ci{NAN, NAN};
-  std::string group_family;
+  std::optional<core::Family> group_family;
   // Composite conditions: the threshold's horizontal and vertical parts (m/s) and the metric's
   // eq. 8 for them (1 would put the threshold on the metric's boundary).
   struct Composite { double horizontal = 0, vertical = 0, eq8 = 0; };
@@ -119,7 +120,9 @@ std::vector<logging::SessionCheck> check_sessions(const std::filesystem::path& d
 // How one session used went: its trials, put-backs, late, fast and anticipated answers, and
 // stimuli shown again after a pause (the last three for people's sessions).
 struct SessionSummary {
-  std::string participant, session, state, response_scheme;
+  std::string participant, session;
+  logging::SessionState state = logging::SessionState::Running;
+  std::string response_scheme;
   TrialCounts counts;
 };
 

@@ -34,7 +34,7 @@ struct Stimulus {
   stimulus::ErrorSpec spec;
   int source = 0;
   int other_source = 0;                  // 2AFC: the source of the interval without the error (config.different_sources)
-  std::string kind;                      // test, catch, training
+  core::TrialKind kind = core::TrialKind::Test;
   int interval_with_error = 0;           // 2AFC: 1 or 2
   // How it is drawn: its condition's mode; a catch trial, one of the modes the conditions use
   // (drawn at random when they use both), so each mode has its own noise trials.

@@ -17,6 +17,8 @@
 #include <string_view>
 #include <vector>
 
+#include "ballistic/core/trial.h"
+
 namespace ballistic::logging {
 
 // A key pressed while a stimulus was on the screen (an anticipation): its name ("E", "KP_3",
@@ -39,7 +41,7 @@ struct TrialRecord {
   std::string error;         // none, horizontal, vertical, gravity, composite
   double error_horizontal = 0, error_vertical = 0, error_gravity = 0;
   std::string source;        // source motion name
-  std::string kind = "test"; // test, catch, training
+  core::TrialKind kind = core::TrialKind::Test;  // "test", "catch", "training" in the JSON
   int interval_with_error = 0;  // 2AFC: 1 or 2; 0 for yes/no
   bool put_back = false;     // not used by any staircase (e.g. dropped frames): shown again later
   std::string response;      // the key meaning: "error", "no error", "1", "2"
@@ -50,7 +52,7 @@ struct TrialRecord {
   double started = 0, ended = 0;  // s since the session began
   // How the motion was drawn: "human" or "sphere". Unset in logs written before it was recorded,
   // whose every trial was drawn as its condition says (catch trials as the character).
-  std::optional<std::string> render;
+  std::optional<core::Render> render;
   // A person's trials (unset in simulated ones and in older logs): the keys pressed
   // during the stimulus, whether the answer came faster than the study's min_rt, and how many
   // times the stimulus was shown again after a pause before it was answered.
@@ -122,6 +124,12 @@ RecoveredLog read_log(const std::filesystem::path& path);
 // Cuts the file back to its valid records (after read_log found a torn tail or damage).
 void truncate_log(const std::filesystem::path& path, std::size_t valid_bytes);
 
+// A session as its manifest says: still being written (or killed), finished, or stopped by the
+// participant.
+enum class SessionState { Running, Complete, Aborted };
+std::string_view session_state_name(SessionState s);   // "running", "complete", "aborted"
+SessionState parse_session_state(std::string_view s);  // throws std::invalid_argument
+
 struct Manifest {
   std::string study, participant, session;
   std::string config;          // the config file's text
@@ -131,7 +139,7 @@ struct Manifest {
   std::string mode;            // "simulate" or "run"
   std::string display;         // e.g. "1280x720 @ 60 Hz", or "none"
   std::string started, ended;  // ISO 8601, UTC
-  std::string state = "running";  // running, complete, aborted
+  SessionState state = SessionState::Running;
   int trials = 0;                 // complete or aborted: the log's records
   std::string log_crc;            // complete or aborted: the log's last checksum (crc_hex)
   std::vector<std::string> repairs;  // what a forced resume cut from a damaged log, and why
