@@ -20,6 +20,7 @@ ballistic_add_module(experiment
     src/design_check.cpp
     src/condition_data.cpp
     src/config.cpp
+    src/engine.cpp
     src/participant_texts.cpp
     src/session.cpp
     src/simulated.cpp

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -13,6 +14,8 @@
 #include <gtest/gtest.h>
 
 #include "ballistic/experiment/config.h"
+#include "ballistic/experiment/engine.h"
+#include "ballistic/experiment/report.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
 #include "ballistic/stimulus/flight.h"
@@ -295,6 +298,124 @@ TEST(Session, TwoIntervalTrialsCanShowDifferentSources) {
   for (const auto& t : log) {
     ASSERT_TRUE(t.other_source) << t.index;
     EXPECT_NE(*t.other_source, t.source) << t.index;
+  }
+  fs::remove_all(dir);
+}
+
+namespace {
+
+fs::path example(const char* name) { return fs::path(BALLISTIC_SOURCE_DIR) / "examples" / name; }
+
+// A whole session driven through the engine alone, as a simulated participant: each planned
+// trial's stimulus made here, answered by the study's simulated observer, on the nominal clock
+// of simulated sessions. No display, no files.
+std::vector<logging::TrialRecord> drive_engine(SessionEngine& engine, const StudyConfig& c, const Sources& sources, int participant) {
+  const std::unique_ptr<Responder> responder = make_simulated_responder(c, participant);
+  stimulus::Motion modified;
+  stimulus::StimulusWorkspace workspace;
+  int blocks = 0;
+  while (const PlannedTrial* t = engine.next()) {
+    Stimulus s;
+    static_cast<PlannedTrial&>(s) = *t;
+    stimulus::apply_error(sources.jumps[s.source], s.spec, modified, workspace);
+    s.modified = &modified;
+    s.unchanged = &sources.jumps[s.other_source].motion;
+    const Answer a = responder->respond(s, engine.rng());
+    const Step step = engine.answer(a, {t->index * 3.0, t->index * 3.0 + 2.5, std::nullopt});
+    EXPECT_EQ(step.record.index, static_cast<int>(engine.records().size()) - 1);
+    blocks += step.block_ended > 0;
+  }
+  EXPECT_TRUE(engine.done());
+  EXPECT_GT(blocks, 0);
+  EXPECT_THROW(engine.answer(Answer{}, {}), std::logic_error);
+  return engine.records();
+}
+
+// The log `simulate` writes for participant `participant` (as its sim-NNN) of the study.
+std::vector<logging::TrialRecord> simulated_log(const StudyConfig& c, const Sources& sources, const fs::path& out, int participant,
+                                                const std::string& id) {
+  const std::unique_ptr<Responder> responder = make_simulated_responder(c, participant);
+  SessionOptions o;
+  o.out = out;
+  o.participant = id;
+  o.participant_index = participant;
+  const SessionResult r = run_session(c, sources, *responder, o);
+  EXPECT_TRUE(r.complete);
+  return logging::read_log(r.dir / "trials.jsonl").trials;
+}
+
+}  // namespace
+
+// The engine alone, driven through a whole yes/no session (two render modes, training, catch
+// trials) and a whole 2AFC one, plans and records exactly the trials `simulate` logs for the
+// same seed and participant; replaying those records through a new engine ends it where the
+// session ended, and a record changed in its level or source does not replay.
+TEST(Engine, DrivenDirectlyItGivesTheTrialsOfSimulate) {
+  const fs::path dir = fs::temp_directory_path() / ("ballistic-engine-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  for (const char* name : {"human-vs-sphere-yesno.toml", "human-vs-sphere.toml"}) {
+    SCOPED_TRACE(name);
+    const StudyConfig c = load_config(example(name));
+    const Sources sources = load_sources(c);
+    const int participant = 2;
+    SessionEngine engine(c, sources, participant_stream("sim-003"));
+    const std::vector<logging::TrialRecord> driven = drive_engine(engine, c, sources, participant);
+    const std::vector<logging::TrialRecord> logged = simulated_log(c, sources, dir / name, participant, "sim-003");
+    ASSERT_GT(driven.size(), 100u);
+    ASSERT_EQ(driven.size(), logged.size());
+    int catches = 0, two_interval = 0;
+    for (std::size_t i = 0; i < driven.size(); ++i) {
+      EXPECT_EQ(logging::to_json_line(driven[i]), logging::to_json_line(logged[i])) << "trial " << i;
+      catches += driven[i].kind == core::TrialKind::Catch;
+      two_interval += driven[i].interval_with_error > 0;
+    }
+    EXPECT_EQ(catches > 0, c.task == core::Task::YesNo);
+    EXPECT_EQ(two_interval > 0, c.task == core::Task::TwoInterval);
+
+    SessionEngine again(c, sources, participant_stream("sim-003"));
+    for (const logging::TrialRecord& r : logged) again.replay(r);
+    EXPECT_TRUE(again.done());
+    EXPECT_EQ(again.records().size(), logged.size());
+    std::size_t test = 0;
+    while (logged[test].kind != core::TrialKind::Test) ++test;
+    for (int change = 0; change < 2; ++change) {
+      SessionEngine replayed(c, sources, participant_stream("sim-003"));
+      for (std::size_t i = 0; i < test; ++i) replayed.replay(logged[i]);
+      logging::TrialRecord bad = logged[test];
+      if (change == 0) bad.level += 0.01;
+      else bad.source = bad.source == sources.names[0] ? sources.names[1] : sources.names[0];
+      EXPECT_THROW(replayed.replay(bad), std::runtime_error) << "change " << change;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// The running fit (which may retire a condition's staircases) and the report fit the same data:
+// a yes/no study with catch trials drawn as the character and as the sphere gives each
+// condition its test trials and the catch trials of its own render mode, in both.
+TEST(Engine, TheRunningFitAndTheReportFitTheSameData) {
+  const fs::path dir = fs::temp_directory_path() / ("ballistic-engine-data-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const StudyConfig c = load_config(example("human-vs-sphere-yesno.toml"));
+  const Sources sources = load_sources(c);
+  SessionEngine engine(c, sources, participant_stream("sim-001"));
+  const std::vector<logging::TrialRecord> records = drive_engine(engine, c, sources, 0);
+  simulated_log(c, sources, dir, 0, "sim-001");
+  const Report report = summarise_study(dir);
+  ASSERT_EQ(report.conditions.size(), 2u);
+  std::map<core::Render, int> catches;
+  for (const auto& r : records) catches[*r.render] += r.kind == core::TrialKind::Catch && !r.put_back;
+  ASSERT_GT(catches[core::Render::Human], 20);
+  ASSERT_GT(catches[core::Render::Sphere], 20);
+  for (int k = 0; k < 2; ++k) {
+    const ConditionSummary& summary = report.conditions[k];
+    const analysis::Data running = engine.running_fit_data(k);
+    SCOPED_TRACE(summary.id);
+    EXPECT_EQ(summary.catch_trials, catches[c.conditions[k].render]);
+    EXPECT_EQ(running.total(), summary.n_trials + summary.catch_trials);
+    ASSERT_EQ(running.level.front(), 0.0);
+    EXPECT_EQ(running.n.front(), summary.catch_trials);
+    EXPECT_NEAR(running.k.front(), summary.false_alarm_rate * summary.catch_trials, 1e-9);
   }
   fs::remove_all(dir);
 }

@@ -9,6 +9,7 @@
 #include "ballistic/experiment/condition_data.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/design_check.h"
+#include "ballistic/experiment/engine.h"
 #include "ballistic/experiment/participant_texts.h"
 #include "ballistic/experiment/report.h"
 #include "ballistic/experiment/session.h"

@@ -1,7 +1,7 @@
-// One participant's session: the trial loop that interleaves the staircases, generates each
-// stimulus on the fly, asks a responder (a person at the display, or a simulated observer),
-// updates the staircase and logs the trial before the next one starts. A session killed at any
-// moment resumes from its log to exactly the run it would have been.
+// One participant's session on this machine: the session engine (engine.h) plans each trial,
+// the stimulus is generated on the fly and shown to a responder (a person at the display, or a
+// simulated observer), and the trial is logged before the next one starts. A session killed at
+// any moment resumes from its log to exactly the run it would have been.
 #pragma once
 
 #include <atomic>
@@ -15,44 +15,19 @@
 #include <vector>
 
 #include "ballistic/experiment/config.h"
+#include "ballistic/experiment/engine.h"
 #include "ballistic/logging/log.h"
 #include "ballistic/stimulus/source_jump.h"
 
 namespace ballistic::experiment {
 
-// The source motions of a study, prepared once.
-struct Sources {
-  std::vector<stimulus::SourceJump> jumps;
-  std::vector<std::string> names;
-};
 // Built-in jumps and files of the config; throws std::runtime_error naming a bad file.
 Sources load_sources(const StudyConfig& config);
 
-struct Stimulus {
-  const Condition* condition = nullptr;  // null for catch trials
-  double level = 0;                      // magnitude in the condition's unit
-  stimulus::ErrorSpec spec;
-  int source = 0;
-  int other_source = 0;                  // 2AFC: the source of the interval without the error (config.different_sources)
-  core::TrialKind kind = core::TrialKind::Test;
-  int interval_with_error = 0;           // 2AFC: 1 or 2
-  // How it is drawn: its condition's mode; a catch trial, one of the modes the conditions use
-  // (drawn at random when they use both), so each mode has its own noise trials.
-  Render render = Render::Human;
+// A planned trial as shown: its motions, generated for it.
+struct Stimulus : PlannedTrial {
   const stimulus::Motion* modified = nullptr;      // the motion with the error (the unchanged one for catch trials)
   const stimulus::Motion* unchanged = nullptr;     // the motion without the error: the source (other_source's)
-};
-
-struct Answer {
-  bool positive = false;     // correct (2AFC) or "error" (yes/no)
-  std::string response;
-  int rating = -1;           // 0-9 on the paper's scale, -1 without ratings
-  double reaction_time = 0;  // s from stimulus offset to the deciding key
-  int dropped_frames = 0;
-  bool quit = false;         // the participant stopped the session (the trial is not logged)
-  // A person's: keys pressed during the stimulus, and how often it was shown again after a pause.
-  std::optional<std::vector<logging::KeyEvent>> anticipations;
-  std::optional<int> reshown;
 };
 
 class Responder {
@@ -122,21 +97,5 @@ SessionResult run_session(const StudyConfig& config, const Sources& sources, Res
 
 // Simulated participants: the config's observer (paper, metric or a spec) for each condition.
 std::unique_ptr<Responder> make_simulated_responder(const StudyConfig& config, int participant_index);
-
-// The adaptive controllers of a session, in the interleaver's order: one per staircase or QUEST+
-// condition, two (the second starting at low_start) for a condition with low_start.
-struct StaircaseSlot {
-  int condition;  // index into StudyConfig::conditions
-  staircase::ControllerConfig config;
-};
-std::vector<StaircaseSlot> staircase_slots(const StudyConfig& config);
-
-// What seeds a participant's streams (trial order, jumps, intervals): FNV-1a 64 of the id, so
-// two ids see different sequences and one id the same. The manifest records it.
-std::uint64_t participant_stream(std::string_view participant_id);
-
-// A generator for trial `index` of the participant whose stream is `participant` in a study
-// seeded `seed`.
-std::mt19937_64 trial_rng(std::uint64_t seed, std::uint64_t participant, int index);
 
 }  // namespace ballistic::experiment
