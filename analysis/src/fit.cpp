@@ -80,7 +80,7 @@ LevelRange level_range(const Data& data, const FitOptions& o) {
   if (data.level.size() < 2) throw std::invalid_argument("fit: need at least two distinct levels");
   if (!(o.lambda_min >= 0 && o.lambda_max >= o.lambda_min && o.lambda_max < 0.5))
     throw std::invalid_argument("fit: lapse bounds must satisfy 0 <= min <= max < 0.5");
-  LevelRange r{data.level.front(), data.level.back(), o.family == Family::Weibull || is_sdt(o.family)};
+  LevelRange r{data.level.front(), data.level.back(), core::traits(o.family).positive_levels};
   if (!r.positive_only) return r;
   for (double x : data.level)
     if (x < 0) throw std::invalid_argument("fit: the " + std::string(core::family_name(o.family)) + " family needs levels >= 0");
@@ -163,14 +163,11 @@ StartGrid start_grid(const Data& data, const FitOptions& o, const Model& m, cons
     const double t = (i + 0.5) / 7.0;
     g.alphas.push_back(range.positive_only ? std::log(lo) + t * (std::log(hi) - std::log(lo)) : lo + t * (hi - lo));
   }
-  switch (o.family) {
-    case Family::CumulativeNormal:
-    case Family::Logistic:
-      for (double f : {0.03, 0.1, 0.3, 1.0}) g.betas.push_back(std::log(f * (hi - lo)));
-      break;
-    case Family::Weibull: for (double b : {1.0, 2.0, 4.0}) g.betas.push_back(std::log(b)); break;
-    case Family::SignalDetection: for (double b : {0.6, 1.0, 1.6, 2.5}) g.betas.push_back(std::log(b)); break;
-    case Family::SignalDetectionLinear: for (double b : {-0.4, -0.1, 0.0, 0.2}) g.betas.push_back(b); break;
+  const core::FamilyTraits& t = core::traits(o.family);
+  for (double b : t.beta_starts) {
+    const double beta = t.width ? b * (hi - lo) : b;
+    const double u = t.positive_beta ? std::log(beta) : beta;
+    if (g.betas.empty() || u != g.betas.back()) g.betas.push_back(u);  // a repeated last start is not tried twice
   }
   const double low_rate = std::clamp((data.k.front() + 0.5) / (data.n.front() + 1.0), 0.02, o.gamma_max - 0.02);
   if (m.fourth_free) g.fourth = m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max);
@@ -204,8 +201,7 @@ void starting_point(const Model& m, const FitOptions& o, const StartGrid& g, con
 bool suspicious(const Model& m, const LevelRange& range, const double u[4]) {
   double a, b, l, f;
   m.natural(u, a, b, l, f);
-  const bool power = m.family == Family::Weibull || m.family == Family::SignalDetection;
-  if (power && (b > 5.0 || b < 0.2)) return true;
+  if (core::traits(m.family).exponent && (b > 5.0 || b < 0.2)) return true;
   if (range.positive_only) return a < range.lo / 10 || a > range.hi * 10;
   return a < range.lo - (range.hi - range.lo) || a > range.hi + (range.hi - range.lo);
 }
@@ -220,8 +216,8 @@ ceres::GradientProblemSolver::Summary minimise(const Model& m, const LevelRange&
   ceres::Solve(options, problem, u, &summary);
   if (refit || (summary.IsSolutionUsable() && !suspicious(m, range, u))) return summary;
   for (int which : {3, 6}) {
-    const bool sigmoid = m.family == Family::CumulativeNormal || m.family == Family::Logistic;
-    double v[4] = {g.alphas[which], sigmoid ? g.betas[2] : 0.0, 0.0, m.fourth_free ? g.fourth : 0.0};  // log 1, or no intercept
+    const bool width = core::traits(m.family).width;
+    double v[4] = {g.alphas[which], width ? g.betas[2] : 0.0, 0.0, m.fourth_free ? g.fourth : 0.0};  // log 1, or no intercept
     ceres::GradientProblemSolver::Summary other;
     ceres::Solve(options, problem, v, &other);
     if (other.IsSolutionUsable() && (!summary.IsSolutionUsable() || other.final_cost < summary.final_cost)) {
@@ -332,17 +328,7 @@ FitResult refit(const Data& data, const FitOptions& o, const FitResult& start, b
 
 double threshold(const FitResult& r, const Target& t) {
   const Parameters& p = r.params;
-  const auto core_inverse = [&](double f) {
-    if (!(f > 0 && f < 1)) throw std::domain_error("threshold: the fitted function never reaches the target");
-    switch (r.family) {
-      case Family::CumulativeNormal: return p.alpha + p.beta * normal_quantile(f);
-      case Family::Logistic: return p.alpha + p.beta * std::log(f / (1 - f));
-      case Family::Weibull: return p.alpha * std::pow(-std::log(1 - f), 1 / p.beta);
-      case Family::SignalDetection:
-      case Family::SignalDetectionLinear: break;
-    }
-    throw std::logic_error("core_inverse on sdt");
-  };
+  const auto core_inverse = [&](double f) { return core::sigmoid_inverse(r.family, p.alpha, p.beta, f); };
   if (is_sdt(r.family)) {
     double d = t.value;
     if (t.kind == Target::Kind::Probability) {

@@ -88,8 +88,9 @@ void better_start(const ceres::GradientProblem& problem, const LevelRange& range
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> trial = x, chosen = x;
   if (!problem.Evaluate(x.data(), &best, nullptr)) best = std::numeric_limits<double>::infinity();
-  const std::vector<double> second = family == Family::SignalDetectionLinear ? std::vector<double>{-0.4, -0.1, 0.0, 0.2}
-                                                                               : std::vector<double>{std::log(0.6), 0.0, std::log(1.6)};
+  const core::FamilyTraits& traits = core::traits(family);
+  std::vector<double> second;
+  for (double b : traits.beta_starts) second.push_back(traits.positive_beta ? std::log(b) : b);
   for (int i = 0; i < 9; ++i) {
     trial[0] = std::log(range.lo) + i / 8.0 * (std::log(4 * range.hi) - std::log(range.lo));  // log alpha
     for (double b : second) {

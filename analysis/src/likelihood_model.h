@@ -30,8 +30,8 @@ struct Model {
   double gmax;
   double u_lo[4], u_hi[4];  // box that keeps every evaluation finite
 
-  bool log_alpha() const { return family == Family::Weibull || is_sdt(family); }
-  bool log_beta() const { return family != Family::SignalDetectionLinear; }  // else beta is an intercept
+  bool log_alpha() const { return core::traits(family).positive_levels; }
+  bool log_beta() const { return core::traits(family).positive_beta; }  // else beta is an intercept
   bool sdt_yes_no() const { return is_sdt(family) && task == Task::YesNo; }
 
   template <class T>
@@ -52,12 +52,17 @@ struct Model {
     using std::log;
     T sum(0.0);
     for (std::size_t i = 0; i < data->level.size(); ++i) {
-      T p = core::probability(family, task, alpha, beta, lambda, fourth, data->level[i]);
-      if (p < T(kEps)) p = T(kEps);
-      if (p > T(1.0 - kEps)) p = T(1.0 - kEps);
-      const double k = data->k[i], n = data->n[i];
-      if (k > 0) sum -= T(k) * log(p);
-      if (n - k > 0) sum -= T(n - k) * log(T(1.0) - p);
+      const double k = data->k[i], n = data->n[i], x = data->level[i];
+      if (k > 0) {
+        T p = core::probability(family, task, alpha, beta, lambda, fourth, x);
+        if (p < T(kEps)) p = T(kEps);
+        sum -= T(k) * log(p);
+      }
+      if (n - k > 0) {
+        T q = core::probability_complement(family, task, alpha, beta, lambda, fourth, x);
+        if (q < T(kEps)) q = T(kEps);
+        sum -= T(n - k) * log(q);
+      }
     }
     return sum;
   }

@@ -1,22 +1,64 @@
 #include "ballistic/core/psychometric.h"
 
+#include <stdexcept>
+
 #include "ballistic/core/names.h"
+#include "ballistic/core/normal.h"
 
 namespace ballistic::core {
 namespace {
 
-constexpr NameTable<Family, 5> kFamilyNames{{{Family::CumulativeNormal, "cumnorm"},
-                                             {Family::Logistic, "logistic"},
-                                             {Family::Weibull, "weibull"},
-                                             {Family::SignalDetection, "sdt"},
-                                             {Family::SignalDetectionLinear, "sdt-linear"}}};
+// One row per family: name, sdt, positive levels, positive beta, exponent, width, beta starts.
+constexpr FamilyTraits kFamilies[] = {
+    {Family::CumulativeNormal, "cumnorm", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}},
+    {Family::Logistic, "logistic", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}},
+    {Family::Weibull, "weibull", false, true, true, true, false, {1.0, 2.0, 4.0, 4.0}},
+    {Family::SignalDetection, "sdt", true, true, true, true, false, {0.6, 1.0, 1.6, 2.5}},
+    {Family::SignalDetectionLinear, "sdt-linear", true, true, false, false, false, {-0.4, -0.1, 0.0, 0.2}},
+};
+constexpr std::size_t kFamilyCount = sizeof kFamilies / sizeof kFamilies[0];
+
+constexpr NameTable<Family, kFamilyCount> family_table() {
+  NameTable<Family, kFamilyCount> t{};
+  for (std::size_t i = 0; i < kFamilyCount; ++i) t[i] = {kFamilies[i].family, kFamilies[i].name};
+  return t;
+}
+constexpr NameTable<Family, kFamilyCount> kFamilyNames = family_table();
 constexpr NameTable<Task, 2> kTaskNames{{{Task::TwoInterval, "2afc"}, {Task::YesNo, "yesno"}}};
 
 }  // namespace
 
+const FamilyTraits& traits(Family f) {
+  for (const FamilyTraits& t : kFamilies)
+    if (t.family == f) return t;
+  throw std::invalid_argument("traits: not a family");
+}
+
+const std::vector<Family>& all_families() {
+  static const std::vector<Family> all = [] {
+    std::vector<Family> v;
+    for (const FamilyTraits& t : kFamilies) v.push_back(t.family);
+    return v;
+  }();
+  return all;
+}
+
+std::string family_names() { return names_list(kFamilyNames); }
 std::string_view family_name(Family f) { return name_of(kFamilyNames, f); }
 Family parse_family(std::string_view s) { return parse_name(kFamilyNames, s, "family"); }
 std::string_view task_name(Task t) { return name_of(kTaskNames, t); }
 Task parse_task(std::string_view s) { return parse_name(kTaskNames, s, "task"); }
+
+double sigmoid_inverse(Family family, double alpha, double beta, double f) {
+  if (!(f > 0 && f < 1)) throw std::domain_error("threshold: the fitted function never reaches the target");
+  switch (family) {
+    case Family::CumulativeNormal: return alpha + beta * normal_quantile(f);
+    case Family::Logistic: return alpha + beta * std::log(f / (1 - f));
+    case Family::Weibull: return alpha * std::pow(-std::log1p(-f), 1 / beta);
+    case Family::SignalDetection:
+    case Family::SignalDetectionLinear: break;
+  }
+  throw std::invalid_argument("sigmoid_inverse: " + std::string(family_name(family)) + " is not a sigmoid family");
+}
 
 }  // namespace ballistic::core

@@ -132,7 +132,7 @@ void add_fit_command(CLI::App& app) {
   auto a = std::make_shared<FitArgs>();
   cmd->add_option("DATA", a->file, "TSV with a header 'level k n' or 'level response'")->required();
   cmd->add_option("--task", a->task, "2afc or yesno")->required()->check(parses_as(core::parse_task));
-  cmd->add_option("--family", a->family, "cumnorm, logistic, weibull, sdt or sdt-linear")->capture_default_str()
+  cmd->add_option("--family", a->family, core::family_names())->capture_default_str()
       ->check(parses_as(core::parse_family));
   auto* t = cmd->add_option("--target", a->target, "Threshold at this probability of a positive response");
   cmd->add_option("--target-dprime", a->target_dprime, "Threshold at this d' (the paper's by default)")->capture_default_str()->excludes(t);

@@ -261,11 +261,11 @@ PYBIND11_MODULE(ballistic, m) {
           },
           "The bootstrap's 95 % interval of the threshold (None without a bootstrap).");
 
+  static const std::string fit_doc = "Fits a psychometric function to k positive responses of n at each level.\n"
+                                     "task: '2afc' or 'yesno'; family: " + core::family_names() + "; bootstrap: parametric\n"
+                                     "bootstrap samples for threshold_ci, at probability p or d' = dprime (default 0.25). As `ballistic fit`.";
   m.def("fit", &fit, py::arg("levels"), py::arg("k"), py::arg("n"), py::arg("task") = "2afc", py::arg("family") = "cumnorm",
-        py::arg("bootstrap") = 0, py::arg("seed") = 0, py::arg("p") = py::none(), py::arg("dprime") = py::none(),
-        "Fits a psychometric function to k positive responses of n at each level.\n"
-        "task: '2afc' or 'yesno'; family: 'cumnorm', 'logistic', 'weibull', 'sdt' or 'sdt-linear'; bootstrap: parametric\n"
-        "bootstrap samples for threshold_ci, at probability p or d' = dprime (default 0.25). As `ballistic fit`.");
+        py::arg("bootstrap") = 0, py::arg("seed") = 0, py::arg("p") = py::none(), py::arg("dprime") = py::none(), fit_doc.c_str());
 
   py::class_<staircase::QuestPlus>(m, "QuestPlus",
                                    "QUEST+ (Watson 2017): each trial presents the stimulus that minimises the expected\n"

@@ -121,7 +121,14 @@ Observer parse_observer(std::string_view spec) {
   const std::size_t colon = spec.find(':');
   const std::string kind(spec.substr(0, colon));
   auto params = parse_params(spec, colon == std::string_view::npos ? std::string_view() : spec.substr(colon + 1));
-  if (kind == "cumnorm" || kind == "logistic" || kind == "weibull") {
+  const auto sigmoid = [](std::string_view name) {
+    try {
+      return !core::traits(core::parse_family(name)).sdt;
+    } catch (const std::invalid_argument&) {
+      return false;
+    }
+  };
+  if (sigmoid(kind)) {
     PsychometricFunction f;
     f.family = core::parse_family(kind);
     f.alpha = number(spec, params, "alpha", 0, true);
@@ -130,7 +137,7 @@ Observer parse_observer(std::string_view spec) {
     f.lambda = number(spec, params, "lambda", 0.0);
     no_leftovers(spec, params);
     check(spec, f.beta > 0, "beta must be positive");
-    check(spec, f.family != core::Family::Weibull || f.alpha > 0, "weibull alpha must be positive");
+    check(spec, !core::traits(f.family).positive_levels || f.alpha > 0, kind + " alpha must be positive");
     check(spec, f.gamma >= 0 && f.lambda >= 0 && f.gamma + f.lambda < 1, "need gamma, lambda >= 0 and gamma + lambda < 1");
     return Observer(f);
   }
@@ -157,7 +164,7 @@ Observer parse_observer(std::string_view spec) {
     return Observer(s);
   }
   throw std::invalid_argument("observer '" + std::string(spec) +
-                              "': kind must be cumnorm, logistic, weibull, sdt2afc, sdtyn, paper or paper2afc");
+                              "': kind must be a family (" + core::family_names() + ") or sdt2afc, sdtyn, paper or paper2afc");
 }
 
 }  // namespace ballistic::staircase

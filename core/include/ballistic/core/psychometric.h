@@ -4,19 +4,38 @@
 // simulated observers call the same code with doubles.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <string>
 #include <string_view>
 #include <type_traits>
+#include <vector>
 
 namespace ballistic::core {
 
 // cumnorm F = Phi((x - alpha) / beta); logistic F = 1 / (1 + exp(-(x - alpha) / beta));
-// weibull F = 1 - exp(-(x / alpha)^beta) (x > 0); sdt: d'(x) = (|x| / alpha)^beta; sdt-linear:
-// the paper's regression lines, d'(x) = beta + |x| / alpha (beta is the intercept).
+// weibull F = 1 - exp(-(x / alpha)^beta) (x > 0); sdt: d'(x) = (|x| / alpha)^beta;
+// sdt-linear: the paper's regression lines, d'(x) = beta + |x| / alpha (beta is the intercept).
 enum class Family { CumulativeNormal, Logistic, Weibull, SignalDetection, SignalDetectionLinear };
+
+// What a family is, for the code that fits, simulates and inverts it: one entry per family in
+// psychometric.cpp's table, beside its formula in sigmoid() or sdt_dprime() below.
+struct FamilyTraits {
+  Family family;
+  std::string_view name;            // as configs, the CLI and Python spell it
+  bool sdt;                         // a d' function of the level (P by the task's rule), not a sigmoid F
+  bool positive_levels;             // defined on levels >= 0 only: fits take alpha on a log scale
+  bool positive_beta;               // beta > 0 (fits take log beta); else beta is an intercept
+  bool exponent;                    // beta is an exponent: fits distrust a solution outside [0.2, 5]
+  bool width;                       // beta is a width in the level's unit: its start values scale with the levels
+  std::array<double, 4> beta_starts;  // the fits' start values of beta (times the level span when `width`)
+};
+const FamilyTraits& traits(Family f);
+const std::vector<Family>& all_families();  // in the table's order
+std::string family_names();                 // "cumnorm, logistic, ... or sdt-linear", for messages and help
 constexpr bool is_sdt(Family f) { return f == Family::SignalDetection || f == Family::SignalDetectionLinear; }
-std::string_view family_name(Family f);   // "cumnorm", "logistic", "weibull", "sdt", "sdt-linear"
-Family parse_family(std::string_view s);  // throws std::invalid_argument
+std::string_view family_name(Family f);   // traits(f).name
+Family parse_family(std::string_view s);  // throws std::invalid_argument naming the families
 
 // Two-interval forced choice, or yes/no with catch trials.
 enum class Task { TwoInterval, YesNo };
@@ -31,7 +50,7 @@ T standard_normal_cdf(const T& z) {
   return T(0.5) * erfc(-z * T(kSqrtHalf));
 }
 
-// F(x; alpha, beta) of the cumnorm, logistic and weibull families (0 to 1, no guesses or lapses).
+// F(x; alpha, beta) of the sigmoid families (0 to 1, no guesses or lapses).
 template <class T>
 T sigmoid(Family family, const T& alpha, const T& beta, double x) {
   using std::exp;
@@ -42,6 +61,21 @@ T sigmoid(Family family, const T& alpha, const T& beta, double x) {
     default: return x > 0.0 ? T(1.0) - exp(-pow(T(x) / alpha, beta)) : T(0.0);
   }
 }
+
+// 1 - F(x; alpha, beta), computed without cancellation where F is close to 1.
+template <class T>
+T sigmoid_complement(Family family, const T& alpha, const T& beta, double x) {
+  using std::exp;
+  using std::pow;
+  switch (family) {
+    case Family::CumulativeNormal: return standard_normal_cdf((alpha - T(x)) / beta);
+    case Family::Logistic: return T(1.0) / (T(1.0) + exp((T(x) - alpha) / beta));
+    default: return x > 0.0 ? exp(-pow(T(x) / alpha, beta)) : T(1.0);
+  }
+}
+
+// The level x where F(x; alpha, beta) = f, for f in (0, 1). Throws std::domain_error otherwise.
+double sigmoid_inverse(Family family, double alpha, double beta, double f);
 
 // psi(x) = gamma + (1 - gamma - lambda) F(x): guess rate gamma, lapse rate lambda.
 template <class T>
@@ -63,12 +97,11 @@ T sdt_dprime(const T& alpha, const P& power, const T& intercept, double x) {
 }
 
 // P(positive | d'): 2AFC Phi(d' / sqrt 2); yes/no with criterion c, Phi(d' - c). A lapse (rate
-// `lapse`) answers at random instead.
+// `lapse`) answers at random instead. `negative`: P(negative | d') instead, without cancellation.
 template <class T>
-T sdt_probability(Task task, const T& dprime, const T& criterion, const T& lapse) {
-  const T core = task == Task::TwoInterval ? standard_normal_cdf(dprime * T(kSqrtHalf))
-                                           : standard_normal_cdf(dprime - criterion);
-  return lapse * T(0.5) + (T(1.0) - lapse) * core;
+T sdt_probability(Task task, const T& dprime, const T& criterion, const T& lapse, bool negative = false) {
+  const T z = task == Task::TwoInterval ? dprime * T(kSqrtHalf) : dprime - criterion;
+  return lapse * T(0.5) + (T(1.0) - lapse) * standard_normal_cdf(negative ? -z : z);
 }
 
 // P(positive | x) in the parameters a fit estimates: (alpha, beta, lambda, fourth), where the
@@ -80,6 +113,16 @@ T probability(Family family, Task task, const T& alpha, const T& beta, const T& 
   if (family == Family::SignalDetectionLinear) return sdt_probability(task, sdt_dprime(alpha, 1.0, beta, x), fourth, lambda);
   const T gamma = task == Task::TwoInterval ? T(0.5) : fourth;
   return psychometric(family, alpha, beta, gamma, lambda, x);
+}
+
+// 1 - probability(...), computed without cancellation: lambda + (1 - gamma - lambda) (1 - F), or
+// P(negative | d').
+template <class T>
+T probability_complement(Family family, Task task, const T& alpha, const T& beta, const T& lambda, const T& fourth, double x) {
+  if (family == Family::SignalDetection) return sdt_probability(task, sdt_dprime(alpha, beta, T(0.0), x), fourth, lambda, true);
+  if (family == Family::SignalDetectionLinear) return sdt_probability(task, sdt_dprime(alpha, 1.0, beta, x), fourth, lambda, true);
+  const T gamma = task == Task::TwoInterval ? T(0.5) : fourth;
+  return lambda + (T(1.0) - gamma - lambda) * sigmoid_complement(family, alpha, beta, x);
 }
 
 }  // namespace ballistic::core

@@ -15,10 +15,8 @@
 
 namespace ballistic::staircase {
 
-// psi(x) = gamma + (1 - gamma - lambda) F(x; alpha, beta), with
-// cumnorm F = Phi((x - alpha) / beta), logistic F = 1 / (1 + exp(-(x - alpha) / beta)),
-// weibull F = 1 - exp(-(x / alpha)^beta) for x > 0 (0 otherwise): core::psychometric. The
-// family is one of those three.
+// psi(x) = gamma + (1 - gamma - lambda) F(x; alpha, beta): core::psychometric, with F one of
+// the sigmoid families of core::Family (cumnorm, logistic, weibull, gumbel).
 struct PsychometricFunction {
   core::Family family = core::Family::CumulativeNormal;
   double alpha = 0.0, beta = 1.0, gamma = 0.0, lambda = 0.0;
