@@ -13,6 +13,7 @@ constexpr FamilyTraits kFamilies[] = {
     {Family::CumulativeNormal, "cumnorm", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}},
     {Family::Logistic, "logistic", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}},
     {Family::Weibull, "weibull", false, true, true, true, false, {1.0, 2.0, 4.0, 4.0}},
+    {Family::Gumbel, "gumbel", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}},
     {Family::SignalDetection, "sdt", true, true, true, true, false, {0.6, 1.0, 1.6, 2.5}},
     {Family::SignalDetectionLinear, "sdt-linear", true, true, false, false, false, {-0.4, -0.1, 0.0, 0.2}},
 };
@@ -55,6 +56,7 @@ double sigmoid_inverse(Family family, double alpha, double beta, double f) {
     case Family::CumulativeNormal: return alpha + beta * normal_quantile(f);
     case Family::Logistic: return alpha + beta * std::log(f / (1 - f));
     case Family::Weibull: return alpha * std::pow(-std::log1p(-f), 1 / beta);
+    case Family::Gumbel: return alpha + beta * std::log(-std::log1p(-f));
     case Family::SignalDetection:
     case Family::SignalDetectionLinear: break;
   }

@@ -51,6 +51,8 @@ TEST(Fit, NoiselessDataGivesBackTheParameters) {
       {Family::CumulativeNormal, Task::TwoInterval, {0.2, 0.08, 0.0, 0.5}, 0.5},
       {Family::Logistic, Task::TwoInterval, {0.25, 0.05, 0.03, 0.5}, 0.5},
       {Family::Weibull, Task::TwoInterval, {0.2, 2.5, 0.02, 0.5}, 0.5},
+      {Family::Gumbel, Task::TwoInterval, {0.25, 0.06, 0.02, 0.5}, 0.5},
+      {Family::Gumbel, Task::YesNo, {0.2, 0.05, 0.03, 0.1}, 0.1},
       {Family::SignalDetection, Task::TwoInterval, {0.1, 1.2, 0.0, 0.5}, 0.0},
       {Family::CumulativeNormal, Task::YesNo, {0.25, 0.1, 0.02, 0.12}, 0.12},
       {Family::SignalDetection, Task::YesNo, {0.15, 1.0, 0.0, 0.0}, 1.1},
@@ -86,6 +88,11 @@ TEST(Fit, ThresholdsInvertTheFunction) {
   // d' target in 2AFC: Pc = Phi(d'/sqrt 2) of the lapse-free function.
   const double td = threshold(r, Target::dprime(1.0));
   EXPECT_NEAR(0.5 + 0.5 * normal_cdf((td - 0.3) / 0.1), normal_cdf(1 / std::sqrt(2.0)), 1e-12);
+  // Gumbel: F = 1 - exp(-exp((x - alpha) / beta)) is 1 - 1/e at x = alpha, whatever beta.
+  r.family = Family::Gumbel;
+  const double f_at_alpha = 1 - std::exp(-1.0);
+  EXPECT_NEAR(threshold(r, Target::probability(0.5 + 0.48 * f_at_alpha)), 0.3, 1e-12);
+  EXPECT_NEAR(r.probability(threshold(r, Target::probability(0.9))), 0.9, 1e-12);
   r.family = Family::SignalDetection;
   r.params = {0.1, 1.0, 0.0, 0.5};
   EXPECT_NEAR(threshold(r, Target::dprime(0.25)), 0.025, 1e-12);

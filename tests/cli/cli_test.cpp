@@ -1,3 +1,4 @@
+#include <cmath>
 // The `ballistic` program as a user runs it: exit codes, messages, files written or not.
 #include <sys/wait.h>
 
@@ -193,6 +194,24 @@ TEST(Cli, FitPrintsTheJsonFieldsAndAPlot) {
   const Outcome r2 = run("fit " + quoted(write_text("trials.tsv", trials)) + " --task 2afc --target 0.75 --bootstrap 200 --json");
   ASSERT_EQ(r2.status, 0) << r2.err;
   EXPECT_NEAR(nlohmann::json::parse(r2.out)["alpha"].get<double>(), j["alpha"].get<double>(), 1e-9);
+}
+
+// `fit --family gumbel` on counts of 10,000 trials per level drawn exactly from a 2AFC Gumbel
+// (alpha 0.2, beta 0.05, no lapses) gives its parameters back, and the threshold at 75 % where
+// the closed form puts it: alpha + beta log(-log(1 - 0.5)).
+TEST(Cli, FitTakesTheGumbelFamily) {
+  std::string text = "level k n\n";
+  for (double x : {0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4}) {
+    const double p = 0.5 + 0.5 * (1 - std::exp(-std::exp((x - 0.2) / 0.05)));
+    text += std::to_string(x) + " " + std::to_string(std::lround(10000 * p)) + " 10000\n";
+  }
+  const Outcome r = run("fit " + quoted(write_text("gumbel.tsv", text)) + " --task 2afc --family gumbel --target 0.75 --bootstrap 10 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["family"], "gumbel");
+  EXPECT_NEAR(j["alpha"].get<double>(), 0.2, 0.002);
+  EXPECT_NEAR(j["beta"].get<double>(), 0.05, 0.001);
+  EXPECT_NEAR(j["threshold"].get<double>(), 0.2 + 0.05 * std::log(std::log(2.0)), 0.002);
 }
 
 TEST(Cli, FitRefusesBadData) {

@@ -59,7 +59,7 @@ TEST(Names, EveryTableRoundTripsAndRefusesOthersAlike) {
     parse_family("probit");
     FAIL() << "no throw";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "family 'probit' is not cumnorm, logistic, weibull, sdt or sdt-linear");
+    EXPECT_STREQ(e.what(), "family 'probit' is not cumnorm, logistic, weibull, gumbel, sdt or sdt-linear");
   }
 }
 
@@ -168,4 +168,33 @@ TEST(Hash, Fnv1a64MatchesThePublishedVectors) {
   EXPECT_EQ(hex64(0), "0000000000000000");
   // Continuing from a hash is hashing the concatenation.
   EXPECT_EQ(fnv1a64("bar", fnv1a64("foo")), fnv1a64("foobar"));
+}
+
+// Every sigmoid family's F and 1 - F add to 1, each computed on its own, and the inverse gives
+// the level back. The Gumbel is the Weibull of the log level: F_gumbel(log x; log alpha, 1 / beta)
+// = F_weibull(x; alpha, beta); and its complement stays exact where F rounds to 1.
+TEST(Families, SigmoidsComplementsAndInversesAgree) {
+  for (Family f : all_families()) {
+    const FamilyTraits& t = traits(f);
+    EXPECT_EQ(t.family, f);
+    EXPECT_EQ(parse_family(t.name), f);
+    if (t.sdt) continue;
+    SCOPED_TRACE(std::string(t.name));
+    const double alpha = 0.4, beta = t.exponent ? 2.5 : 0.1;
+    for (double x : {0.05, 0.2, 0.4, 0.55, 0.8}) {
+      const double F = sigmoid(f, alpha, beta, x), Q = sigmoid_complement(f, alpha, beta, x);
+      EXPECT_NEAR(F + Q, 1.0, 1e-15) << x;
+      if (F < 1 - 1e-6) EXPECT_NEAR(sigmoid_inverse(f, alpha, beta, F), x, 1e-9) << x;  // else F has lost x's digits
+      EXPECT_NEAR(probability(f, Task::YesNo, alpha, beta, 0.03, 0.1, x) + probability_complement(f, Task::YesNo, alpha, beta, 0.03, 0.1, x),
+                  1.0, 1e-15);
+    }
+    EXPECT_THROW(sigmoid_inverse(f, alpha, beta, 1.0), std::domain_error);
+  }
+  for (double x : {0.05, 0.3, 1.0, 2.0})
+    EXPECT_NEAR(sigmoid(Family::Gumbel, std::log(0.5), 1 / 3.0, std::log(x)), sigmoid(Family::Weibull, 0.5, 3.0, x), 1e-14) << x;
+  // Far above threshold 1 - F is exp(-exp(z)): about 1e-24 at z = 4, where 1 - F in doubles is 0.
+  const double z = 4.0;
+  EXPECT_NEAR(sigmoid_complement(Family::Gumbel, 0.0, 1.0, z) / std::exp(-std::exp(z)), 1.0, 1e-12);
+  EXPECT_EQ(1.0 - sigmoid(Family::Gumbel, 0.0, 1.0, z), 0.0);
+  EXPECT_THROW(sigmoid_inverse(Family::SignalDetection, 1, 1, 0.5), std::invalid_argument);
 }

@@ -14,9 +14,10 @@
 namespace ballistic::core {
 
 // cumnorm F = Phi((x - alpha) / beta); logistic F = 1 / (1 + exp(-(x - alpha) / beta));
-// weibull F = 1 - exp(-(x / alpha)^beta) (x > 0); sdt: d'(x) = (|x| / alpha)^beta;
+// weibull F = 1 - exp(-(x / alpha)^beta) (x > 0); gumbel (log-Weibull, psignifit's and
+// Palamedes') F = 1 - exp(-exp((x - alpha) / beta)); sdt: d'(x) = (|x| / alpha)^beta;
 // sdt-linear: the paper's regression lines, d'(x) = beta + |x| / alpha (beta is the intercept).
-enum class Family { CumulativeNormal, Logistic, Weibull, SignalDetection, SignalDetectionLinear };
+enum class Family { CumulativeNormal, Logistic, Weibull, Gumbel, SignalDetection, SignalDetectionLinear };
 
 // What a family is, for the code that fits, simulates and inverts it: one entry per family in
 // psychometric.cpp's table, beside its formula in sigmoid() or sdt_dprime() below.
@@ -58,6 +59,7 @@ T sigmoid(Family family, const T& alpha, const T& beta, double x) {
   switch (family) {
     case Family::CumulativeNormal: return standard_normal_cdf((T(x) - alpha) / beta);
     case Family::Logistic: return T(1.0) / (T(1.0) + exp(-(T(x) - alpha) / beta));
+    case Family::Gumbel: return T(1.0) - exp(-exp((T(x) - alpha) / beta));
     default: return x > 0.0 ? T(1.0) - exp(-pow(T(x) / alpha, beta)) : T(0.0);
   }
 }
@@ -70,6 +72,7 @@ T sigmoid_complement(Family family, const T& alpha, const T& beta, double x) {
   switch (family) {
     case Family::CumulativeNormal: return standard_normal_cdf((alpha - T(x)) / beta);
     case Family::Logistic: return T(1.0) / (T(1.0) + exp((T(x) - alpha) / beta));
+    case Family::Gumbel: return exp(-exp((T(x) - alpha) / beta));
     default: return x > 0.0 ? exp(-pow(T(x) / alpha, beta)) : T(1.0);
   }
 }
