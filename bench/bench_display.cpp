@@ -4,7 +4,7 @@
 // never waits on drawing. Each iteration is a
 // finished frame (glFinish); with read:1 it also copies the whole frame to memory, as offscreen
 // capture does.
-// Run: xvfb-run -a -s "-screen 0 1280x720x24" build/bench_display
+// Run: xvfb-run -a -s "-screen 0 1280x720x24 -noreset" build/bench_display
 #include <benchmark/benchmark.h>
 
 #include "ballistic/display/offscreen.h"

@@ -13,7 +13,7 @@ a=$1 b=$2 pairs=${3:-6} filter=${4:-.}
 for exe in "$a" "$b"; do [ -x "$exe" ] || { echo "paired: $exe is not an executable" >&2; exit 2; }; done
 [[ $pairs =~ ^[1-9][0-9]*$ ]] || { echo "paired: PAIRS must be a positive integer, not '$pairs'" >&2; exit 2; }
 wrap=()
-if [ -z "${DISPLAY:-}" ] && command -v xvfb-run >/dev/null; then wrap=(xvfb-run -a -s "-screen 0 1280x720x24"); fi
+if [ -z "${DISPLAY:-}" ] && command -v xvfb-run >/dev/null; then wrap=(xvfb-run -a -s "-screen 0 1280x720x24 -noreset"); fi
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 run() {  # run EXE OUT

@@ -13,5 +13,5 @@ exe="${BALLISTIC_EXE:-$here/build/ballistic}"
 if [[ -n "${DISPLAY:-}" ]]; then
   "$exe" screens "$config" --out "$out"
 else
-  xvfb-run -a -s "-screen 0 1280x720x24" "$exe" screens "$config" --out "$out"
+  xvfb-run -a -s "-screen 0 1280x720x24 -noreset" "$exe" screens "$config" --out "$out"
 fi
