@@ -86,7 +86,7 @@ inline Scenario paper_yes_no(bool unknown_criterion, staircase::QuestSelection s
   s.max_trials = 200;
   s.termination = Termination::Trials;
   QuestPlusConfig q;
-  q.model = QuestModel::SdtLine;
+  q.family = core::Family::SignalDetectionLinear;
   q.stimuli = linear_grid(0.0, 1.2, 49);
   q.threshold.values = linear_grid(-1.0, 0.5, 31);  // intercepts
   q.slope.values = linear_grid(0.25, 5.0, 39);

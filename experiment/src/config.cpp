@@ -318,12 +318,17 @@ void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Con
                                 "selection", "best_n", "max_repeats", "trials", "stop_sd", "min_trials", "threads"});
   staircase::QuestPlusConfig qc;
   const bool yes_no = c.task == core::Task::YesNo;
-  qc.model = staircase::parse_quest_model(r.string(q, "model", w, yes_no ? "sdt-line" : "weibull", {"weibull", "cumnorm", "logistic", "sdt-line"}));
-  const bool sdt = qc.model == staircase::QuestModel::SdtLine;
-  if (sdt && !yes_no) r.fail(*q.get("model"), w + "model", "sdt-line is the yes/no model; a 2AFC study takes weibull, cumnorm or logistic");
+  const std::string model = r.string(q, "model", w, yes_no ? "sdt-linear" : "weibull");
+  try {
+    qc.family = staircase::parse_quest_family(model);
+  } catch (const std::invalid_argument& e) {
+    r.fail(*q.get("model"), w + "model", std::string(e.what()) + " (or sdt-line)");
+  }
+  const bool sdt = core::traits(qc.family).sdt;
+  if (sdt && !yes_no) r.fail(*q.get("model"), w + "model", model + " is the yes/no model; a 2AFC study takes a sigmoid family");
   const std::vector<const char*> foreign = sdt ? std::vector<const char*>{"threshold", "guess", "target"} : std::vector<const char*>{"intercept", "criterion"};
   for (const char* key : foreign)
-    if (const toml::node* n = q.get(key)) r.fail(*n, w + key, std::string("does not belong to the ") + std::string(staircase::quest_model_name(qc.model)) + " model");
+    if (const toml::node* n = q.get(key)) r.fail(*n, w + key, std::string("does not belong to the ") + model + " model");
   if (!yes_no)
     if (const toml::node* n = q.get("guess")) r.fail(*n, w + "guess", "a 2AFC study guesses at 0.5");
   qc.stimuli = read_grid(r, q, "stimuli", w, true, {}).values;

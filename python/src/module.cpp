@@ -99,7 +99,7 @@ staircase::QuestPlus make_quest(const std::vector<double>& stimuli, const std::v
                                 const std::string& scale, const std::string& selection, double target, int trials, double stop_sd,
                                 std::uint64_t seed) {
   staircase::QuestPlusConfig c;
-  c.model = staircase::parse_quest_model(family);
+  c.family = staircase::parse_quest_family(family);
   c.scale = staircase::parse_weibull_scale(scale);
   c.stimuli = stimuli;
   c.threshold.values = thresholds;
@@ -107,7 +107,7 @@ staircase::QuestPlus make_quest(const std::vector<double>& stimuli, const std::v
   c.guess.values = guess;
   c.lapse.values = lapses;
   c.selection = staircase::parse_quest_selection(selection);
-  if (c.model == staircase::QuestModel::SdtLine) c.target_dprime = target;
+  if (c.family == core::Family::SignalDetectionLinear) c.target_dprime = target;
   else c.target_probability = target;
   c.max_trials = trials;
   c.stop_sd = stop_sd;
@@ -118,7 +118,7 @@ staircase::QuestPlus make_quest(const std::vector<double>& stimuli, const std::v
 
 py::dict quest_estimate(const staircase::QuestPlus& q) {
   const staircase::QuestEstimate e = q.estimate();
-  const auto names = staircase::quest_parameter_names(q.config().model);
+  const auto names = staircase::quest_parameter_names(q.config().family);
   py::dict d, sd, mode;
   for (int a = 0; a < 4; ++a) {
     d[py::str(std::string(names[a]))] = e.parameters[a].mean;
@@ -275,9 +275,9 @@ PYBIND11_MODULE(ballistic, m) {
            py::arg("selection") = "min-entropy", py::arg("target") = 0.794, py::arg("trials") = 0, py::arg("stop_sd") = 0.0,
            py::arg("seed") = 1,
            "stimuli, thresholds, slopes, lapses, guess: the grids (guess: one rate or a grid; for family\n"
-           "'sdt-line', thresholds are the intercepts and guess the criteria); family: 'weibull', 'cumnorm',\n"
-           "'logistic' or 'sdt-line'; scale: the Weibull's 'linear', 'log10' or 'dB' (as the questplus package);\n"
-           "selection: 'min-entropy', 'min-n-entropy' or 'min-variance'; target: the probability (or, sdt-line,\n"
+           "'sdt-linear' ('sdt-line'), thresholds are the intercepts and guess the criteria); family: a sigmoid\n"
+           "family or 'sdt-linear'; scale: the Weibull's 'linear', 'log10' or 'dB' (as the questplus package);\n"
+           "selection: 'min-entropy', 'min-n-entropy' or 'min-variance'; target: the probability (or, sdt-linear,\n"
            "the d') whose level estimate() reports; trials/stop_sd: when .finished (0: never).")
       .def_property_readonly("next_stimulus", &staircase::QuestPlus::level, "The stimulus to present next.")
       .def(

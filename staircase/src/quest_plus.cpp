@@ -16,10 +16,6 @@
 namespace ballistic::staircase {
 
 namespace {
-constexpr core::NameTable<QuestModel, 4> kModelNames{{{QuestModel::Weibull, "weibull"},
-                                                      {QuestModel::CumulativeNormal, "cumnorm"},
-                                                      {QuestModel::Logistic, "logistic"},
-                                                      {QuestModel::SdtLine, "sdt-line"}}};
 constexpr core::NameTable<WeibullScale, 3> kScaleNames{
     {{WeibullScale::Linear, "linear"}, {WeibullScale::Log10, "log10"}, {WeibullScale::Decibel, "dB"}}};
 constexpr core::NameTable<QuestSelection, 3> kSelectionNames{{{QuestSelection::MinEntropy, "min-entropy"},
@@ -31,56 +27,35 @@ constexpr long long kTwoThreadPairs = 1LL << 20;
 // -p log p, 0 at p = 0.
 double plogp(double p) { return p > 0 ? -p * std::log(p) : 0.0; }
 
+// A cell's sigmoid in core's terms: its family and (alpha, beta). A Weibull on the log10 or dB
+// scale is the Gumbel of the log level.
+struct Sigmoid {
+  core::Family family;
+  double alpha, beta;
+};
+Sigmoid sigmoid_of(const QuestPlusConfig& c, double t, double b) {
+  if (c.family != core::Family::Weibull || c.scale == WeibullScale::Linear) return {c.family, t, b};
+  return {core::Family::Gumbel, t, (c.scale == WeibullScale::Log10 ? 1.0 : 20.0) / (b * std::log(10.0))};
+}
+
 // P(positive) and P(negative) of one cell at x, each computed without cancellation.
 std::array<double, 2> likelihoods(const QuestPlusConfig& c, double x, const std::array<double, 4>& cell) {
   const auto [t, b, g, d] = cell;
-  if (c.model == QuestModel::SdtLine) {
-    const double dprime = x == 0.0 ? 0.0 : std::max(0.0, t + b * std::abs(x));
-    const double z = dprime - g;
-    return {d / 2 + (1 - d) * core::normal_cdf(z), d / 2 + (1 - d) * core::normal_cdf(-z)};
+  if (c.family == core::Family::SignalDetectionLinear) {
+    const double dprime = core::sdt_dprime(1 / b, 1.0, t, x);
+    return {core::sdt_probability(core::Task::YesNo, dprime, g, d), core::sdt_probability(core::Task::YesNo, dprime, g, d, true)};
   }
-  double f, not_f;  // the sigmoid and its complement
-  switch (c.model) {
-    case QuestModel::Weibull: {
-      double e;
-      switch (c.scale) {
-        case WeibullScale::Linear: e = x > 0 ? std::pow(x / t, b) : 0.0; break;
-        case WeibullScale::Log10: e = std::pow(10.0, b * (x - t)); break;
-        default: e = std::pow(10.0, b * (x - t) / 20); break;
-      }
-      not_f = std::exp(-e);
-      f = -std::expm1(-e);
-      break;
-    }
-    case QuestModel::CumulativeNormal:
-      f = core::normal_cdf((x - t) / b);
-      not_f = core::normal_cdf((t - x) / b);
-      break;
-    default:
-      f = 1 / (1 + std::exp(-(x - t) / b));
-      not_f = 1 / (1 + std::exp((x - t) / b));
-      break;
-  }
-  return {g + (1 - g - d) * f, d + (1 - g - d) * not_f};
+  const Sigmoid s = sigmoid_of(c, t, b);
+  return {core::psychometric(s.family, s.alpha, s.beta, g, d, x),
+          d + (1 - g - d) * core::sigmoid_complement(s.family, s.alpha, s.beta, x)};
 }
 
 // The level where a cell's P(positive) (or d') reaches the config's target.
 double target_level(const QuestPlusConfig& c, const std::array<double, 4>& cell) {
   const auto [t, b, g, d] = cell;
-  if (c.model == QuestModel::SdtLine) return std::max(0.0, (c.target_dprime - t) / b);
-  const double f = (c.target_probability - g) / (1 - g - d);  // the sigmoid's value there, in (0, 1)
-  switch (c.model) {
-    case QuestModel::Weibull: {
-      const double e = -std::log1p(-f);
-      switch (c.scale) {
-        case WeibullScale::Linear: return t * std::pow(e, 1 / b);
-        case WeibullScale::Log10: return t + std::log10(e) / b;
-        default: return t + 20 * std::log10(e) / b;
-      }
-    }
-    case QuestModel::CumulativeNormal: return t + b * core::normal_quantile(f);
-    default: return t + b * std::log(f / (1 - f));
-  }
+  if (c.family == core::Family::SignalDetectionLinear) return std::max(0.0, (c.target_dprime - t) / b);
+  const Sigmoid s = sigmoid_of(c, t, b);
+  return core::sigmoid_inverse(s.family, s.alpha, s.beta, (c.target_probability - g) / (1 - g - d));
 }
 
 std::string num(double v) {
@@ -109,15 +84,19 @@ void check_grid(const ParameterGrid& g, const std::string& name, double lo, doub
 
 }  // namespace
 
-std::string_view quest_model_name(QuestModel m) { return core::name_of(kModelNames, m); }
-QuestModel parse_quest_model(std::string_view s) { return core::parse_name(kModelNames, s, "quest+ model"); }
+core::Family parse_quest_family(std::string_view s) {
+  if (s == "sdt-line") return core::Family::SignalDetectionLinear;  // QUEST+'s name of the paper's line
+  const core::Family f = core::parse_family(s);
+  if (f == core::Family::SignalDetection) throw std::invalid_argument("quest+ model 'sdt' is not a QUEST+ model (sdt-linear is)");
+  return f;
+}
 std::string_view weibull_scale_name(WeibullScale s) { return core::name_of(kScaleNames, s); }
 WeibullScale parse_weibull_scale(std::string_view s) { return core::parse_name(kScaleNames, s, "weibull scale"); }
 std::string_view quest_selection_name(QuestSelection s) { return core::name_of(kSelectionNames, s); }
 QuestSelection parse_quest_selection(std::string_view s) { return core::parse_name(kSelectionNames, s, "quest+ selection"); }
 
-std::array<std::string_view, 4> quest_parameter_names(QuestModel m) {
-  if (m == QuestModel::SdtLine) return {"intercept", "slope", "criterion", "lapse"};
+std::array<std::string_view, 4> quest_parameter_names(core::Family family) {
+  if (core::traits(family).sdt) return {"intercept", "slope", "criterion", "lapse"};
   return {"threshold", "slope", "guess", "lapse"};
 }
 
@@ -134,11 +113,12 @@ void QuestPlusConfig::validate() const {
     if (!std::isfinite(stimuli[i])) throw std::invalid_argument("quest+ stimuli: levels must be finite");
     if (i > 0 && !(stimuli[i] > stimuli[i - 1])) throw std::invalid_argument("quest+ stimuli: levels must ascend strictly");
   }
-  const auto names = quest_parameter_names(model);
-  const bool sdt = model == QuestModel::SdtLine;
-  const bool linear_weibull = model == QuestModel::Weibull && scale == WeibullScale::Linear;
+  if (family == core::Family::SignalDetection) throw std::invalid_argument("quest+ model: sdt is not a QUEST+ model (sdt-linear is)");
+  const auto names = quest_parameter_names(family);
+  const bool sdt = core::traits(family).sdt;
+  const bool linear_weibull = family == core::Family::Weibull && scale == WeibullScale::Linear;
   if (linear_weibull && stimuli.front() < 0) throw std::invalid_argument("quest+ stimuli: a linear Weibull needs levels >= 0");
-  if (sdt && stimuli.front() < 0) throw std::invalid_argument("quest+ stimuli: sdt-line levels are magnitudes (>= 0)");
+  if (sdt && stimuli.front() < 0) throw std::invalid_argument("quest+ stimuli: sdt-linear levels are magnitudes (>= 0)");
   const double inf = INFINITY;
   check_grid(threshold, std::string(names[0]), linear_weibull ? 0.0 : -inf, inf, linear_weibull);
   check_grid(slope, "slope", 0.0, inf, true);

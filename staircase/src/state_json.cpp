@@ -61,7 +61,7 @@ ParameterGrid grid_from(const json& j) {
 }
 
 json quest_config_json(const QuestPlusConfig& c) {
-  return json{{"model", quest_model_name(c.model)},
+  return json{{"model", core::family_name(c.family)},
               {"scale", weibull_scale_name(c.scale)},
               {"stimuli", c.stimuli},
               {"threshold", grid_json(c.threshold)},
@@ -82,7 +82,7 @@ json quest_config_json(const QuestPlusConfig& c) {
 
 QuestPlusConfig quest_config_from(const json& j) {
   QuestPlusConfig c;
-  c.model = parse_quest_model(j.at("model").get<std::string>());
+  c.family = parse_quest_family(j.at("model").get<std::string>());
   c.scale = parse_weibull_scale(j.at("scale").get<std::string>());
   c.stimuli = j.at("stimuli").get<std::vector<double>>();
   c.threshold = grid_from(j.at("threshold"));

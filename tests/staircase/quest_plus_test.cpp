@@ -18,7 +18,7 @@ using namespace ballistic::staircase;
 
 QuestPlusConfig small_grid() {
   QuestPlusConfig c;
-  c.model = QuestModel::Weibull;
+  c.family = ballistic::core::Family::Weibull;
   c.scale = WeibullScale::Linear;
   c.stimuli = linear_grid(0.05, 2.0, 40);
   c.threshold.values = linear_grid(0.1, 1.5, 20);
@@ -304,7 +304,7 @@ TEST(QuestPlus, BadConfigsAreRefusedNamingTheField) {
 // The paper's yes/no line: d' = a + b|x|, criterion c. The target level is where d' = 0.25.
 TEST(QuestPlus, TheSdtLineModelIsThePapersYesNoModel) {
   QuestPlusConfig c;
-  c.model = QuestModel::SdtLine;
+  c.family = ballistic::core::Family::SignalDetectionLinear;
   c.stimuli = linear_grid(0.0, 1.0, 11);
   c.threshold.values = {-0.5, 0.0};  // intercepts
   c.slope.values = {2.0, 4.0};

@@ -60,7 +60,10 @@ T sigmoid(Family family, const T& alpha, const T& beta, double x) {
     case Family::CumulativeNormal: return standard_normal_cdf((T(x) - alpha) / beta);
     case Family::Logistic: return T(1.0) / (T(1.0) + exp(-(T(x) - alpha) / beta));
     case Family::Gumbel: return T(1.0) - exp(-exp((T(x) - alpha) / beta));
-    default: return x > 0.0 ? T(1.0) - exp(-pow(T(x) / alpha, beta)) : T(0.0);
+    default: {
+      using std::expm1;
+      return x > 0.0 ? -expm1(-pow(T(x) / alpha, beta)) : T(0.0);  // exact where F is small, too
+    }
   }
 }
 

@@ -30,17 +30,18 @@
 
 namespace ballistic::staircase {
 
-// The model of P(positive | x) over four parameters, in the posterior's axis order:
-//   weibull   threshold t, slope beta, guess gamma, lapse delta, as the questplus package defines it:
-//             linear 1 - delta - (1 - gamma - delta) exp(-(x / t)^beta); log10: exp(-10^(beta (x - t)));
-//             dB: exp(-10^(beta (x - t) / 20)) (x and t in log10 units or dB).
-//   cumnorm   threshold = mean, slope = SD of the normal: gamma + (1 - gamma - delta) Phi((x - t) / slope).
-//   logistic  threshold = midpoint, slope = scale s: gamma + (1 - gamma - delta) / (1 + exp(-(x - t) / s)).
-//   sdt-line  the paper's yes/no model: intercept a, slope b (d' per level unit), criterion c, lapse:
-//             d'(x) = max(0, a + b |x|) (0 at x = 0), P("error") = lapse / 2 + (1 - lapse) Phi(d' - c).
-enum class QuestModel { Weibull, CumulativeNormal, Logistic, SdtLine };
-std::string_view quest_model_name(QuestModel m);   // "weibull", "cumnorm", "logistic", "sdt-line"
-QuestModel parse_quest_model(std::string_view s);  // throws std::invalid_argument
+// The model of P(positive | x) over four parameters, in the posterior's axis order, is one of
+// core's families (core/psychometric.h, the same formulas the fits use):
+//   a sigmoid family (weibull, cumnorm, logistic, gumbel): threshold alpha, slope beta, guess
+//             gamma, lapse delta: gamma + (1 - gamma - delta) F(x; alpha, beta). The Weibull as the
+//             questplus package defines it: on the linear scale F = 1 - exp(-(x / t)^beta); log10:
+//             1 - exp(-10^(beta (x - t))); dB: 1 - exp(-10^(beta (x - t) / 20)) (x and t in log10 units
+//             or dB; the Gumbel of scale 1 / (beta ln 10), or 20 / (beta ln 10)).
+//   sdt-linear the paper's yes/no model ("sdt-line"): intercept a, slope b (d' per level unit),
+//             criterion c, lapse: d'(x) = max(0, a + b |x|) (0 at x = 0), P("error") = lapse / 2 +
+//             (1 - lapse) Phi(d' - c); core's sdt-linear with alpha = 1 / b, beta = a.
+// The power-law sdt family is not a QUEST+ model.
+core::Family parse_quest_family(std::string_view s);  // a family's name, or "sdt-line"; throws std::invalid_argument
 
 enum class WeibullScale { Linear, Log10, Decibel };
 std::string_view weibull_scale_name(WeibullScale s);   // "linear", "log10", "dB"
@@ -66,15 +67,15 @@ struct ParameterGrid {
 std::vector<double> linear_grid(double first, double last, int count);
 
 struct QuestPlusConfig {
-  QuestModel model = QuestModel::Weibull;
+  core::Family family = core::Family::Weibull;
   WeibullScale scale = WeibullScale::Linear;  // weibull only
   std::vector<double> stimuli;                // levels that may be presented, ascending
-  // The four axes. For sdt-line, `threshold` holds the intercepts a and `guess` the criteria c.
+  // The four axes. For sdt-linear, `threshold` holds the intercepts a and `guess` the criteria c.
   ParameterGrid threshold, slope;
   ParameterGrid guess{{0.5}, {}};  // 2AFC: 0.5 alone
   ParameterGrid lapse{{0.02}, {}};
   // The level the estimate reports: where P(positive) = target_probability (weibull, cumnorm,
-  // logistic), or where d' = target_dprime (sdt-line). Every cell must reach it.
+  // logistic, gumbel), or where d' = target_dprime (sdt-linear). Every cell must reach it.
   double target_probability = 0.794;
   double target_dprime = 0.25;
   QuestSelection selection = QuestSelection::MinEntropy;
@@ -94,7 +95,7 @@ struct QuestPlusConfig {
 
 // The names of a model's four axes, in order: {"threshold", "slope", "guess", "lapse"} or
 // {"intercept", "slope", "criterion", "lapse"}.
-std::array<std::string_view, 4> quest_parameter_names(QuestModel m);
+std::array<std::string_view, 4> quest_parameter_names(core::Family family);
 
 struct PosteriorSummary {
   double mean = 0, mode = 0, sd = 0;  // mode: the value at the posterior's largest cell
