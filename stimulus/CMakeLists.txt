@@ -7,6 +7,7 @@ ballistic_add_module(stimulus
     src/flight.cpp
     src/source_jump.cpp
     src/appendix.cpp
+    src/error.cpp
     src/perturb.cpp
     src/resample.cpp
     src/align.cpp

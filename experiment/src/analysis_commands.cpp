@@ -14,6 +14,7 @@
 #include "ballistic/analysis/metric.h"
 #include "ballistic/analysis/plot.h"
 #include "ballistic/experiment/commands.h"
+#include "cli_checks.h"
 #include "ballistic/stimulus/bvh.h"
 #include "drawing.h"
 
@@ -42,21 +43,6 @@ analysis::Data read_data(const fs::path& path) {
 }
 
 json interval(const std::array<double, 2>& i) { return json::array({i[0], i[1]}); }
-
-// A CLI11 check that passes what `parse` accepts and says what it says otherwise.
-template <class Parse>
-CLI::Validator parses_as(Parse parse) {
-  return CLI::Validator(
-      [parse](std::string& s) {
-        try {
-          parse(s);
-          return std::string();
-        } catch (const std::invalid_argument& e) {
-          return std::string(e.what());
-        }
-      },
-      "");
-}
 
 struct FitArgs {
   std::string file, task, plot;

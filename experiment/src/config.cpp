@@ -126,7 +126,7 @@ namespace {
 void read_composite(const Reader& r, const toml::table& t, Condition& k) {
   const toml::table* w = r.table(t, "composite", "condition.");
   if (!w) return;
-  if (k.variety != stimulus::ErrorVariety::Composite) r.fail(*t.get("composite"), "condition.composite", "only for error = \"composite\"");
+  if (!stimulus::traits(k.variety).two_parts()) r.fail(*t.get("composite"), "condition.composite", "only for a two-part error (composite)");
   r.only(*w, "condition.composite", {"horizontal", "vertical"});
   k.composite_horizontal = r.number(*w, "horizontal", "condition.composite.", k.composite_horizontal, -10.0, 10.0);
   k.composite_vertical = r.number(*w, "vertical", "condition.composite.", k.composite_vertical, -10.0, 10.0);
@@ -136,16 +136,8 @@ void read_composite(const Reader& r, const toml::table& t, Condition& k) {
 }  // namespace
 
 stimulus::ErrorSpec Condition::error_at(double level) const {
-  using stimulus::ErrorSpec;
-  switch (variety) {
-    case stimulus::ErrorVariety::Horizontal: return ErrorSpec::horizontal_error(sign * level);
-    case stimulus::ErrorVariety::Vertical: return ErrorSpec::vertical_error(sign * level);
-    case stimulus::ErrorVariety::Gravity: return ErrorSpec::gravity_error(core::kGravity + sign * level);
-    case stimulus::ErrorVariety::Composite:
-      return ErrorSpec::composite_error(sign * level * composite_horizontal, sign * level * composite_vertical);
-    case stimulus::ErrorVariety::None: break;
-  }
-  return ErrorSpec::none();
+  if (!stimulus::traits(variety).two_parts()) return stimulus::make_error(variety, signed_value(level));
+  return stimulus::make_error(variety, sign * level * composite_horizontal, sign * level * composite_vertical);
 }
 
 double Condition::training_level() const {
@@ -153,19 +145,9 @@ double Condition::training_level() const {
   return fixed_levels.empty() ? staircase.start : fixed_levels.back();
 }
 
-double Condition::signed_value(double level) const {
-  return variety == stimulus::ErrorVariety::Gravity ? core::kGravity + sign * level : sign * level;
-}
+double Condition::signed_value(double level) const { return stimulus::zero_value(variety) + sign * level; }
 
-std::optional<core::PaperCondition> Condition::paper_condition() const {
-  using core::PaperCondition;
-  switch (variety) {
-    case stimulus::ErrorVariety::Horizontal: return sign > 0 ? PaperCondition::HorizontalAcceleration : PaperCondition::HorizontalDeceleration;
-    case stimulus::ErrorVariety::Vertical: return sign > 0 ? PaperCondition::VerticalAcceleration : PaperCondition::VerticalDeceleration;
-    case stimulus::ErrorVariety::Gravity: return sign > 0 ? PaperCondition::GravityDecreased : PaperCondition::GravityIncreased;
-    default: return std::nullopt;
-  }
-}
+std::optional<core::PaperCondition> Condition::paper_condition() const { return stimulus::traits(variety).paper[sign > 0 ? 0 : 1]; }
 
 namespace {
 
@@ -248,6 +230,17 @@ void read_motions(const Reader& r, const toml::table& root, const std::filesyste
     r.fail(*root.get("motions"), "task.intervals", "\"different-sources\" needs at least two source jumps in [motions]");
 }
 
+// A level of condition k must make a spec the stimulus generator takes (stimulus::validate).
+void check_level(const Reader& r, const toml::node& n, const std::string& key, const Condition& k, double level) {
+  try {
+    stimulus::validate(k.error_at(level));
+  } catch (const std::invalid_argument& e) {
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", level);
+    r.fail(n, key, std::string("level ") + value + " " + k.unit() + " is not a sane error: " + e.what());
+  }
+}
+
 void read_staircase(const Reader& r, const toml::table& s, Condition& k) {
   const std::string sw = "condition.staircase.";
   r.only(s, "condition.staircase", {"rule", "start", "low_start", "steps", "up_steps", "down_steps", "step_type", "min", "max",
@@ -272,8 +265,7 @@ void read_staircase(const Reader& r, const toml::table& s, Condition& k) {
   sc.discard_reversals = r.integer(s, "discard", sw, sc.discard_reversals, 0, 10000);
   sc.estimate_reversals = r.integer(s, "last", sw, sc.estimate_reversals, 0, 10000);
   sc.initial_one_up_one_down = r.boolean(s, "initial_1up1down", sw, sc.initial_one_up_one_down);
-  if (k.variety == stimulus::ErrorVariety::Gravity && sc.max_level > 30) r.fail(s, "condition.staircase.max", "a gravity change above 30 m/s^2 is not sane");
-  if (k.variety != stimulus::ErrorVariety::Gravity && sc.max_level > 5) r.fail(s, "condition.staircase.max", "velocity errors above 5 m/s are not sane");
+  check_level(r, s, "condition.staircase.max", k, sc.max_level);
   try {
     sc.validate();
     if (k.two_staircases) { auto low = sc; low.start = k.low_start; low.validate(); }
@@ -345,9 +337,10 @@ void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Con
   qc.stop_sd = r.number(q, "stop_sd", w, qc.stop_sd, 0.0, 100.0);
   qc.min_trials = r.integer(q, "min_trials", w, qc.min_trials, 0, 100000);
   qc.threads = r.one_of(q, "threads", w, qc.threads, {1, 2});
-  const double sane = k.variety == stimulus::ErrorVariety::Gravity ? 30.0 : 5.0;
-  for (double v : qc.stimuli)
-    if (v < 0 || v > sane) r.fail(*q.get("stimuli"), w + "stimuli", "levels are magnitudes in [0, " + std::to_string(static_cast<int>(sane)) + "]");
+  for (double v : qc.stimuli) {
+    if (v < 0) r.fail(*q.get("stimuli"), w + "stimuli", "levels are magnitudes (>= 0)");
+    check_level(r, *q.get("stimuli"), w + "stimuli", k, v);
+  }
   try {
     qc.validate();
   } catch (const std::invalid_argument& e) {
@@ -364,19 +357,27 @@ Condition read_condition(const Reader& r, const toml::table& t, const StudyConfi
   k.id = r.string(t, "id", w, "", {}, true);
   if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), "condition.id", "letters, digits, '-' and '_' only");
   if (!ids.insert(k.id).second) r.fail(*t.get("id"), "condition.id", "'" + k.id + "' is used twice");
-  k.variety = stimulus::parse_variety(r.string(t, "error", w, "", {"horizontal", "vertical", "gravity", "composite"}, true));
-  const std::string dir = k.variety == stimulus::ErrorVariety::Gravity
-                              ? r.string(t, "direction", w, "", {"decreased", "increased"}, true)
-                              : r.string(t, "direction", w, "", {"acceleration", "deceleration"}, true);
-  k.sign = (dir == "acceleration" || dir == "decreased") ? +1 : -1;
+  try {
+    k.variety = stimulus::parse_variety(r.string(t, "error", w, "", {}, true));
+    if (k.variety == stimulus::ErrorVariety::None) throw std::invalid_argument("error 'none' is not a condition's error");
+  } catch (const std::invalid_argument& e) {
+    r.fail(*t.get("error"), w + "error", std::string(e.what()) + " (give " + stimulus::variety_names() + ")");
+  }
+  try {
+    k.sign = stimulus::parse_direction(k.variety, r.string(t, "direction", w, "", {}, true));
+  } catch (const std::invalid_argument& e) {
+    r.fail(*t.get("direction"), w + "direction", e.what());
+  }
   k.render = core::parse_render(r.string(t, "render", w, "human", {"human", "sphere"}));
   read_composite(r, t, k);
   if (t.contains("observer")) k.observer = read_observer(r, t, w, false);
   k.threshold_scale = r.number(t, "threshold_scale", w, k.threshold_scale, 0.01, 100.0);
   k.stop_ci_width = r.number(t, "stop_ci_width", w, k.stop_ci_width, 0.0, 100.0);
   k.fixed_levels = r.numbers(t, "levels", w);
-  for (double v : k.fixed_levels)
+  for (double v : k.fixed_levels) {
     if (v < 0) r.fail(*t.get("levels"), "condition.levels", "levels are magnitudes (>= 0)");
+    check_level(r, *t.get("levels"), "condition.levels", k, v);
+  }
   k.repeats = r.integer(t, "repeats", w, k.repeats, 0, 10000);
   if (!k.fixed_levels.empty() && k.repeats == 0) r.fail(*t.get("levels"), "condition.repeats", "give repeats with levels");
   const bool quest = r.string(t, "method", w, "staircase", {"staircase", "quest+"}) == "quest+";

@@ -24,7 +24,7 @@ Render catch_render(const StudyConfig& c, std::mt19937_64& rng) {
 
 // The gravitational constant a record logs: the error's, or the nominal one.
 double logged_gravity(const stimulus::ErrorSpec& spec) {
-  return spec.variety == stimulus::ErrorVariety::Gravity ? spec.gravity : core::kGravity;
+  return stimulus::traits(spec.variety).gravity ? spec.gravity : core::kGravity;
 }
 
 }  // namespace
@@ -128,7 +128,7 @@ void SessionEngine::plan() {
   t.source = static_cast<int>(core::uniform_below(rng_, sources_.jumps.size()));
   t.spec = t.condition && t.level > 0 ? t.condition->error_at(t.level) : stimulus::ErrorSpec::none();
   t.spec.deseam = c.deseam;
-  if (c.gravity_from_source && t.spec.variety == stimulus::ErrorVariety::Gravity)  // from this source's own gravity
+  if (c.gravity_from_source && stimulus::traits(t.spec.variety).gravity)  // from this source's own gravity
     t.spec.gravity += sources_.jumps[t.source].com_fit.gravity - core::kGravity;
   if (c.task == core::Task::TwoInterval && t.kind != core::TrialKind::Catch) t.interval_with_error = core::uniform_unit(rng_) < 0.5 ? 1 : 2;
   t.other_source = t.source;

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ballistic/experiment/commands.h"
+#include "cli_checks.h"
 #include "ballistic/core/atomic_file.h"
 #include "ballistic/stimulus/bvh.h"
 #include "ballistic/stimulus/perturb.h"
@@ -135,28 +136,23 @@ struct PerturbArgs {
 
 stimulus::ErrorSpec perturb_spec(const PerturbArgs& a) {
   const stimulus::ErrorVariety variety = stimulus::parse_variety(a.error);
-  if (variety != stimulus::ErrorVariety::Composite && !std::isnan(a.vertical))
-    throw CommandError("--vertical goes only with --error composite");
-  using stimulus::ErrorSpec;
-  switch (variety) {
-    case stimulus::ErrorVariety::Horizontal: return ErrorSpec::horizontal_error(a.magnitude);
-    case stimulus::ErrorVariety::Vertical: return ErrorSpec::vertical_error(a.magnitude);
-    case stimulus::ErrorVariety::Gravity: return ErrorSpec::gravity_error(a.magnitude);
-    default:
-      if (std::isnan(a.vertical)) throw CommandError("--error composite needs --vertical E2 (m/s)");
-      return ErrorSpec::composite_error(a.magnitude, a.vertical);
-  }
+  const bool two_parts = stimulus::traits(variety).two_parts();
+  if (!two_parts && !std::isnan(a.vertical)) throw CommandError("--vertical goes only with a two-part error (--error composite)");
+  if (two_parts && std::isnan(a.vertical)) throw CommandError("--error " + a.error + " needs --vertical E2 (m/s)");
+  return stimulus::make_error(variety, a.magnitude, two_parts ? a.vertical : 0.0);
 }
 
 void add_perturb_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("perturb", "Add a physics error to a jump's flight phase (paper appendix)");
   auto a = std::make_shared<PerturbArgs>();
   cmd->add_option("FILE", a->file, "Source BVH file")->required();
-  cmd->add_option("--error", a->error, "horizontal, vertical, gravity or composite")
-      ->required()->check(CLI::IsMember({"horizontal", "vertical", "gravity", "composite"}));
+  static const std::string varieties = stimulus::variety_names();
+  cmd->add_option("--error", a->error, varieties)->required()->check(parses_as([](const std::string& s) {
+    if (stimulus::parse_variety(s) == stimulus::ErrorVariety::None) throw std::invalid_argument("--error: give " + varieties);
+  }));
   cmd->add_option("--magnitude", a->magnitude,
-                  "m/s for horizontal and vertical (composite: the horizontal part); for gravity the new "
-                  "constant G' in m/s^2, e.g. -12")->required();
+                  "m/s for velocity errors (signed: + along the jump, up, or to the left across it; composite: the "
+                  "horizontal part); for gravity the new constant G' in m/s^2, e.g. -12")->required();
   cmd->add_option("--vertical", a->vertical, "Composite only: the vertical part, m/s");
   cmd->add_option("--out", a->out, "Output BVH file")->required();
   cmd->add_option("--fps", a->fps, "Resample the output to this rate, Hz (default: the capture rate)");

@@ -366,8 +366,7 @@ ConditionSummary summarise(const StudyTrials& trials, const analysis::Data& pool
   ConditionSummary c;
   c.id = k.id;
   c.error = std::string(stimulus::variety_name(k.variety));
-  c.direction = k.variety == stimulus::ErrorVariety::Gravity ? (k.sign > 0 ? "decreased" : "increased")
-                                                             : (k.sign > 0 ? "acceleration" : "deceleration");
+  c.direction = std::string(stimulus::traits(k.variety).directions[k.sign > 0 ? 0 : 1]);
   c.render = std::string(core::render_name(k.render));
   c.unit = k.unit();
   c.zero = k.signed_value(0.0);
@@ -375,7 +374,7 @@ ConditionSummary summarise(const StudyTrials& trials, const analysis::Data& pool
   std::optional<analysis::Panel> panel = add_pooled_fit(trials.all, pooled, k, f, noise, c);
   c.catch_trials = noise.trials;
   if (noise.trials > 0) c.false_alarm_rate = static_cast<double>(noise.false_alarms) / noise.trials;
-  if (k.variety == stimulus::ErrorVariety::Composite && std::isfinite(c.threshold)) {
+  if (stimulus::traits(k.variety).two_parts() && std::isfinite(c.threshold)) {
     const double h = c.threshold * k.composite_horizontal, v = c.threshold * k.composite_vertical;
     c.composite = ConditionSummary::Composite{h, v, analysis::composite_error(h, v)};
   }

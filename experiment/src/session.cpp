@@ -180,7 +180,7 @@ struct Presenter {
     shown.started = responder.simulated() ? s.index * 3.0 : now();
     Answer a = responder.respond(s, rng);
     if (a.quit) return std::nullopt;
-    if (s.spec.variety == stimulus::ErrorVariety::Gravity) {
+    if (stimulus::traits(s.spec.variety).gravity) {
       try {
         shown.achieved_gravity = analysis::evaluate_metric(modified).g_eff;
       } catch (const std::exception&) {

@@ -148,18 +148,11 @@ stimulus::Motion perturb(const stimulus::Motion& m, const std::string& error, do
                          const std::string& deseam) {
   using stimulus::ErrorSpec;
   const stimulus::ErrorVariety v = stimulus::parse_variety(error);
-  if (v != stimulus::ErrorVariety::Composite && vertical) throw std::invalid_argument("vertical goes only with error='composite'");
-  ErrorSpec spec;
-  switch (v) {
-    case stimulus::ErrorVariety::Horizontal: spec = ErrorSpec::horizontal_error(magnitude); break;
-    case stimulus::ErrorVariety::Vertical: spec = ErrorSpec::vertical_error(magnitude); break;
-    case stimulus::ErrorVariety::Gravity: spec = ErrorSpec::gravity_error(magnitude); break;
-    case stimulus::ErrorVariety::Composite:
-      if (!vertical) throw std::invalid_argument("error='composite' needs vertical=E2 (m/s)");
-      spec = ErrorSpec::composite_error(magnitude, *vertical);
-      break;
-    default: throw std::invalid_argument("error: give horizontal, vertical, gravity or composite");
-  }
+  const bool two_parts = stimulus::traits(v).two_parts();
+  if (v == stimulus::ErrorVariety::None) throw std::invalid_argument("error: give " + stimulus::variety_names());
+  if (!two_parts && vertical) throw std::invalid_argument("vertical goes only with a two-part error (error='composite')");
+  if (two_parts && !vertical) throw std::invalid_argument("error='" + error + "' needs vertical=E2 (m/s)");
+  ErrorSpec spec = stimulus::make_error(v, magnitude, vertical.value_or(0.0));
   spec.deseam = stimulus::parse_deseam(deseam);
   stimulus::validate(spec);
   return stimulus::apply_error(stimulus::prepare_source(m), spec);

@@ -5,48 +5,16 @@
 #include <stdexcept>
 #include <string>
 
-#include "ballistic/core/names.h"
 #include "ballistic/stimulus/appendix.h"
 
 namespace ballistic::stimulus {
 
 namespace {
-constexpr core::NameTable<ErrorVariety, 5> kVarietyNames{{{ErrorVariety::None, "none"},
-                                                        {ErrorVariety::Horizontal, "horizontal"},
-                                                        {ErrorVariety::Vertical, "vertical"},
-                                                        {ErrorVariety::Gravity, "gravity"},
-                                                        {ErrorVariety::Composite, "composite"}}};
-}  // namespace
-
-std::string_view variety_name(ErrorVariety v) { return core::name_of(kVarietyNames, v); }
-ErrorVariety parse_variety(std::string_view name) { return core::parse_name(kVarietyNames, name, "error variety"); }
-
-namespace {
-constexpr core::NameTable<Deseam, 2> kDeseamNames{{{Deseam::Paper, "paper"}, {Deseam::AfterLanding, "after-landing"}}};
-}  // namespace
-
-std::string_view deseam_name(Deseam d) { return core::name_of(kDeseamNames, d); }
-Deseam parse_deseam(std::string_view name) { return core::parse_name(kDeseamNames, name, "deseam placement"); }
-
-namespace {
-void check_range(const char* field, double value, double lo, double hi, const char* unit) {
-  if (!std::isfinite(value) || value < lo || value > hi)
-    throw std::invalid_argument(std::string(field) + " " + std::to_string(value) + " " + unit + " is outside [" +
-                                std::to_string(lo) + ", " + std::to_string(hi) + "] " + unit);
-}
-}  // namespace
-
-void validate(const ErrorSpec& s) {
-  check_range("horizontal error", s.horizontal, -5.0, 5.0, "m/s");
-  check_range("vertical error", s.vertical, -5.0, 5.0, "m/s");
-  check_range("gravity", s.gravity, -50.0, -1.0, "m/s^2");
-}
-
-namespace {
 
 // What an error does to one source: which routines run, and the new flight's timing.
 struct ErrorPlan {
-  bool horizontal = false, vertical = false, warp = false;
+  GroundAxis ground = GroundAxis::None;  // where the ground-plane velocity error goes
+  bool vertical = false, warp = false;
   double e_v = 0;           // m/s, the vertical error
   double new_gravity = 0;   // m/s^2, of the shown flight
   double t_m = 0, t_n = 0;  // s, the source's flight and Duration's new one
@@ -61,11 +29,12 @@ ErrorPlan plan_error(const SourceJump& source, const ErrorSpec& spec, StimulusSu
   const int T = source.flight.start_frame, L = source.flight.end_frame;
   const double dt = src.frame_time;
   ErrorPlan p;
-  p.horizontal = spec.variety == ErrorVariety::Horizontal || spec.variety == ErrorVariety::Composite;
-  p.vertical = spec.variety == ErrorVariety::Vertical || spec.variety == ErrorVariety::Composite;
-  p.warp = p.vertical || spec.variety == ErrorVariety::Gravity;
+  const VarietyTraits& traits = stimulus::traits(spec.variety);
+  p.ground = traits.ground;
+  p.vertical = traits.vertical;
+  p.warp = p.vertical || traits.gravity;
   p.e_v = p.vertical ? spec.vertical : 0.0;
-  p.new_gravity = spec.variety == ErrorVariety::Gravity ? spec.gravity : source.com_fit.gravity;
+  p.new_gravity = traits.gravity ? spec.gravity : source.com_fit.gravity;
   p.ramp_a = static_cast<int>(std::lround(kRampStart / dt));
   p.ramp_b = static_cast<int>(std::lround(kRampEnd / dt));
   p.t_m = p.t_n = p.t_w = (L - T) * dt;
@@ -131,8 +100,9 @@ void add_root_errors(const SourceJump& source, const ErrorSpec& spec, const Erro
     auto r = out.frame(T + static_cast<int>(i));
     ws.root[i] = ws.base[i] = {r[cols[0]], r[cols[1]], r[cols[2]]};
   }
-  if (p.horizontal) {
-    const glm::dvec3 dir = source.com_fit.direction();
+  if (p.ground != GroundAxis::None) {
+    const glm::dvec3 along = source.com_fit.direction();
+    const glm::dvec3 dir = p.ground == GroundAxis::Along ? along : glm::dvec3(along.z, 0.0, -along.x);  // across: up x along
     add_error(spec.horizontal, dir, p.ramp_a, p.ramp_b, dt, ws.root, ws.u, ws.v);
     add_error(-spec.horizontal, dir, p.ramp_b + 1, p.flight_rows, dt, ws.root, ws.u, ws.v);
   }

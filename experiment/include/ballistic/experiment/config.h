@@ -85,12 +85,12 @@ struct Condition {
   // largest fixed level or QUEST+ stimulus).
   double training_level() const;
 
-  // The error spec for a staircase level (a magnitude, >= 0): signed velocity, or the new
-  // gravitational constant core::kGravity + sign * level.
+  // The error spec for a staircase level (a magnitude, >= 0): of the value signed_value(level),
+  // a composite's parts scaled by composite_horizontal and composite_vertical.
   stimulus::ErrorSpec error_at(double level) const;
   // The level in Table 2's terms: signed m/s, or the effective constant in m/s^2.
   double signed_value(double level) const;
-  const char* unit() const { return variety == stimulus::ErrorVariety::Gravity ? "m/s^2" : "m/s"; }
+  const char* unit() const { return stimulus::traits(variety).unit.data(); }  // the table's literal, NUL-terminated
   // The paper's Table 1 condition it matches, or none (composite errors).
   std::optional<core::PaperCondition> paper_condition() const;
 };

@@ -8,49 +8,11 @@
 #include <glm/vec3.hpp>
 
 #include "ballistic/core/constants.h"
+#include "ballistic/stimulus/error.h"
 #include "ballistic/stimulus/motion.h"
 #include "ballistic/stimulus/source_jump.h"
 
 namespace ballistic::stimulus {
-
-enum class ErrorVariety { None, Horizontal, Vertical, Gravity, Composite };
-
-std::string_view variety_name(ErrorVariety v);  // "none", "horizontal", ...
-// Parses "none", "horizontal", "vertical", "gravity", "composite"; throws std::invalid_argument.
-ErrorVariety parse_variety(std::string_view name);
-
-// Where a warped flight's (vertical or gravity error's) landing seam is closed.
-//  Paper: the appendix's Deseam, a cubic added to the root height from 0.2 s after takeoff to
-//    the landing frame, so the flight meets the source's landing position and velocity there;
-//    the frames after it are the source's unchanged. The flight's second half then carries the
-//    velocity correction, as the paper's stimuli did. The default, for replication.
-//  AfterLanding: the flight stays exactly ballistic (eq. 2's effective gravity is the one asked
-//    for, and the metric sees a pure error); the first 0.1 s after landing rejoin the source's
-//    path instead, where the landing crouch hides it. For studies of the metric itself.
-enum class Deseam { Paper, AfterLanding };
-std::string_view deseam_name(Deseam d);  // "paper", "after-landing"
-// Parses "paper" or "after-landing"; throws std::invalid_argument.
-Deseam parse_deseam(std::string_view name);
-
-// The error to add. Velocity errors are in m/s, positive for acceleration (along the jump, or
-// up), negative for deceleration. A gravity error replaces the constant with `gravity` (m/s^2).
-struct ErrorSpec {
-  ErrorVariety variety = ErrorVariety::None;
-  double horizontal = 0.0;  // m/s, Horizontal and Composite
-  double vertical = 0.0;    // m/s, Vertical and Composite
-  double gravity = core::kGravity;    // m/s^2, Gravity only
-  Deseam deseam = Deseam::Paper;      // Vertical, Gravity and Composite: where the seam is closed
-
-  static ErrorSpec none() { return {}; }
-  static ErrorSpec horizontal_error(double e) { return {ErrorVariety::Horizontal, e, 0.0, core::kGravity}; }
-  static ErrorSpec vertical_error(double e) { return {ErrorVariety::Vertical, 0.0, e, core::kGravity}; }
-  static ErrorSpec gravity_error(double g) { return {ErrorVariety::Gravity, 0.0, 0.0, g}; }
-  static ErrorSpec composite_error(double h, double v) { return {ErrorVariety::Composite, h, v, core::kGravity}; }
-};
-
-// Sane ranges: |velocity error| <= 5 m/s, gravity in [-50, -1] m/s^2, all finite.
-// Throws std::invalid_argument naming the field and the range.
-void validate(const ErrorSpec& spec);
 
 // Where the error sits, from the paper: ramped in from 0.1 s to 0.2 s after the flight starts.
 inline constexpr double kRampStart = 0.1;  // s
