@@ -148,7 +148,7 @@ void add_perturb_command(CLI::App& app) {
   cmd->add_option("FILE", a->file, "Source BVH file")->required();
   static const std::string varieties = stimulus::variety_names();
   cmd->add_option("--error", a->error, varieties)->required()->check(parses_as([](const std::string& s) {
-    if (stimulus::parse_variety(s) == stimulus::ErrorVariety::None) throw std::invalid_argument("--error: give " + varieties);
+    if (stimulus::parse_variety(s) == stimulus::ErrorVariety::None) throw std::invalid_argument("give " + varieties);
   }));
   cmd->add_option("--magnitude", a->magnitude,
                   "m/s for velocity errors (signed: + along the jump, up, or to the left across it; composite: the "

@@ -20,6 +20,7 @@ constexpr VarietyTraits kVarieties[] = {
     {ErrorVariety::Gravity, "gravity", "m/s^2", {"decreased", "increased"}, GroundAxis::None, false, true,
      {PaperCondition::GravityDecreased, PaperCondition::GravityIncreased}},
     {ErrorVariety::Composite, "composite", "m/s", {"acceleration", "deceleration"}, GroundAxis::Along, true, false, {}},
+    {ErrorVariety::Lateral, "lateral", "m/s", {"left", "right"}, GroundAxis::Across, false, false, {}},
 };
 constexpr std::size_t kVarietyCount = sizeof kVarieties / sizeof kVarieties[0];
 

@@ -61,7 +61,7 @@ TEST(Cli, PerturbWritesAReadableMotion) {
   
   for (const std::string args : {"--error horizontal --magnitude 0.2", "--error vertical --magnitude -0.1",
                                  "--error gravity --magnitude -12", "--error composite --magnitude 0.1 --vertical 0.1",
-                                 "--error gravity --magnitude -7 --fps 30"}) {
+                                 "--error gravity --magnitude -7 --fps 30", "--error lateral --magnitude -0.3"}) {
     const fs::path out = dir / "out.bvh";
     fs::remove(out);
     const Outcome r = run("perturb " + quoted(src) + " " + args + " --out " + quoted(out));

@@ -737,6 +737,33 @@ TEST(Study, CompositeConditionsTakeTheirPartsAsWeightsOfTheLevel) {
   EXPECT_NE(read_file(dir / "report" / "report.md").find("eq. 8"), std::string::npos);
 }
 
+// A lateral condition end to end: its levels reach the log as velocities across the jump (to
+// the right: negative), and the report fits it, naming its error and direction, with no
+// Table 2 value of its own.
+TEST(Study, LateralConditionsRunAndReport) {
+  const fs::path dir = scratch("lateral");
+  ASSERT_EQ(run("simulate " + quoted(kConfigs / "lateral.toml") + " --participants 2 --out " + quoted(dir / "logs")).status, 0);
+  int tests = 0;
+  std::ifstream log(session_log(dir / "logs", "lateral", "sim-001"));
+  for (std::string line; std::getline(log, line);) {
+    const auto t = nlohmann::json::parse(line);
+    if (t["kind"] != "test") continue;
+    ++tests;
+    EXPECT_EQ(t["error"], t["level"].get<double>() > 0 ? "lateral" : "none");
+    EXPECT_NEAR(t["error_horizontal"].get<double>(), -t["level"].get<double>(), 1e-12);
+    EXPECT_EQ(t["error_vertical"].get<double>(), 0.0);
+    EXPECT_EQ(t["level_unit"], "m/s");
+  }
+  EXPECT_EQ(tests, 80);
+  const Outcome r = run("report " + quoted(dir / "logs") + " --out " + quoted(dir / "report") + " --bootstrap 20");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto c = nlohmann::json::parse(read_file(dir / "report" / "report.json"))["conditions"][0];
+  EXPECT_EQ(c["error"], "lateral");
+  EXPECT_EQ(c["direction"], "right");
+  EXPECT_TRUE(c["paper"].is_null());
+  EXPECT_LT(c["threshold"].get<double>(), 0.0);  // to the right
+}
+
 // The report reads its thresholds at the study config's [analysis] target_dprime unless
 // --target-dprime says otherwise: d' rises with the error, so the threshold at d' = 1 lies
 // above the one at the paper's 0.25.

@@ -434,3 +434,31 @@ TEST(StimulusSpec, BadSpecsAreRefusedByField) {
   EXPECT_THROW(apply_error(s, ErrorSpec::vertical_error(-1.9)), std::domain_error);  // never gets off the ground
   EXPECT_THROW(parse_variety("sideways"), std::invalid_argument);
 }
+
+// A lateral error adds E m/s across the jump direction in the ground plane (to the jumper's
+// left for E > 0: up x along), ramped in from 0.1 s to 0.2 s after takeoff and out again by
+// landing, and nothing along the jump or upwards: the root's velocity step at 0.2 s is E within
+// 3 % on every clip.
+TEST_P(Stimulus, LateralErrorStepsAcrossTheJump) {
+  const SourceJump& s = source().jump;
+  const double dt = s.motion.frame_time;
+  const int T = s.flight.start_frame, L = s.flight.end_frame;
+  const auto src = root_path(s.motion);
+  const glm::dvec3 along = s.com_fit.direction();
+  const glm::dvec3 left = glm::cross(glm::dvec3(0, 1, 0), along);
+  ASSERT_NEAR(glm::length(left), 1.0, 1e-12);
+  for (double e : {-0.5, 0.2, 0.5}) {
+    SCOPED_TRACE("E = " + std::to_string(e));
+    const Motion out_m = apply_error(s, make_error(ErrorVariety::Lateral, e));
+    ASSERT_EQ(out_m.frames, s.motion.frames);
+    const auto out = root_path(out_m);
+    const auto dv = [&](int f) { return velocity(out, f, dt) - velocity(src, f, dt); };
+    const int at_ramp_end = T + static_cast<int>(std::lround(kRampEnd / dt));
+    EXPECT_NEAR(glm::dot(dv(at_ramp_end), left), e, 0.03 * std::abs(e));
+    EXPECT_NEAR(glm::dot(dv(at_ramp_end), along), 0.0, 1e-9);
+    EXPECT_NEAR(dv(at_ramp_end).y, 0.0, 1e-9);
+    EXPECT_NEAR(glm::dot(dv(T + 12), left), 0.0, 0.03 * std::abs(e));
+    EXPECT_NEAR(glm::dot(dv(L), left), 0.0, 0.03 * std::abs(e));
+    EXPECT_LT(max_jerk_of_difference(out, src, 1, out_m.frames - 2), 0.2 * std::abs(e) * dt);
+  }
+}

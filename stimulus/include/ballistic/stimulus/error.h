@@ -14,7 +14,9 @@
 
 namespace ballistic::stimulus {
 
-enum class ErrorVariety { None, Horizontal, Vertical, Gravity, Composite };
+// Lateral: velocity added across the jump direction in the ground plane (positive to the
+// jumper's left), ramped in and out as a horizontal error is; its spec's `horizontal` holds it.
+enum class ErrorVariety { None, Horizontal, Vertical, Gravity, Composite, Lateral };
 
 // The velocity an error adds to the root in the ground plane (the appendix's AddError, ramped in
 // from 0.1 s to 0.2 s and out again by landing): none, along the jump direction, or across it
