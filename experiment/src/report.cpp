@@ -218,7 +218,7 @@ Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
   f.bootstrap.samples = o.bootstrap;
   f.bootstrap.seed = o.seed;
   f.bootstrap.threads = o.threads;
-  f.bootstrap.target = analysis::Target::dprime(std::isnan(o.target_dprime) ? config.target_dprime : o.target_dprime);
+  f.bootstrap.target = analysis::Target::dprime(o.target_dprime.value_or(config.target_dprime));
   // Cumulative normal and logistic are not among them: in yes/no they explain the catch trials'
   // false alarms by their own lower tail instead of a guess rate, which makes their d' nonsense.
   f.families = {core::Family::SignalDetection, core::Family::SignalDetectionLinear, core::Family::Weibull};

@@ -179,21 +179,18 @@ py::dict metric(const stimulus::Motion& m) {
   return d;
 }
 
-}  // namespace
-
-PYBIND11_MODULE(ballistic, m) {
-  m.doc() =
-      "ballistic: adaptive perception experiments on errors in animated human motion (Reitsma & Pollard 2003).\n\n"
-      "Levitt staircases, QUEST+, simulated observers and psychometric fits from the C++ library.\n"
-      "Levels are in the paper's units: m/s for velocity errors, m/s^2 for gravity errors.";
-
+// Staircase, its defaults those of staircase::StaircaseConfig.
+void bind_staircase(py::module_& m) {
+  const staircase::StaircaseConfig d;
   py::class_<staircase::Staircase>(m, "Staircase",
                                    "A Levitt (1971) transformed up-down staircase. 'Positive' is the response that makes\n"
                                    "the task harder: correct in 2AFC, 'error seen' in yes/no.")
-      .def(py::init(&make_staircase), py::arg("rule") = "1-up-2-down", py::arg("start") = 1.0, py::arg("steps") = std::vector<double>{},
-           py::arg("up_steps") = std::vector<double>{}, py::arg("down_steps") = std::vector<double>{}, py::arg("step_type") = "lin",
-           py::arg("min") = py::none(), py::arg("max") = py::none(), py::arg("trials") = py::none(), py::arg("reversals") = 12,
-           py::arg("discard") = 4, py::arg("last") = 0, py::arg("initial_1up1down") = false,
+      .def(py::init(&make_staircase), py::arg("rule") = staircase::rule_name(d.rule), py::arg("start") = d.start,
+           py::arg("steps") = std::vector<double>{}, py::arg("up_steps") = d.up_steps, py::arg("down_steps") = d.down_steps,
+           py::arg("step_type") = std::string(staircase::step_type_name(d.step_type)), py::arg("min") = py::none(),
+           py::arg("max") = py::none(), py::arg("trials") = py::none(), py::arg("reversals") = d.max_reversals,
+           py::arg("discard") = d.discard_reversals, py::arg("last") = d.estimate_reversals,
+           py::arg("initial_1up1down") = d.initial_one_up_one_down,
            "rule: 'N-down-M-up' or 'M-up-N-down'; start: first level; steps: sizes by reversals so far (the last\n"
            "repeats; default 0.1); up_steps/down_steps: weighted steps replacing steps in that direction;\n"
            "step_type: 'lin', 'log' (level * 10^step) or 'db'; min/max: bounds; trials/reversals: stop after\n"
@@ -211,7 +208,10 @@ PYBIND11_MODULE(ballistic, m) {
            "The mean and SD of the reversal levels used: {'mean', 'sd', 'reversals_used'} (mean NaN while none).")
       .def("to_json", &staircase::Staircase::to_json, "The whole state as JSON.")
       .def_static("from_json", &staircase::Staircase::from_json, py::arg("json"), "A staircase from to_json()'s text.");
+}
 
+// Random streams and simulated observers.
+void bind_observers(py::module_& m) {
   py::class_<std::mt19937_64>(m, "Random",
                               "A random stream as the C++ simulations draw from: Random(seed, run) is run `run` of\n"
                               "`ballistic staircase-sim --seed seed` (and staircase::simulate), so a Python loop that\n"
@@ -235,7 +235,10 @@ PYBIND11_MODULE(ballistic, m) {
           "respond",
           [](const staircase::Observer& o, double level, std::mt19937_64& stream) { return o.respond(level, stream).positive; },
           py::arg("level"), py::arg("stream"), "The next response (True: positive) drawn from a Random stream.");
+}
 
+// Fit and fit().
+void bind_fits(py::module_& m) {
   py::class_<Fit>(m, "Fit", "A maximum-likelihood psychometric fit (see ballistic.fit).")
       .def_property_readonly("alpha", [](const Fit& f) { return f.result.params.alpha; })
       .def_property_readonly("beta", [](const Fit& f) { return f.result.params.beta; })
@@ -259,14 +262,19 @@ PYBIND11_MODULE(ballistic, m) {
                                      "bootstrap samples for threshold_ci, at probability p or d' = dprime (default 0.25). As `ballistic fit`.";
   m.def("fit", &fit, py::arg("levels"), py::arg("k"), py::arg("n"), py::arg("task") = "2afc", py::arg("family") = "cumnorm",
         py::arg("bootstrap") = 0, py::arg("seed") = 0, py::arg("p") = py::none(), py::arg("dprime") = py::none(), fit_doc.c_str());
+}
 
+// QuestPlus, its defaults those of staircase::QuestPlusConfig.
+void bind_quest(py::module_& m) {
+  const staircase::QuestPlusConfig d;
   py::class_<staircase::QuestPlus>(m, "QuestPlus",
                                    "QUEST+ (Watson 2017): each trial presents the stimulus that minimises the expected\n"
                                    "entropy of the posterior over every parameter.")
       .def(py::init(&make_quest), py::arg("stimuli"), py::arg("thresholds"), py::arg("slopes"), py::arg("lapses"),
-           py::arg("guess") = std::vector<double>{0.5}, py::arg("family") = "weibull", py::arg("scale") = "linear",
-           py::arg("selection") = "min-entropy", py::arg("target") = 0.794, py::arg("trials") = 0, py::arg("stop_sd") = 0.0,
-           py::arg("seed") = 1,
+           py::arg("guess") = d.guess.values, py::arg("family") = std::string(core::family_name(d.family)),
+           py::arg("scale") = std::string(staircase::weibull_scale_name(d.scale)),
+           py::arg("selection") = std::string(staircase::quest_selection_name(d.selection)), py::arg("target") = d.target_probability,
+           py::arg("trials") = d.max_trials, py::arg("stop_sd") = d.stop_sd, py::arg("seed") = d.seed,
            "stimuli, thresholds, slopes, lapses, guess: the grids (guess: one rate or a grid; for family\n"
            "'sdt-linear' ('sdt-line'), thresholds are the intercepts and guess the criteria); family: a sigmoid\n"
            "family or 'sdt-linear'; scale: the Weibull's 'linear', 'log10' or 'dB' (as the questplus package);\n"
@@ -292,7 +300,10 @@ PYBIND11_MODULE(ballistic, m) {
            "'criterion', 'lapse'), 'level' (the target's level), and 'sd' and 'mode' dicts of the same.")
       .def("to_json", &staircase::QuestPlus::to_json, "The whole state (config and history) as JSON.")
       .def_static("from_json", &staircase::QuestPlus::from_json, py::arg("json"), "A QuestPlus from to_json()'s text.");
+}
 
+// Motion, BVH files, the built-in jumps, perturb() and metric().
+void bind_motions(py::module_& m) {
   py::class_<stimulus::Motion>(m, "Motion", "A motion-captured (or synthetic) clip: a skeleton and its frames.")
       .def_readonly("frame_time", &stimulus::Motion::frame_time, "Seconds between frames.")
       .def_readonly("frames", &stimulus::Motion::frames)
@@ -313,12 +324,26 @@ PYBIND11_MODULE(ballistic, m) {
   m.def("perturb", &perturb, py::arg("motion"), py::arg("error") = "vertical", py::arg("magnitude") = 0.2, py::arg("vertical") = py::none(),
         py::arg("deseam") = "paper",
         "The motion with a physics error in its flight phase, by the paper's appendix routines, as `ballistic perturb`:\n"
-        "error 'horizontal' or 'vertical' (magnitude in m/s, + acceleration), 'gravity' (magnitude: the new constant,\n"
+        "error 'horizontal', 'vertical' or 'lateral' (magnitude in m/s; + along the jump, up, or to its left),\n"
+        "'gravity' (magnitude: the new constant,\n"
         "m/s^2, e.g. -12) or 'composite' (magnitude horizontal, `vertical` vertical, m/s). deseam 'paper' closes a\n"
         "vertical or gravity error's landing seam inside the flight (the appendix), 'after-landing' just after it.");
   m.def("metric", &metric, py::arg("motion"),
         "The ballistic error metric (paper section 5) of the motion's flight: a dict as `ballistic metric --json`\n"
         "(failing_windows as a count).");
+}
 
+}  // namespace
+
+PYBIND11_MODULE(ballistic, m) {
+  m.doc() =
+      "ballistic: adaptive perception experiments on errors in animated human motion (Reitsma & Pollard 2003).\n\n"
+      "Levitt staircases, QUEST+, simulated observers and psychometric fits from the C++ library.\n"
+      "Levels are in the paper's units: m/s for velocity errors, m/s^2 for gravity errors.";
+  bind_staircase(m);
+  bind_observers(m);
+  bind_fits(m);
+  bind_quest(m);
+  bind_motions(m);
   m.attr("__version__") = BALLISTIC_VERSION;
 }

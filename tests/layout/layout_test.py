@@ -4,7 +4,7 @@
 Usage: layout_test.py SOURCE_DIR CHECK, CHECK one of:
   dependencies  each module includes headers of the modules below it only
   umbrellas     each module's umbrella header ballistic/M.h includes all its public headers
-  functions     no function of the libraries or the program is longer than 80 lines
+  functions     no function of the libraries, the program or the Python module is longer than 80 lines
 """
 import pathlib
 import re
@@ -94,7 +94,7 @@ def function_lengths(path):
 
 def check_functions(root):
     problems = []
-    for module in ALLOWED:
+    for module in [*ALLOWED, "python"]:  # the libraries, the program and the Python module
         for p in sources(root, module):
             for n, start, name in function_lengths(p):
                 if n > MAX_FUNCTION_LINES:

@@ -19,9 +19,8 @@
 namespace ballistic::experiment {
 
 struct ReportOptions {
-  // The d' of every threshold; NaN (the default): the study config's [analysis] target_dprime
-  // (the paper's 0.25 unless the config sets it).
-  double target_dprime = NAN;
+  // The d' of every threshold; none (the default): the study config's [analysis] target_dprime.
+  std::optional<double> target_dprime;
   int bootstrap = 500;
   std::uint64_t seed = 1;
   int threads = 2;  // of the bootstrap

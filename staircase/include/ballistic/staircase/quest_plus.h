@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "ballistic/core/constants.h"
 #include "ballistic/core/psychometric.h"
 
 namespace ballistic::staircase {
@@ -77,7 +78,7 @@ struct QuestPlusConfig {
   // The level the estimate reports: where P(positive) = target_probability (weibull, cumnorm,
   // logistic, gumbel), or where d' = target_dprime (sdt-linear). Every cell must reach it.
   double target_probability = 0.794;
-  double target_dprime = 0.25;
+  double target_dprime = core::kPaperTargetDprime;
   QuestSelection selection = QuestSelection::MinEntropy;
   int best_n = 3, max_repeats = 2;  // MinNEntropy
   std::uint64_t seed = 1;           // MinNEntropy's draws
