@@ -14,6 +14,7 @@ ballistic_add_module(analysis
     src/detection.cpp
     src/metric.cpp
     src/plot.cpp
+    src/summaries.cpp
   PUBLIC ballistic::core ballistic::stimulus
   PRIVATE Ceres::ceres Eigen3::Eigen Threads::Threads)
 

@@ -25,6 +25,9 @@ ballistic_add_module(experiment
     src/session.cpp
     src/simulated.cpp
     src/report.cpp
+    src/report_plots.cpp
+    src/report_sessions.cpp
+    src/report_tables.cpp
     src/drawing.cpp
   PUBLIC ballistic::core ballistic::stimulus ballistic::staircase ballistic::analysis ballistic::logging
          CLI11::CLI11 nlohmann_json::nlohmann_json

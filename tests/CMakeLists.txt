@@ -41,7 +41,7 @@ ballistic_test_suite(staircase_tests LIBS ballistic::staircase ballistic::analys
   staircase/quest_plus_test.cpp staircase/quest_plus_convergence_test.cpp)
 target_include_directories(staircase_tests PRIVATE ../bench)  # adaptive_scenarios.h, shared with bench/quest_vs_levitt
 ballistic_test_suite(analysis_tests LIBS ballistic::analysis SOURCES
-  analysis/fit_test.cpp analysis/group_test.cpp analysis/detection_metric_test.cpp)
+  analysis/fit_test.cpp analysis/group_test.cpp analysis/detection_metric_test.cpp analysis/summaries_test.cpp)
 ballistic_test_suite(logging_tests LIBS ballistic::logging nlohmann_json::nlohmann_json SOURCES logging/log_test.cpp)
 ballistic_test_suite(reader_tests LIBS ballistic::experiment SOURCES readers/reader_regression_test.cpp)
 # Display tests need a display: scripts/test.sh runs CTest under xvfb-run.

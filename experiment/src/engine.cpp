@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "ballistic/analysis/bootstrap.h"
+#include "ballistic/analysis/summaries.h"
 #include "ballistic/core/constants.h"
 #include "ballistic/core/hash.h"
 #include "ballistic/core/random.h"
@@ -252,24 +252,19 @@ void SessionEngine::retire_converged(int block) {
   for (std::size_t k = 0; k < c.conditions.size(); ++k) {
     const Condition& cond = c.conditions[k];
     if (cond.stop_ci_width <= 0) continue;
-    try {
-      const analysis::Data d = running_fit_data(static_cast<int>(k));
-      analysis::FitOptions fo;
-      fo.family = core::Family::SignalDetection;
-      fo.task = c.task;
-      const analysis::FitResult f = analysis::fit(d, fo);
-      analysis::BootstrapOptions bo;
-      bo.samples = c.running_fit_bootstrap;
-      bo.seed = core::mix_seed(c.seed + 31 * block + k);
-      bo.threads = 1;
-      bo.target = analysis::Target::dprime(c.target_dprime);
-      const analysis::BootstrapResult b = analysis::bootstrap(d, fo, f, bo);
-      if (b.threshold_ci[1] - b.threshold_ci[0] < cond.stop_ci_width)
-        for (std::size_t s = 0; s < slots_.size(); ++s)
-          if (slots_[s].condition == static_cast<int>(k)) interleaver_->retire(static_cast<int>(s));
-    } catch (const std::exception&) {
-      // too little data to fit yet
-    }
+    analysis::FitOptions fo;
+    fo.family = core::Family::SignalDetection;
+    fo.task = c.task;
+    analysis::BootstrapOptions bo;
+    bo.samples = c.running_fit_bootstrap;
+    bo.seed = core::mix_seed(c.seed + 31 * block + k);
+    bo.threads = 1;
+    bo.target = analysis::Target::dprime(c.target_dprime);
+    // No threshold yet (too little data to fit) or no interval: the staircases go on.
+    const analysis::ThresholdSummary running = analysis::fitted_threshold(running_fit_data(static_cast<int>(k)), fo, bo);
+    if (running.ok && running.ci[1] - running.ci[0] < cond.stop_ci_width)
+      for (std::size_t s = 0; s < slots_.size(); ++s)
+        if (slots_[s].condition == static_cast<int>(k)) interleaver_->retire(static_cast<int>(s));
   }
 }
 

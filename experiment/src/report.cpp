@@ -21,6 +21,7 @@
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
 #include "drawing.h"
+#include "report_parts.h"
 #include "formatting.h"
 
 namespace ballistic::experiment {
@@ -28,64 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using Trials = std::vector<const logging::TrialRecord*>;
-
-struct Session {
-  logging::Manifest manifest;
-  StudyConfig config;
-  std::vector<logging::TrialRecord> trials;
-};
-
-// Every session (a folder with manifest.json) under `dir`, verified; with force, a session that
-// does not verify gives the records that do, and `left_out` says what it lost.
-// The sessions to report: complete ones (and unfinished ones with include_incomplete); a
-// damaged one stops the report unless forced. What is not used whole goes into left_out.
-std::vector<Session> read_sessions(const fs::path& dir, const ReportOptions& o, std::vector<LeftOut>& left_out) {
-  std::vector<Session> sessions;
-  for (const logging::SessionCheck& check : check_sessions(dir)) {
-    if (check.ok() && check.manifest.state != logging::SessionState::Complete && !o.include_incomplete) {
-      left_out.push_back({check.dir.string(), "the session is " + std::string(logging::session_state_name(check.manifest.state)) + ", not complete (--include-incomplete uses it)", 0,
-                          static_cast<int>(check.log.trials.size())});
-      continue;
-    }
-    if (!check.ok() && !o.force)
-      throw std::runtime_error(check.problem + "; `ballistic verify " + dir.string() + "` lists every damaged session, " +
-                               "`report --force` uses the records that verify and lists what it leaves out");
-    Session s;
-    s.manifest = check.manifest;
-    s.config = parse_config(s.manifest.config, check.dir / "manifest.json");
-    s.trials = check.log.trials;
-    if (!check.ok()) {
-      s.trials.insert(s.trials.end(), check.log.salvaged.begin(), check.log.salvaged.end());
-      const int counted = check.manifest.state == logging::SessionState::Running ? 0 : check.manifest.trials;
-      const int dropped = std::max(static_cast<int>(check.log.bad_lines.size()), counted - static_cast<int>(s.trials.size()));
-      left_out.push_back({check.dir.string(), check.problem, static_cast<int>(s.trials.size()), dropped});
-    }
-    sessions.push_back(std::move(s));
-  }
-  if (sessions.empty())
-    throw std::runtime_error(dir.string() + ": no complete sessions (" + std::to_string(left_out.size()) +
-                             " unfinished; --include-incomplete uses them)");
-  return sessions;
-}
-
-// Every session's trials, all together and per participant (in id order), gathered once.
-struct StudyTrials {
-  Trials all;
-  std::map<std::string, Trials> by_participant;
-};
-
-StudyTrials gather(const std::vector<Session>& sessions) {
-  StudyTrials t;
-  for (const Session& s : sessions) {
-    Trials& mine = t.by_participant[s.manifest.participant];
-    for (const auto& r : s.trials) {
-      t.all.push_back(&r);
-      mine.push_back(&r);
-    }
-  }
-  return t;
-}
+using Trials = TrialRefs;
 
 // The Table 2 value of a paper condition, from Table 1's lines solved at the target.
 std::optional<double> paper_threshold(const Condition& k, double target) {
@@ -104,103 +48,31 @@ NoiseTrials noise_trials(const Trials& all, const Condition& k) {
   return n;
 }
 
-// Table 1's form: d' in three bins of level (terciles of the tested levels), regressed through
-// the origin; false alarms from the catch trials (yes/no).
-void add_sensitivity_line(const Trials& all, const Condition& k, bool yes_no, const NoiseTrials& noise, ConditionSummary& c) {
-  std::vector<std::pair<double, bool>> tests;
+// Table 1's form of the condition's trials (analysis::sensitivity_line).
+void add_sensitivity_line(const Trials& all, const Condition& k, core::Task task, const NoiseTrials& noise, ConditionSummary& c) {
+  std::vector<analysis::LevelResponse> tests;
   for (const auto* t : all)
     if (counts_for(*t, k)) tests.push_back({t->level, t->positive});
-  std::sort(tests.begin(), tests.end());
-  std::vector<double> e, dp;
-  for (int bin = 0; bin < 3 && tests.size() >= 9; ++bin) {
-    const std::size_t a = tests.size() * bin / 3, z = tests.size() * (bin + 1) / 3;
-    double sum = 0, hits = 0;
-    for (std::size_t i = a; i < z; ++i) { sum += tests[i].first; hits += tests[i].second; }
-    const double n = static_cast<double>(z - a);
-    e.push_back(sum / n);
-    dp.push_back(yes_no ? analysis::dprime_yes_no(hits, n, noise.false_alarms, std::max(noise.trials, 1))
-                        : analysis::dprime_2afc(std::clamp((hits + 0.5) / (n + 1), 0.01, 0.99)));
-  }
-  if (e.empty()) return;
-  const analysis::Line line = analysis::regression_with_origin(e, dp);
+  const analysis::Line line = analysis::sensitivity_line(std::move(tests), task, noise.false_alarms, noise.trials);
   c.line_intercept = line.intercept;
   c.line_slope = line.slope;
 }
 
-// With ratings: the condition's test trials in three bands of level (terciles, as the Table 1
-// line), each band's binormal rating ROC against the catch trials of its render mode.
+// With ratings: the condition's rated test trials by level against its render mode's catch
+// trials (analysis::rating_roc_bands).
 void add_roc(const Trials& all, const Condition& k, ConditionSummary& c) {
-  std::vector<const logging::TrialRecord*> tests;
+  std::vector<analysis::RatedTrial> tests;
   analysis::RatingData noise;
   for (const auto* t : all) {
     if (t->rating < 0 || t->rating > 9) continue;
-    if (counts_for(*t, k)) tests.push_back(t);
+    if (counts_for(*t, k)) tests.push_back({t->level, t->rating, t->positive});
     if (is_noise_for(*t, k)) {
       noise.noise[t->rating] += 1;
       noise.noise_n += 1;
       noise.noise_yes += t->positive;
     }
   }
-  if (tests.size() < 30 || noise.noise_n < 10) return;
-  std::sort(tests.begin(), tests.end(), [](const auto* a, const auto* b) { return a->level < b->level; });
-  for (int band = 0; band < 3; ++band) {
-    analysis::RatingData d = noise;
-    ConditionSummary::RocBand r;
-    const std::size_t from = tests.size() * band / 3, to = tests.size() * (band + 1) / 3;
-    double sum = 0;
-    for (std::size_t i = from; i < to; ++i) {
-      d.signal[tests[i]->rating] += 1;
-      d.signal_n += 1;
-      d.signal_yes += tests[i]->positive;
-      sum += tests[i]->level;
-    }
-    r.trials = static_cast<int>(to - from);
-    r.level = sum / r.trials;
-    const analysis::RocFit fit = analysis::sensitivity_from_ratings(d);
-    r.dprime = fit.d_a;
-    r.dprime_se = fit.d_a_se;
-    r.from_ratings = fit.from_ratings;
-    r.mu = fit.mu;
-    r.sigma = fit.sigma;
-    r.yes_no_dprime = analysis::dprime_yes_no(d.signal_yes, d.signal_n, d.noise_yes, d.noise_n);
-    double hits = 0, fas = 0;
-    for (int rating = 0; rating < 10; ++rating) {
-      hits += d.signal[rating];
-      fas += d.noise[rating];
-      r.hit[rating] = hits / d.signal_n;
-      r.false_alarm[rating] = fas / d.noise_n;
-    }
-    c.roc.push_back(r);
-  }
-}
-
-// The condition's rating ROCs in one panel: each band's points and its fitted binormal curve.
-analysis::Panel roc_panel(const ConditionSummary& c) {
-  analysis::Panel p;
-  p.title = c.id + ": rating ROC by level";
-  p.x_label = "P(rating <= r | no error)";
-  p.y_label = "P(rating <= r | error)";
-  const analysis::Colour colours[] = {analysis::kGrey, analysis::kBlue, analysis::kGreen};
-  for (std::size_t b = 0; b < c.roc.size(); ++b) {
-    const auto& r = c.roc[b];
-    analysis::Series points;
-    points.style = analysis::Series::Style::Points;
-    points.colour = colours[b % 3];
-    points.label = format("|E| %.2f: d' %.2f", r.level, r.dprime);
-    points.x.assign(r.false_alarm.begin(), r.false_alarm.end() - 1);  // the last point is (1, 1)
-    points.y.assign(r.hit.begin(), r.hit.end() - 1);
-    analysis::Series curve;
-    curve.colour = colours[b % 3];
-    for (int i = 1; i < 100; ++i) {
-      const double fa = i / 100.0;
-      curve.x.push_back(fa);
-      curve.y.push_back(core::normal_cdf((r.mu + core::normal_quantile(fa)) / r.sigma));
-    }
-    p.series.push_back(std::move(points));
-    p.series.push_back(std::move(curve));
-  }
-  p.y_from_zero = true;
-  return p;
+  c.roc = analysis::rating_roc_bands(std::move(tests), noise);
 }
 
 struct Fitting {
@@ -225,36 +97,23 @@ Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
   return f;
 }
 
-// The pooled fit of one condition with its bootstrap interval; its plot panel, if it fits.
+// The pooled fit of one condition with its bootstrap interval (analysis::pooled_threshold); its
+// plot panel, if it fits.
 std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const analysis::Data& d, const Condition& k, const Fitting& f,
                                               const NoiseTrials& noise, ConditionSummary& c) {
   for (const auto* t : all) c.n_trials += counts_for(*t, k);
-  analysis::FitResult fit;
-  try {
-    fit = analysis::fit_best(d, f.fit, f.families, &f.bootstrap.target);
-  } catch (const std::exception&) {
-    c.threshold = NAN;  // no model fits these data and reaches the target
-    return std::nullopt;
-  }
-  c.family = fit.family;
-  const double level = analysis::threshold(fit, f.bootstrap.target);
-  c.threshold = k.signed_value(level);
-  c.threshold_ci = {NAN, NAN};
-  std::array<double, 2> ci{level, level};
-  try {
-    analysis::FitOptions chosen = f.fit;
-    chosen.family = fit.family;
-    const analysis::BootstrapResult b = analysis::bootstrap(d, chosen, fit, f.bootstrap);
-    const double lo = k.signed_value(b.threshold_ci[0]), hi = k.signed_value(b.threshold_ci[1]);
-    c.threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
-    c.threshold_samples = b.threshold_samples;
-    ci = b.threshold_ci;
-  } catch (const std::exception&) {
-    // too few refits reach the target: the threshold stands without an interval
-  }
-  analysis::Panel p = analysis::psychometric_panel(d, fit, level, ci, "|error| (" + c.unit + ")");
+  const analysis::ThresholdSummary pooled = analysis::pooled_threshold(d, f.fit, f.families, f.bootstrap);
+  if (!pooled.message.empty()) c.notes.push_back("pooled fit: " + pooled.message);
+  c.threshold = k.signed_value(pooled.threshold);
+  if (!pooled.ok) return std::nullopt;
+  c.family = pooled.fit.family;
+  const double lo = k.signed_value(pooled.ci[0]), hi = k.signed_value(pooled.ci[1]);
+  c.threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
+  c.threshold_samples = pooled.samples;
+  const std::array<double, 2> ci = std::isfinite(pooled.ci[0]) ? pooled.ci : std::array<double, 2>{pooled.threshold, pooled.threshold};
+  analysis::Panel p = analysis::psychometric_panel(d, pooled.fit, pooled.threshold, ci, "|error| (" + c.unit + ")");
   p.title = k.id + ": " + p.title;
-  add_sensitivity_line(all, k, f.yes_no, noise, c);
+  add_sensitivity_line(all, k, f.fit.task, noise, c);
   return p;
 }
 
@@ -277,40 +136,32 @@ std::vector<PersonData> per_participant(const StudyTrials& trials, const Conditi
 
 // Each participant's threshold with its interval (a smaller bootstrap: a fifth of the pooled
 // one's samples, at least 20), under the pooled fit's family; then the group's mean, standard
-// error and t interval.
+// error and t interval (analysis::mean_with_t_interval).
 void add_participants(const std::vector<PersonData>& people, const Condition& k, const Fitting& f, ConditionSummary& c) {
   analysis::FitOptions fo = f.fit;
   if (c.family) fo.family = *c.family;
   analysis::BootstrapOptions bo = f.bootstrap;
   bo.samples = std::max(20, bo.samples / 5);
-  std::vector<double> finite;
+  std::vector<double> thresholds;
   for (const PersonData& person : people) {
     ConditionSummary::Participant p;
     p.id = person.id;
     p.n_trials = person.tests;
-    try {
-      const analysis::Data& d = person.data;
-      const analysis::FitResult fit = analysis::fit(d, fo);
-      p.threshold = k.signed_value(analysis::threshold(fit, f.bootstrap.target));
-      const analysis::BootstrapResult b = analysis::bootstrap(d, fo, fit, bo);
-      const double lo = k.signed_value(b.threshold_ci[0]), hi = k.signed_value(b.threshold_ci[1]);
+    const analysis::ThresholdSummary own = analysis::fitted_threshold(person.data, fo, bo);
+    if (own.ok) {
+      p.threshold = k.signed_value(own.threshold);
+      const double lo = k.signed_value(own.ci[0]), hi = k.signed_value(own.ci[1]);
       p.threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
-    } catch (const std::exception&) {
-      // too few trials to fit, or a fit that never reaches the target: NaN
     }
-    if (std::isfinite(p.threshold)) finite.push_back(p.threshold);
+    p.note = own.message;
+    thresholds.push_back(p.threshold);
     c.participants.push_back(p);
   }
-  c.group_n = static_cast<int>(finite.size());
-  if (c.group_n < 2) return;
-  double mean = 0, ss = 0;
-  for (double t : finite) mean += t;
-  mean /= c.group_n;
-  for (double t : finite) ss += (t - mean) * (t - mean);
-  c.group_mean = mean;
-  c.group_sem = std::sqrt(ss / (c.group_n - 1) / c.group_n);
-  const double t975 = core::student_t_quantile(0.975, c.group_n - 1);
-  c.group_ci = {mean - t975 * c.group_sem, mean + t975 * c.group_sem};
+  const analysis::MeanSummary m = analysis::mean_with_t_interval(thresholds);
+  c.group_n = m.n;
+  c.group_mean = m.mean;
+  c.group_sem = m.sem;
+  c.group_ci = m.ci;
 }
 
 // The group threshold: one fit of every participant's trials in this condition (a shared
@@ -329,36 +180,18 @@ void add_group_threshold(const std::vector<PersonData>& tested, const Condition&
     families = {core::Family::SignalDetectionLinear};
     options.lambda_max = options.lambda_min = 0;
   }
-  try {
-    const analysis::GroupThreshold g = analysis::group_threshold(people, options, families, f.bootstrap.target);
-    c.group_family = g.fit.shared.family;
-    c.group_threshold = k.signed_value(g.threshold);
-    c.group_se = g.se;
-    c.group_design_se = g.design_se;
-    const double lo = k.signed_value(g.ci[0]), hi = k.signed_value(g.ci[1]);
-    c.group_threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
-  } catch (const std::exception&) {
-    // no family fits the group and reaches the target: NaN
+  const analysis::GroupSummary summary = analysis::group_summary(people, options, families, f.bootstrap.target);
+  if (!summary.ok) {
+    c.notes.push_back("group fit: " + summary.message);
+    return;
   }
-}
-
-// A signed value (Table 2's terms) as the condition's level, a magnitude.
-double magnitude(const Condition& k, double signed_value) { return std::abs(signed_value - k.signed_value(0.0)); }
-
-// The group threshold and its interval on the condition's fit panel, in green below the pooled one.
-void add_group_marker(analysis::Panel& p, const Condition& k, const ConditionSummary& c) {
-  if (!std::isfinite(c.group_threshold) || p.markers.empty()) return;
-  analysis::Marker m;
-  m.kind = analysis::Marker::Kind::Interval;
-  m.colour = analysis::kGreen;
-  m.value = magnitude(k, c.group_threshold);
-  const double lo = magnitude(k, c.group_threshold_ci[0]), hi = magnitude(k, c.group_threshold_ci[1]);
-  m.low = std::isfinite(lo) ? std::min(lo, hi) : m.value;
-  m.high = std::isfinite(hi) ? std::max(lo, hi) : m.value;
-  m.at = p.markers.front().at - 0.05;
-  m.label = format("group threshold %.3g [%.3g, %.3g]", m.value, m.low, m.high);
-  p.markers.front().label = "pooled " + p.markers.front().label;
-  p.markers.push_back(m);
+  const analysis::GroupThreshold& g = summary.group;
+  c.group_family = g.fit.shared.family;
+  c.group_threshold = k.signed_value(g.threshold);
+  c.group_se = g.se;
+  c.group_design_se = g.design_se;
+  const double lo = k.signed_value(g.ci[0]), hi = k.signed_value(g.ci[1]);
+  c.group_threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
 }
 
 ConditionSummary summarise(const StudyTrials& trials, const analysis::Data& pooled, const StudyConfig& config, const Condition& k,
@@ -416,30 +249,16 @@ std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(const StudyCon
   return out;
 }
 
-// Both conditions' fitted functions over their data in one panel (a in blue, b in green).
-analysis::Panel comparison_panel(const analysis::Data& da, const analysis::Data& db, const analysis::ComparisonResult& r,
-                                 const ConditionSummary& ca, const ConditionSummary& cb, const Condition& ka, const Condition& kb,
-                                 const ComparisonSummary& s) {
-  const auto panel = [](const analysis::Data& d, const analysis::FitResult& fit, const ConditionSummary& c, const Condition& k) {
-    const double lo = magnitude(k, c.threshold_ci[0]), hi = magnitude(k, c.threshold_ci[1]);
-    return analysis::psychometric_panel(d, fit, magnitude(k, c.threshold), {std::min(lo, hi), std::max(lo, hi)}, "|error| (" + c.unit + ")");
-  };
-  analysis::Panel p = panel(da, r.a, ca, ka);
-  for (auto& series : p.series) series.label = ka.id + " " + series.label;
-  for (auto& m : p.markers) m.label = ka.id + " " + m.label;
-  analysis::Panel q = panel(db, r.b, cb, kb);
-  for (auto& series : q.series) { series.label = kb.id + " " + series.label; series.colour = analysis::kGreen; }
-  for (auto& m : q.markers) { m.label = kb.id + " " + m.label; m.colour = analysis::kGreen; }
-  p.series.insert(p.series.end(), q.series.begin(), q.series.end());
-  p.markers.insert(p.markers.end(), q.markers.begin(), q.markers.end());
-  char title[160];
-  std::snprintf(title, sizeof title, "%s vs %s: threshold ratio %.2f, p (LR) = %.3g", ka.id.c_str(), kb.id.c_str(), s.ratio, s.p_lr);
-  p.title = title;
-  return p;
+// A condition's participants' thresholds as magnitudes, by id.
+std::map<std::string, double> magnitudes_by_participant(const Condition& k, const ConditionSummary& c) {
+  std::map<std::string, double> out;
+  for (const auto& p : c.participants) out[p.id] = magnitude(k, p.threshold);
+  return out;
 }
 
-// One pair compared: thresholds and their ratio with its interval, the likelihood-ratio test of
-// one shared function, and the paired test across participants; its panel into `panels`.
+// One pair compared (analysis::compare_thresholds): the thresholds' ratio with its interval,
+// the likelihood-ratio test of one shared function, and the paired test across participants;
+// its panel into `panels`.
 ComparisonSummary compare_pair(const analysis::Data& da, const analysis::Data& db, const Condition& ka, const Condition& kb,
                                const ConditionSummary& ca, const ConditionSummary& cb, const Fitting& f, const ReportOptions& o,
                                std::vector<analysis::Panel>& panels) {
@@ -448,297 +267,35 @@ ComparisonSummary compare_pair(const analysis::Data& da, const analysis::Data& d
   s.b = kb.id;
   s.threshold_a = ca.threshold;
   s.threshold_b = cb.threshold;
-  s.ratio = magnitude(kb, cb.threshold) / magnitude(ka, ca.threshold);
-  std::vector<double> ratios;
-  for (std::size_t i = 0; i < std::min(ca.threshold_samples.size(), cb.threshold_samples.size()); ++i)
-    ratios.push_back(cb.threshold_samples[i] / ca.threshold_samples[i]);
-  s.ratio_ci = analysis::percentile_interval(std::move(ratios));
-  try {
-    analysis::ComparisonOptions co;
-    co.samples = o.bootstrap;
-    co.seed = core::mix_seed(o.seed + 0xC0);
-    co.threads = o.threads;
-    analysis::FitOptions fo = f.fit;  // the first condition's model for both
-    if (ca.family) fo.family = *ca.family;
-    const analysis::ComparisonResult r = analysis::compare_conditions(da, db, fo, co);
-    s.p_lr = r.p_monte_carlo;
-    s.p_lr_asymptotic = r.p_asymptotic;
-    panels.push_back(comparison_panel(da, db, r, ca, cb, ka, kb, s));
-  } catch (const std::exception&) {
-    // a condition too thin to fit: no test
+  analysis::ThresholdSummary ta, tb;
+  ta.threshold = magnitude(ka, ca.threshold);
+  ta.samples = ca.threshold_samples;
+  tb.threshold = magnitude(kb, cb.threshold);
+  tb.samples = cb.threshold_samples;
+  analysis::ComparisonOptions co;
+  co.samples = o.bootstrap;
+  co.seed = core::mix_seed(o.seed + 0xC0);
+  co.threads = o.threads;
+  analysis::FitOptions fo = f.fit;  // the first condition's model for both
+  if (ca.family) fo.family = *ca.family;
+  const analysis::ThresholdComparison c = analysis::compare_thresholds(
+      da, db, ta, tb, magnitudes_by_participant(ka, ca), magnitudes_by_participant(kb, cb), fo, co, o.seed);
+  s.ratio = c.ratio;
+  s.ratio_ci = c.ratio_ci;
+  s.participants = c.participants;
+  s.participants_left_out = c.left_out;
+  s.p_paired = c.p_paired;
+  s.note = c.message;
+  if (c.tested) {
+    s.p_lr = c.lr.p_monte_carlo;
+    s.p_lr_asymptotic = c.lr.p_asymptotic;
+    panels.push_back(comparison_panel(da, db, c.lr, ca, cb, ka, kb, s));
   }
-  std::map<std::string, double> mine;
-  for (const auto& p : ca.participants) mine[p.id] = magnitude(ka, p.threshold);
-  std::vector<double> log_ratios;
-  for (const auto& p : cb.participants) {
-    const auto it = mine.find(p.id);
-    const double b = magnitude(kb, p.threshold);
-    if (it != mine.end() && it->second > 0 && b > 0 && std::isfinite(it->second) && std::isfinite(b)) log_ratios.push_back(std::log(b / it->second));
-  }
-  s.participants = static_cast<int>(log_ratios.size());
-  if (s.participants >= 2) s.p_paired = analysis::sign_flip_p(log_ratios, o.seed);
   return s;
-}
-
-json comparison_json(const ComparisonSummary& s) {
-  return {{"a", s.a}, {"b", s.b}, {"threshold_a", number_or_null(s.threshold_a)}, {"threshold_b", number_or_null(s.threshold_b)},
-          {"ratio", number_or_null(s.ratio)}, {"ratio_ci", {number_or_null(s.ratio_ci[0]), number_or_null(s.ratio_ci[1])}},
-          {"p_lr", number_or_null(s.p_lr)}, {"p_lr_asymptotic", number_or_null(s.p_lr_asymptotic)},
-          {"p_paired", number_or_null(s.p_paired)}, {"participants", s.participants}};
-}
-
-std::string comparisons_table(const std::vector<ComparisonSummary>& rows) {
-  if (rows.empty()) return "";
-  std::string md = "\n## Comparisons\n\nThe ratio is b's threshold over a's (as magnitudes), its interval from the two bootstraps. "
-                   "p (LR): the likelihood-ratio test of one psychometric function for both conditions against one each, on "
-                   "every trial (Monte Carlo). p (paired): the sign-flip test of the participants' log threshold ratios.\n\n"
-                   "| a | b | threshold a | threshold b | ratio | 95 % interval | p (LR) | p (paired) | participants |\n"
-                   "|---|---|---|---|---|---|---|---|---|\n";
-  for (const ComparisonSummary& s : rows)
-    md += "| " + s.a + " | " + s.b + " | " + format("%.3f", s.threshold_a) + " | " + format("%.3f", s.threshold_b) + " | " +
-          format("%.2f", s.ratio) + " | [" + format("%.2f", s.ratio_ci[0]) + ", " + format("%.2f", s.ratio_ci[1]) + "] | " +
-          format("%.3g", s.p_lr) + " | " + format("%.3g", s.p_paired) + " | " + std::to_string(s.participants) + " |\n";
-  return md;
-}
-
-json roc_json(const ConditionSummary& c) {
-  json out = json::array();
-  for (const auto& r : c.roc)
-    out.push_back({{"level", r.level}, {"trials", r.trials}, {"dprime", number_or_null(r.dprime)}, {"dprime_se", number_or_null(r.dprime_se)},
-                   {"yes_no_dprime", number_or_null(r.yes_no_dprime)}, {"from_ratings", r.from_ratings}});
-  return out;
-}
-
-std::string roc_table(const std::vector<ConditionSummary>& rows) {
-  std::string md;
-  for (const auto& c : rows)
-    for (const auto& r : c.roc)
-      md += format("| %s | %.3f %s | %d | %.2f ± %.2f | %.2f | %s |\n", c.id.c_str(), r.level, c.unit.c_str(), r.trials, r.dprime, r.dprime_se,
-                   r.yes_no_dprime, r.from_ratings ? "ratings" : "yes/no (degenerate ratings)");
-  if (md.empty()) return "";
-  return "\n## Rating ROC\n\nEach third of a condition's test trials by level against its render mode's catch trials: the "
-         "binormal ROC fitted to the 0-9 ratings (d_a with its standard error), beside the yes/no d' of the same trials.\n\n"
-         "| condition | mean level | trials | d' (ratings) | d' (yes/no) | from |\n|---|---|---|---|---|---|\n" + md +
-         "\n![rating ROCs](roc.png)\n";
-}
-
-json condition_json(const ConditionSummary& c) {
-  json pj = json::array();
-  for (const auto& p : c.participants)
-    pj.push_back({{"participant", p.id}, {"threshold", number_or_null(p.threshold)},
-                  {"threshold_ci", {number_or_null(p.threshold_ci[0]), number_or_null(p.threshold_ci[1])}}, {"n_trials", p.n_trials}});
-  return {{"id", c.id},
-          {"error", c.error},
-          {"direction", c.direction},
-          {"render", c.render},
-          {"unit", c.unit},
-          {"threshold", number_or_null(c.threshold)},
-          {"threshold_ci", json::array({number_or_null(c.threshold_ci[0]), number_or_null(c.threshold_ci[1])})},
-          {"pooled", number_or_null(c.threshold)},
-          {"family", model_name(c.family, "")},
-          {"group_mean", number_or_null(c.group_mean)},
-          {"group_sem", number_or_null(c.group_sem)},
-          {"group_ci", {number_or_null(c.group_ci[0]), number_or_null(c.group_ci[1])}},
-          {"group_n", c.group_n},
-          {"group_threshold", number_or_null(c.group_threshold)},
-          {"group_threshold_ci", {number_or_null(c.group_threshold_ci[0]), number_or_null(c.group_threshold_ci[1])}},
-          {"group_se", number_or_null(c.group_se)},
-          {"group_design_se", number_or_null(c.group_design_se)},
-          {"group_family", model_name(c.group_family, "")},
-          {"n_trials", c.n_trials},
-          {"catch_trials", c.catch_trials},
-          {"false_alarm_rate", number_or_null(c.false_alarm_rate)},
-          {"paper", c.has_paper ? json(c.paper) : json(nullptr)},
-          {"planted", c.has_planted ? json(c.planted) : json(nullptr)},
-          {"sensitivity_line", {{"intercept", c.line_intercept}, {"slope", c.line_slope}}},
-          {"composite", c.composite ? json{{"horizontal", c.composite->horizontal}, {"vertical", c.composite->vertical},
-                                           {"eq8", c.composite->eq8}}
-                                    : json(nullptr)},
-          {"per_participant", pj},
-          {"roc", roc_json(c)}};
-}
-
-// Every staircase of a session as a compact panel (small multiples: one row per session, one
-// column per staircase of the config), replayed through its staircase so that the reversals are
-// the staircase's own, with the condition's group threshold as a green line.
-std::vector<analysis::Panel> track_panels(const Session& s, const std::vector<ConditionSummary>& rows) {
-  const std::vector<StaircaseSlot> slots = staircase_slots(s.config);
-  std::vector<std::vector<staircase::Trial>> by_stair(slots.size());
-  for (const auto& t : s.trials)
-    if (t.kind == core::TrialKind::Test && t.staircase >= 0 && t.staircase < static_cast<int>(slots.size()) && !t.put_back)
-      by_stair[t.staircase].push_back({t.level, t.positive});
-  std::vector<analysis::Panel> panels;
-  for (std::size_t stair = 0; stair < slots.size(); ++stair) {
-    const std::vector<staircase::Trial>& history = by_stair[stair];
-    const Condition& k = s.config.conditions[slots[stair].condition];
-    std::vector<double> levels;
-    std::vector<bool> positive;
-    for (const staircase::Trial& t : history) { levels.push_back(t.level); positive.push_back(t.positive); }
-    std::vector<int> reversals;  // none marked for a log that its config does not replay (a forced resume)
-    try {
-      if (const auto* config = std::get_if<staircase::StaircaseConfig>(&slots[stair].config))  // QUEST+ has no reversals
-        reversals = staircase::Staircase::replay(*config, history).reversal_trials();
-    } catch (const std::invalid_argument&) {
-    }
-    analysis::Panel p = analysis::staircase_panel(levels, positive, reversals, "level (" + std::string(k.unit()) + ")");
-    const bool several = std::count_if(slots.begin(), slots.end(), [&](const StaircaseSlot& o) { return o.condition == slots[stair].condition; }) > 1;
-    p.title = k.id + (several ? " #" + std::to_string(stair) : std::string()) + "  " + s.manifest.participant;
-    const auto row = std::find_if(rows.begin(), rows.end(), [&](const ConditionSummary& c) { return c.id == k.id; });
-    if (row != rows.end() && std::isfinite(row->group_threshold)) {
-      analysis::Marker m;
-      m.kind = analysis::Marker::Kind::Horizontal;
-      m.value = magnitude(k, row->group_threshold);
-      m.colour = analysis::kGreen;
-      p.markers.push_back(m);
-    }
-    panels.push_back(std::move(p));
-  }
-  return panels;
 }
 
 // The first kTrackSessions sessions' staircases, as small multiples.
 constexpr std::size_t kTrackSessions = 24;
-
-std::string thresholds_table(const std::vector<ConditionSummary>& rows) {
-  std::string md = "## Thresholds (Table 2's terms)\n\nGroup: one fit of every participant's trials with one sensitivity function "
-                   "for all and, in yes/no, each participant's own criterion; its 95 % interval leaves out each participant in "
-                   "turn (jackknife), and the design's s.e. is what the trials as placed promised were the model true. Pooled: "
-                   "one fit of every trial as if from one person, with its bootstrap interval. Mean: the mean of the "
-                   "participants' own thresholds with its standard error (the paper's way). Model: the family of highest "
-                   "likelihood (group; pooled).\n\n"
-                   "| condition | render | group | 95 % interval | s.e. (design) | pooled | 95 % interval | mean ± s.e. (n) | model | trials | paper (Table 2) |\n"
-                   "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& c : rows) {
-    const std::string paper = c.has_paper ? format("%.3f %s", c.paper, c.unit.c_str()) : "-";
-    md += format("| %s | %s | %.3f %s | [%.3f, %.3f] | %.3f (%.3f) | %.3f | [%.3f, %.3f] | %.3f ± %.3f (%d) | %s; %s | %d | %s |\n",
-                 c.id.c_str(), c.render.c_str(), c.group_threshold, c.unit.c_str(), c.group_threshold_ci[0], c.group_threshold_ci[1],
-                 c.group_se, c.group_design_se, c.threshold, c.threshold_ci[0], c.threshold_ci[1], c.group_mean, c.group_sem, c.group_n,
-                 model_name(c.group_family).c_str(), model_name(c.family).c_str(), c.n_trials,
-                 paper.c_str());
-  }
-  return md;
-}
-
-// Simulated observers: each estimate beside the planted threshold, off by how much of it.
-std::string recovery_table(const std::vector<ConditionSummary>& rows) {
-  std::string md;
-  for (const auto& c : rows) {
-    if (!c.has_planted) continue;
-    if (md.empty())
-      md = "\n## Against the planted thresholds (simulated observers)\n\nHow far each estimate's magnitude lies from the "
-           "threshold the simulation planted, in % of the planted error (+: larger).\n\n| condition | planted | group | pooled | mean of participants |\n"
-           "|---|---|---|---|---|\n";
-    const double size = std::abs(c.planted - c.zero);
-    const auto off = [&](double v) { return format("%.3f (%+.0f %%)", v, 100 * (std::abs(v - c.zero) - size) / size); };
-    md += "| " + c.id + " | " + format("%.3f %s", c.planted, c.unit.c_str()) + " | " + off(c.group_threshold) + " | " + off(c.threshold) +
-          " | " + off(c.group_mean) + " |\n";
-  }
-  return md;
-}
-
-// Yes/no: each render mode's catch trials and false-alarm rate (every condition of a mode shares them).
-std::string false_alarm_table(const std::vector<ConditionSummary>& rows) {
-  std::string md;
-  std::vector<std::string> seen;
-  for (const auto& c : rows) {
-    if (c.catch_trials == 0 || std::find(seen.begin(), seen.end(), c.render) != seen.end()) continue;
-    seen.push_back(c.render);
-    if (md.empty()) md = "\n## False alarms (catch trials, by render mode)\n\n| render | catch trials | false-alarm rate |\n|---|---|---|\n";
-    md += format("| %s | %d | %.3f |\n", c.render.c_str(), c.catch_trials, c.false_alarm_rate);
-  }
-  return md;
-}
-
-// Composite conditions against the metric: eq. 8 of the threshold's two parts.
-std::string composite_table(const std::vector<ConditionSummary>& rows) {
-  std::string md;
-  for (const auto& c : rows) {
-    if (!c.composite) continue;
-    if (md.empty())
-      md = "\n## Composite errors against the metric (eq. 8 at the threshold; below 1 the metric calls it unnoticed)\n\n"
-           "| condition | horizontal | vertical | eq. 8 |\n|---|---|---|---|\n";
-    md += format("| %s | %+.3f m/s | %+.3f m/s | %.2f |\n", c.id.c_str(), c.composite->horizontal, c.composite->vertical, c.composite->eq8);
-  }
-  return md;
-}
-
-std::string sensitivity_table(const std::vector<ConditionSummary>& rows, const StudyConfig& config) {
-  std::string md = "\n## Sensitivity (Table 1's form: d' = intercept + slope |E|, fitted with the origin)\n\n| condition | intercept | slope | paper |\n|---|---|---|---|\n";
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const auto pc = config.conditions[i].paper_condition();
-    std::string paper = "-";
-    if (pc) {
-      const core::RegressionLine l = core::table1_line(*pc);
-      paper = format("%.2f + %.2f E", l.intercept, l.slope);
-    }
-    md += format("| %s | %.2f | %.2f | %s |\n", rows[i].id.c_str(), rows[i].line_intercept, rows[i].line_slope, paper.c_str());
-  }
-  return md;
-}
-
-std::string participants_table(const std::vector<ConditionSummary>& rows, const std::map<std::string, Trials>& people) {
-  std::string md = "\n## Per participant\n\n| condition |";
-  for (const auto& [p, trials] : people) md += " " + p + " |";
-  md += "\n|---|";
-  for (std::size_t i = 0; i < people.size(); ++i) md += "---|";
-  md += "\n";
-  for (const auto& c : rows) {
-    md += "| " + c.id + " |";
-    for (const auto& p : c.participants) md += format(" %.3f [%.3f, %.3f] |", p.threshold, p.threshold_ci[0], p.threshold_ci[1]);
-    md += "\n";
-  }
-  return md;
-}
-
-void write_trials(const std::vector<Session>& sessions, const fs::path& path) {
-  std::vector<logging::CsvRow> rows;
-  for (const Session& s : sessions)
-    for (const auto& t : s.trials) rows.push_back({s.manifest.study, s.manifest.participant, s.manifest.session, t});
-  logging::write_trials_csv(path, rows);
-}
-
-
-std::vector<SessionSummary> session_summaries(const std::vector<Session>& sessions) {
-  std::vector<SessionSummary> out;
-  for (const Session& s : sessions)
-    out.push_back({s.manifest.participant, s.manifest.session, s.manifest.state,
-                   s.manifest.response_scheme.value_or(response_scheme_name(s.config.response)), count_trials(s.trials)});
-  return out;
-}
-
-json sessions_json(const std::vector<SessionSummary>& sessions) {
-  json out = json::array();
-  for (const SessionSummary& s : sessions)
-    out.push_back({{"participant", s.participant}, {"session", s.session}, {"state", logging::session_state_name(s.state)}, {"response_scheme", s.response_scheme},
-                   {"trials", s.counts.trials}, {"put_backs", s.counts.put_backs}, {"shown_late", s.counts.shown_late},
-                   {"fast", s.counts.fast}, {"anticipated", s.counts.anticipated}, {"reshown", s.counts.reshown}});
-  return out;
-}
-
-std::string sessions_table(const std::vector<SessionSummary>& sessions) {
-  std::string md = "\n## Sessions\n\nPut back: shown again later (late frames, or a fast answer with reject_fast). Late: counted "
-                   "although late. Fast: answered before min_rt. Anticipated: keys pressed during the stimulus. Reshown: the "
-                   "stimulus shown again after a pause.\n\n"
-                   "| participant | session | state | answers | trials | put back | late | fast | anticipated | reshown |\n"
-                   "|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const SessionSummary& s : sessions) {
-    const TrialCounts& n = s.counts;
-    md += "| " + s.participant + " | " + s.session + " | " + std::string(logging::session_state_name(s.state)) + " | " + s.response_scheme + " | " + std::to_string(n.trials) +
-          " | " + std::to_string(n.put_backs) + " | " + std::to_string(n.shown_late) + " | " + std::to_string(n.fast) + " | " +
-          std::to_string(n.anticipated) + " | " + std::to_string(n.reshown) + " |\n";
-  }
-  return md;
-}
-
-std::string left_out_section(const std::vector<LeftOut>& left_out) {
-  if (left_out.empty()) return "";
-  std::string md = "\n## Left out\n\nSessions the report did not use whole: unfinished ones (--include-incomplete uses them), "
-                   "and damaged ones of which --force used the records that verify.\n\n"
-                   "| session | problem | records used | left out |\n|---|---|---|---|\n";
-  for (const LeftOut& l : left_out)
-    md += "| " + l.session + " | " + l.problem + " | " + std::to_string(l.used) + " | " + std::to_string(l.dropped) + " |\n";
-  return md;
-}
 
 // Every condition summarised (its fit panel into `fit_panels`) and every pair compared (into
 // `comparison_panels`), each condition's pooled data gathered once for both.
@@ -755,19 +312,6 @@ void summarise_all(const StudyTrials& trials, const StudyConfig& config, const F
 }
 
 }  // namespace
-
-std::vector<logging::SessionCheck> check_sessions(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": no such folder");
-  std::vector<fs::path> found;
-  for (const auto& e : fs::recursive_directory_iterator(dir, ec))
-    if (e.path().filename() == "manifest.json") found.push_back(e.path().parent_path());
-  if (found.empty()) throw std::runtime_error(dir.string() + ": no sessions (manifest.json) found");
-  std::sort(found.begin(), found.end());
-  std::vector<logging::SessionCheck> checks;
-  for (const fs::path& d : found) checks.push_back(logging::check_session(d));
-  return checks;
-}
 
 Report summarise_study(const fs::path& dir, const ReportOptions& o) {
   Report result;
@@ -794,12 +338,9 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   std::vector<analysis::Panel> fit_panels, comparison_panels;
   summarise_all(trials, config, f, o, result, fit_panels, comparison_panels);
   const std::vector<ConditionSummary>& rows = result.conditions;
-  json conditions = json::array(), comparisons = json::array();
-  for (const ConditionSummary& c : rows) conditions.push_back(condition_json(c));
-  for (const ComparisonSummary& c : result.comparisons) comparisons.push_back(comparison_json(c));
   std::vector<analysis::Panel> tracks;
   for (std::size_t i = 0; i < std::min(sessions.size(), kTrackSessions); ++i) {
-    std::vector<analysis::Panel> mine = track_panels(sessions[i], rows);
+    std::vector<analysis::Panel> mine = track_panels(sessions[i].config, sessions[i].manifest.participant, sessions[i].trials, rows);
     tracks.insert(tracks.end(), mine.begin(), mine.end());
   }
   const int track_columns = std::max<int>(1, static_cast<int>(staircase_slots(config).size()));
@@ -817,39 +358,18 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   plot(roc_panels, "roc.png", 900, 460, 1);
   plot(tracks, "staircases.png", 300 * track_columns, 170, track_columns);
 
-  const auto& people = trials.by_participant;
+  ReportFacts facts;
+  facts.study = config.name;
+  facts.task = config.task;
+  facts.target_dprime = f.bootstrap.target.value;
+  for (const auto& [id, mine] : trials.by_participant) facts.participants.push_back(id);
+  facts.sessions = static_cast<int>(sessions.size());
+  facts.track_sessions = static_cast<int>(std::min(sessions.size(), kTrackSessions));
+  facts.plots = {!fit_panels.empty(), !comparison_panels.empty(), !tracks.empty()};
   result.sessions = session_summaries(sessions);
-  json left = json::array();
-  for (const LeftOut& l : result.left_out)
-    left.push_back({{"session", l.session}, {"problem", l.problem}, {"records_used", l.used}, {"left_out", l.dropped}});
-  const json report{{"study", config.name},
-                    {"task", core::task_name(config.task)},
-                    {"target_dprime", f.bootstrap.target.value},
-                    {"participants", people.size()},
-                    {"sessions", sessions.size()},
-                    {"conditions", conditions},
-                    {"comparisons", comparisons},
-                    {"by_session", sessions_json(result.sessions)},
-                    {"left_out", left}};
-  core::write_file_atomically(out / "report.json", report.dump(2) + "\n");
+  core::write_file_atomically(out / "report.json", report_json(result, facts).dump(2) + "\n");
   result.files.push_back("report.json");
-  std::ostringstream md;
-  md << "# " << config.name << ": thresholds at d' = " << f.bootstrap.target.value << "\n\n";
-  md << people.size() << " participants, " << sessions.size() << " sessions, task " << (f.yes_no ? "yes/no" : "2AFC") << ".\n\n";
-  md << thresholds_table(rows) << recovery_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows) << composite_table(rows) << participants_table(rows, people) << roc_table(rows) << comparisons_table(result.comparisons)
-     << (comparison_panels.empty() ? "" : "\n![comparisons](comparisons.png)\n") << sessions_table(result.sessions)
-     << left_out_section(result.left_out);
-  md << "\n## Plots\n\n";
-  if (!fit_panels.empty())
-    md << "Each condition's pooled fit over its trials (binned by level; area: trials), with the pooled threshold (red) and the "
-          "group threshold (green) and their 95 % intervals:\n\n![fits](fits.png)\n\n";
-  if (!tracks.empty())
-    md << "Every participant's staircases (a row per session"
-       << (sessions.size() > kTrackSessions ? ", the first " + std::to_string(kTrackSessions) : std::string())
-       << "; a column per staircase): filled, a positive answer; ring, a negative one; red rings, reversals; green, the group "
-          "threshold.\n\n![staircases](staircases.png)\n\n";
-  md << "All trials: `trials.csv`.\n";
-  core::write_file_atomically(out / "report.md", md.str());
+  core::write_file_atomically(out / "report.md", report_markdown(result, facts, config));
   result.files.push_back("report.md");
   return result;
 }

@@ -53,10 +53,12 @@ void check_new_participant(const StudyConfig& c, const SessionOptions& o) {
   if (existing.empty()) return;
   std::string listed;
   for (const fs::path& dir : existing) {
-    std::string state = "no manifest";
+    std::string state;
     try {
       state = logging::session_state_name(logging::read_manifest(dir / "manifest.json").state);
-    } catch (const std::exception&) {
+    } catch (const std::runtime_error& e) {  // missing or not a manifest: say which
+      const std::string what = e.what();
+      state = what.substr(what.rfind(": ") + 2);
     }
     listed += (listed.empty() ? "" : ", ") + dir.filename().string() + " (" + state + ")";
   }
@@ -183,7 +185,7 @@ struct Presenter {
     if (stimulus::traits(s.spec.variety).gravity) {
       try {
         shown.achieved_gravity = analysis::evaluate_metric(modified).g_eff;
-      } catch (const std::exception&) {
+      } catch (const std::runtime_error&) {
         // a flight the metric cannot read (too short, or touching the clip's ends): the answer stands without it
       }
     }

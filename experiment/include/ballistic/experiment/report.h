@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ballistic/core/constants.h"
+#include "ballistic/analysis/summaries.h"
 #include "ballistic/core/psychometric.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/logging/log.h"
@@ -65,6 +66,7 @@ struct ConditionSummary {
     double threshold = NAN;
     std::array<double, 2> threshold_ci{NAN, NAN};
     int n_trials = 0;
+    std::string note;  // why the threshold or its interval is missing, or the fit did not converge
   };
   std::vector<Participant> participants;
   double group_mean = NAN, group_sem = NAN;
@@ -83,18 +85,12 @@ struct ConditionSummary {
   struct Composite { double horizontal = 0, vertical = 0, eq8 = 0; };
   std::optional<Composite> composite;
   std::vector<double> threshold_samples;  // the bootstrap's refitted levels (magnitudes), NaN where one failed; not written
-  // With ratings: the binormal rating ROC (analysis::sensitivity_from_ratings) of each third of
-  // the test trials by level against the mode's catch trials, beside the band's yes/no d'.
-  struct RocBand {
-    double level = 0;            // the band's mean |E|, in the condition's unit
-    int trials = 0;              // its test trials
-    double dprime = NAN, dprime_se = NAN;  // d_a and its standard error
-    double yes_no_dprime = NAN;  // from the "error" answers alone
-    bool from_ratings = false;   // false: the ratings were degenerate, dprime is the yes/no one
-    double mu = 0, sigma = 1;    // the fitted signal distribution (for the plot)
-    std::array<double, 10> hit{}, false_alarm{};  // the empirical ROC: P(rating <= r) on signal, on noise
-  };
-  std::vector<RocBand> roc;
+  // With ratings: the binormal rating ROC (analysis::rating_roc_bands) of each third of the test
+  // trials by level against the mode's catch trials, beside the band's yes/no d'.
+  std::vector<analysis::RocBand> roc;
+  // Why an estimate above is missing or incomplete ("pooled fit: ...", "group fit: ..."), in the
+  // words of the analysis that gave no answer.
+  std::vector<std::string> notes;
 };
 
 // Two conditions compared: every pair that differs only in render mode (human vs sphere), and
@@ -110,6 +106,8 @@ struct ComparisonSummary {
   double p_lr = NAN, p_lr_asymptotic = NAN;
   double p_paired = NAN;                     // sign-flip test of the participants' log threshold ratios
   int participants = 0;                      // ... those with both thresholds
+  int participants_left_out = 0;             // ... and those without (b's participants lacking either)
+  std::string note;                          // why there is no likelihood-ratio test, when there is none
 };
 
 // Every session under `dir`, verified (in folder order). Throws std::runtime_error when there
