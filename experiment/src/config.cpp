@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -25,13 +26,6 @@ struct Reader {
   }
   [[noreturn]] void fail_line(int line, const std::string& key, const std::string& why) const {
     throw ConfigError(file + ":" + std::to_string(line) + ": " + key + ": " + why);
-  }
-
-  void only(const toml::table& t, const std::string& where, std::initializer_list<const char*> keys) const {
-    const std::set<std::string> allowed(keys.begin(), keys.end());
-    for (const auto& [k, v] : t)
-      if (!allowed.count(std::string(k.str())))
-        fail(v, where.empty() ? std::string(k.str()) : where + "." + std::string(k.str()), "unknown key");
   }
 
   const toml::table* table(const toml::table& t, const char* key, const std::string& where) const {
@@ -64,15 +58,6 @@ struct Reader {
     if (!i) fail(*n, where + key, "must be a whole number");
     if (*i < lo || *i > hi) fail(*n, where + key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return static_cast<int>(*i);
-  }
-
-  // A whole number from a short list.
-  int one_of(const toml::table& t, const char* key, const std::string& where, int fallback, std::initializer_list<int> allowed) const {
-    const int v = integer(t, key, where, fallback, std::min(allowed), std::max(allowed));
-    if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
-    std::string list;
-    for (int a : allowed) list += (list.empty() ? "" : ", ") + std::to_string(a);
-    fail(*t.get(key), where + key, "must be one of " + list);
   }
 
   bool boolean(const toml::table& t, const char* key, const std::string& where, bool fallback) const {
@@ -119,6 +104,84 @@ struct Reader {
   }
 };
 
+// One key of a TOML table, written once: its name and how it is read into the config, checked,
+// with the table's prefix (`where`, "task." say) in every message. The field's own initialiser
+// in config.h is its default: a key that is absent leaves it.
+struct Key {
+  const char* name;
+  std::function<void(const Reader&, const toml::table&, const std::string& where)> read;
+};
+
+// Refuses a key the list does not name ("WHERE.KEY: unknown key"), then reads the keys in order.
+void read_keys(const Reader& r, const toml::table& t, const std::string& where, const std::vector<Key>& keys) {
+  for (const auto& [k, v] : t)
+    if (std::none_of(keys.begin(), keys.end(), [&](const Key& key) { return k.str() == key.name; }))
+      r.fail(v, where + std::string(k.str()), "unknown key");
+  for (const Key& key : keys) key.read(r, t, where);
+}
+
+Key number_key(const char* name, double& out, double lo, double hi) {
+  return {name, [name, &out, lo, hi](const Reader& r, const toml::table& t, const std::string& w) { out = r.number(t, name, w, out, lo, hi); }};
+}
+Key integer_key(const char* name, int& out, int lo, int hi) {
+  return {name, [name, &out, lo, hi](const Reader& r, const toml::table& t, const std::string& w) { out = r.integer(t, name, w, out, lo, hi); }};
+}
+Key one_of_key(const char* name, int& out, std::vector<int> allowed) {
+  return {name, [name, &out, allowed](const Reader& r, const toml::table& t, const std::string& w) {
+            const int v = r.integer(t, name, w, out, *std::min_element(allowed.begin(), allowed.end()),
+                                    *std::max_element(allowed.begin(), allowed.end()));
+            if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+              std::string list;
+              for (int a : allowed) list += (list.empty() ? "" : ", ") + std::to_string(a);
+              r.fail(*t.get(name), w + name, "must be one of " + list);
+            }
+            out = v;
+          }};
+}
+Key boolean_key(const char* name, bool& out) {
+  return {name, [name, &out](const Reader& r, const toml::table& t, const std::string& w) { out = r.boolean(t, name, w, out); }};
+}
+Key numbers_key(const char* name, std::vector<double>& out) {
+  return {name, [name, &out](const Reader& r, const toml::table& t, const std::string& w) {
+            if (t.get(name)) out = r.numbers(t, name, w);
+          }};
+}
+// An enum by the names of its table: "'x' is not one of a, b or c" for any other.
+template <class E, std::size_t N>
+Key choice_key(const char* name, E& out, const core::NameTable<E, N>& names) {
+  return {name, [name, &out, &names](const Reader& r, const toml::table& t, const std::string& w) {
+            const toml::node* n = t.get(name);
+            if (!n) return;
+            const std::string s = r.string(t, name, w, "");
+            for (const auto& [value, text] : names)
+              if (s == text) {
+                out = value;
+                return;
+              }
+            std::string list;
+            for (const auto& [value, text] : names) list += (list.empty() ? "" : ", ") + std::string(text);
+            r.fail(*n, w + name, "'" + s + "' is not one of " + list);
+          }};
+}
+// Any other reading of a key: `read` gets the key's node (null when absent) and its full name.
+Key custom_key(const char* name, std::function<void(const toml::node* node, const std::string& key)> read) {
+  return {name, [name, read](const Reader&, const toml::table& t, const std::string& w) { read(t.get(name), w + name); }};
+}
+
+// A key's string parsed by `parse` (which throws std::invalid_argument naming the choices).
+template <class E, class Parse>
+Key parsed_key(const char* name, E& out, Parse parse) {
+  return {name, [name, &out, parse](const Reader& r, const toml::table& t, const std::string& w) {
+            const toml::node* n = t.get(name);
+            if (!n) return;
+            try {
+              out = parse(r.string(t, name, w, ""));
+            } catch (const std::invalid_argument& e) {
+              r.fail(*n, w + name, e.what());
+            }
+          }};
+}
+
 }  // namespace
 
 namespace {
@@ -127,9 +190,8 @@ void read_composite(const Reader& r, const toml::table& t, Condition& k) {
   const toml::table* w = r.table(t, "composite", "condition.");
   if (!w) return;
   if (!stimulus::traits(k.variety).two_parts()) r.fail(*t.get("composite"), "condition.composite", "only for a two-part error (composite)");
-  r.only(*w, "condition.composite", {"horizontal", "vertical"});
-  k.composite_horizontal = r.number(*w, "horizontal", "condition.composite.", k.composite_horizontal, -10.0, 10.0);
-  k.composite_vertical = r.number(*w, "vertical", "condition.composite.", k.composite_vertical, -10.0, 10.0);
+  read_keys(r, *w, "condition.composite.", {number_key("horizontal", k.composite_horizontal, -10.0, 10.0),
+                                             number_key("vertical", k.composite_vertical, -10.0, 10.0)});
   if (k.composite_horizontal == 0 && k.composite_vertical == 0)
     r.fail(*t.get("composite"), "condition.composite", "horizontal and vertical cannot both be 0");
 }
@@ -171,59 +233,78 @@ SimulatedObserver read_observer(const Reader& r, const toml::table& t, const std
 void read_study(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::table* study = r.table(root, "study", "");
   if (!study) r.fail_line(1, "study", "missing: give [study] with a name and a seed");
-  r.only(*study, "study", {"name", "seed", "max_trials"});
-  c.name = r.string(*study, "name", "study.", "", {}, true);
-  if (!logging::valid_participant_id(c.name)) r.fail(*study->get("name"), "study.name", "letters, digits, '-' and '_' only");
-  c.seed = static_cast<std::uint64_t>(r.number(*study, "seed", "study.", static_cast<double>(c.seed), 0, 9e15));
-  c.max_trials = r.integer(*study, "max_trials", "study.", c.max_trials, 1, 100000);
+  read_keys(r, *study, "study.", {
+      custom_key("name", [&](const toml::node*, const std::string& key) {
+        c.name = r.string(*study, "name", "study.", "", {}, true);
+        if (!logging::valid_participant_id(c.name)) r.fail(*study->get("name"), key, "letters, digits, '-' and '_' only");
+      }),
+      custom_key("seed", [&](const toml::node*, const std::string&) {
+        c.seed = static_cast<std::uint64_t>(r.number(*study, "seed", "study.", static_cast<double>(c.seed), 0, 9e15));
+      }),
+      integer_key("max_trials", c.max_trials, 1, 100000),
+  });
 }
+
+constexpr core::NameTable<ResponseScheme, 4> kResponseNames{{{ResponseScheme::YesNo, "yesno"},
+                                                              {ResponseScheme::Rating, "rating"},
+                                                              {ResponseScheme::YesNoConfidence, "yesno+confidence"},
+                                                              {ResponseScheme::TwoInterval, "2afc"}}};
+constexpr core::NameTable<ResponseScheme, 3> kYesNoResponseNames{{kResponseNames[0], kResponseNames[1], kResponseNames[2]}};
+constexpr core::NameTable<ResponseScheme, 1> kTwoIntervalResponseNames{{kResponseNames[3]}};
+constexpr core::NameTable<bool, 2> kIntervalNames{{{false, "same-source"}, {true, "different-sources"}}};
 
 void read_task(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::table* t = r.table(root, "task", "");
   if (!t) return;
   if (const toml::node* old = t->get("rating"))
     r.fail(*old, "task.rating", "replaced by response = \"rating\" (the paper's one 0-9 scale) or \"yesno+confidence\" (E/N, then how sure)");
-  r.only(*t, "task", {"kind", "response", "min_rt", "reject_fast", "catch_proportion", "intervals"});
-  c.task = core::parse_task(r.string(*t, "kind", "task.", std::string(core::task_name(c.task)), {"yesno", "2afc"}));
-  if (c.task == core::Task::TwoInterval) {
-    c.response = ResponseScheme::TwoInterval;
-    r.string(*t, "response", "task.", "2afc", {"2afc"});
-  } else {
-    const std::string scheme = r.string(*t, "response", "task.", "yesno", {"yesno", "rating", "yesno+confidence"});
-    c.response = scheme == "rating" ? ResponseScheme::Rating : scheme == "yesno+confidence" ? ResponseScheme::YesNoConfidence : ResponseScheme::YesNo;
-  }
-  c.min_rt = r.number(*t, "min_rt", "task.", c.min_rt, 0.0, 10.0);
-  c.reject_fast = r.boolean(*t, "reject_fast", "task.", c.reject_fast);
-  c.catch_proportion = r.number(*t, "catch_proportion", "task.", c.task == core::Task::YesNo ? c.catch_proportion : 0.0, 0.0, 0.9);
+  double catch_proportion = NAN;
+  read_keys(r, *t, "task.", {
+      parsed_key("kind", c.task, core::parse_task),
+      custom_key("response", [&](const toml::node*, const std::string&) {
+        c.response = c.task == core::Task::TwoInterval ? ResponseScheme::TwoInterval : ResponseScheme::YesNo;
+        if (c.task == core::Task::TwoInterval) choice_key("response", c.response, kTwoIntervalResponseNames).read(r, *t, "task.");
+        else choice_key("response", c.response, kYesNoResponseNames).read(r, *t, "task.");
+      }),
+      number_key("min_rt", c.min_rt, 0.0, 10.0),
+      boolean_key("reject_fast", c.reject_fast),
+      number_key("catch_proportion", catch_proportion, 0.0, 0.9),
+      choice_key("intervals", c.different_sources, kIntervalNames),
+  });
+  if (c.task == core::Task::TwoInterval) c.catch_proportion = std::isnan(catch_proportion) ? 0.0 : catch_proportion;
+  else if (!std::isnan(catch_proportion)) c.catch_proportion = catch_proportion;
   if (c.task == core::Task::TwoInterval && c.catch_proportion > 0) r.fail(*t, "task.catch_proportion", "two-interval tasks have no catch trials");
   if (c.task == core::Task::YesNo && c.catch_proportion <= 0) r.fail(*t, "task.catch_proportion", "yes/no needs catch trials for the false-alarm rate");
-  const std::string intervals = r.string(*t, "intervals", "task.", "same-source", {"same-source", "different-sources"});
-  c.different_sources = intervals == "different-sources";
   if (c.different_sources && c.task != core::Task::TwoInterval)
     r.fail(*t->get("intervals"), "task.intervals", "\"different-sources\" is for two-interval tasks (kind = \"2afc\")");
 }
 
+constexpr core::NameTable<bool, 2> kGravityLevelNames{{{false, "constant"}, {true, "from-source"}}};
+
 void read_motions(const Reader& r, const toml::table& root, const std::filesystem::path& path, StudyConfig& c) {
   if (const toml::table* t = r.table(root, "motions", "")) {
-    r.only(*t, "motions", {"builtin", "files", "deseam", "gravity_levels"});
-    c.deseam = stimulus::parse_deseam(r.string(*t, "deseam", "motions.", std::string(stimulus::deseam_name(c.deseam)),
-                                               {"paper", "after-landing"}));
-    c.gravity_from_source = r.string(*t, "gravity_levels", "motions.", "constant", {"constant", "from-source"}) == "from-source";
-    for (double v : r.numbers(*t, "builtin", "motions.")) {
-      if (v != std::floor(v) || v < 1 || v > 7) r.fail(*t->get("builtin"), "motions.builtin", "built-in jumps are numbered 1 to 7");
-      c.builtin_motions.push_back(static_cast<int>(v));
-    }
-    if (const toml::node* f = t->get("files")) {
-      const toml::array* a = f->as_array();
-      if (!a) r.fail(*f, "motions.files", "must be a list of paths");
-      for (const toml::node& e : *a) {
-        auto s = e.value_exact<std::string>();
-        if (!s) r.fail(e, "motions.files", "must hold strings");
-        std::filesystem::path p(*s);
-        if (p.is_relative()) p = path.parent_path() / p;
-        c.motion_files.push_back(p);
-      }
-    }
+    read_keys(r, *t, "motions.", {
+        custom_key("builtin", [&](const toml::node*, const std::string& key) {
+          for (double v : r.numbers(*t, "builtin", "motions.")) {
+            if (v != std::floor(v) || v < 1 || v > 7) r.fail(*t->get("builtin"), key, "built-in jumps are numbered 1 to 7");
+            c.builtin_motions.push_back(static_cast<int>(v));
+          }
+        }),
+        custom_key("files", [&](const toml::node* f, const std::string& key) {
+          if (!f) return;
+          const toml::array* a = f->as_array();
+          if (!a) r.fail(*f, key, "must be a list of paths");
+          for (const toml::node& e : *a) {
+            auto s = e.value_exact<std::string>();
+            if (!s) r.fail(e, key, "must hold strings");
+            std::filesystem::path p(*s);
+            if (p.is_relative()) p = path.parent_path() / p;
+            c.motion_files.push_back(p);
+          }
+        }),
+        parsed_key("deseam", c.deseam, stimulus::parse_deseam),
+        choice_key("gravity_levels", c.gravity_from_source, kGravityLevelNames),
+    });
   }
   if (c.builtin_motions.empty() && c.motion_files.empty()) c.builtin_motions = {1, 2, 3, 4, 5, 6, 7};
   if (c.different_sources && c.builtin_motions.size() + c.motion_files.size() < 2)
@@ -243,28 +324,26 @@ void check_level(const Reader& r, const toml::node& n, const std::string& key, c
 
 void read_staircase(const Reader& r, const toml::table& s, Condition& k) {
   const std::string sw = "condition.staircase.";
-  r.only(s, "condition.staircase", {"rule", "start", "low_start", "steps", "up_steps", "down_steps", "step_type", "min", "max",
-                                    "reversals", "trials", "discard", "last", "initial_1up1down"});
   staircase::StaircaseConfig& sc = k.staircase;
-  try {
-    sc.rule = staircase::parse_rule(r.string(s, "rule", sw, staircase::rule_name(sc.rule)));
-  } catch (const std::invalid_argument& e) {
-    r.fail(*s.get("rule"), "condition.staircase.rule", e.what());
-  }
-  sc.start = r.number(s, "start", sw, 0, 0, 1000, true);
-  if (s.get("low_start")) { k.two_staircases = true; k.low_start = r.number(s, "low_start", sw, 0, 0, 1000); }
-  if (const auto steps = r.numbers(s, "steps", sw); !steps.empty()) sc.steps = steps;
-  sc.up_steps = r.numbers(s, "up_steps", sw);
-  sc.down_steps = r.numbers(s, "down_steps", sw);
-  sc.step_type = staircase::parse_step_type(r.string(s, "step_type", sw, std::string(staircase::step_type_name(sc.step_type)), {"lin", "log", "db"}));
-  sc.min_level = r.number(s, "min", sw, sc.min_level, 0.0, 1000);
-  sc.max_level = r.number(s, "max", sw, sc.max_level, 0.0, 1000);
-  sc.max_reversals = r.integer(s, "reversals", sw, sc.max_reversals, 0, 100000);
-  sc.max_trials = r.integer(s, "trials", sw, sc.max_trials, 0, 100000);
+  read_keys(r, s, sw, {
+      parsed_key("rule", sc.rule, staircase::parse_rule),
+      custom_key("start", [&](const toml::node*, const std::string&) { sc.start = r.number(s, "start", sw, 0, 0, 1000, true); }),
+      custom_key("low_start", [&](const toml::node* n, const std::string&) {
+        if (n) { k.two_staircases = true; k.low_start = r.number(s, "low_start", sw, 0, 0, 1000); }
+      }),
+      numbers_key("steps", sc.steps),
+      numbers_key("up_steps", sc.up_steps),
+      numbers_key("down_steps", sc.down_steps),
+      parsed_key("step_type", sc.step_type, staircase::parse_step_type),
+      number_key("min", sc.min_level, 0.0, 1000),
+      number_key("max", sc.max_level, 0.0, 1000),
+      integer_key("reversals", sc.max_reversals, 0, 100000),
+      integer_key("trials", sc.max_trials, 0, 100000),
+      integer_key("discard", sc.discard_reversals, 0, 10000),
+      integer_key("last", sc.estimate_reversals, 0, 10000),
+      boolean_key("initial_1up1down", sc.initial_one_up_one_down),
+  });
   sc.termination = staircase::termination_for(sc.max_reversals, sc.max_trials);
-  sc.discard_reversals = r.integer(s, "discard", sw, sc.discard_reversals, 0, 10000);
-  sc.estimate_reversals = r.integer(s, "last", sw, sc.estimate_reversals, 0, 10000);
-  sc.initial_one_up_one_down = r.boolean(s, "initial_1up1down", sw, sc.initial_one_up_one_down);
   check_level(r, s, "condition.staircase.max", k, sc.max_level);
   try {
     sc.validate();
@@ -289,16 +368,14 @@ staircase::ParameterGrid read_grid(const Reader& r, const toml::table& q, const 
   }
   const toml::table& t = *n->as_table();
   const std::string w = where + key + ".";
-  r.only(t, where + key, {"from", "to", "count", "values", "prior"});
-  if (t.get("values")) {
-    g.values = r.numbers(t, "values", w);
-  } else {
-    const double from = r.number(t, "from", w, 0, -1e6, 1e6, true), to = r.number(t, "to", w, 0, -1e6, 1e6, true);
-    const int count = r.integer(t, "count", w, 0, 1, 100000);
-    if (count == 0) r.fail_line(t.source().begin.line, w + "count", "missing");
-    g.values = staircase::linear_grid(from, to, count);
-  }
-  g.prior = r.numbers(t, "prior", w);
+  double from = NAN, to = NAN;
+  int count = 0;
+  read_keys(r, t, w, {number_key("from", from, -1e6, 1e6), number_key("to", to, -1e6, 1e6), integer_key("count", count, 1, 100000),
+                      numbers_key("values", g.values), numbers_key("prior", g.prior)});
+  if (t.get("values")) return g;
+  for (const auto& [name, missing] : {std::pair{"from", std::isnan(from)}, {"to", std::isnan(to)}, {"count", count == 0}})
+    if (missing) r.fail_line(t.source().begin.line, w + name, "missing");
+  g.values = staircase::linear_grid(from, to, count);
   return g;
 }
 
@@ -306,8 +383,6 @@ staircase::ParameterGrid read_grid(const Reader& r, const toml::table& q, const 
 // are levels >= 0 and a Weibull is on the linear scale.
 void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Condition& k) {
   const std::string w = "condition.quest.";
-  r.only(q, "condition.quest", {"model", "stimuli", "threshold", "intercept", "slope", "guess", "criterion", "lapse", "target",
-                                "selection", "best_n", "max_repeats", "trials", "stop_sd", "min_trials", "threads"});
   staircase::QuestPlusConfig qc;
   const bool yes_no = c.task == core::Task::YesNo;
   const std::string model = r.string(q, "model", w, yes_no ? "sdt-linear" : "weibull");
@@ -323,20 +398,31 @@ void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Con
     if (const toml::node* n = q.get(key)) r.fail(*n, w + key, std::string("does not belong to the ") + model + " model");
   if (!yes_no)
     if (const toml::node* n = q.get("guess")) r.fail(*n, w + "guess", "a 2AFC study guesses at 0.5");
-  qc.stimuli = read_grid(r, q, "stimuli", w, true, {}).values;
-  qc.threshold = read_grid(r, q, sdt ? "intercept" : "threshold", w, true, {});
-  qc.slope = read_grid(r, q, "slope", w, true, {});
-  qc.guess = read_grid(r, q, sdt ? "criterion" : "guess", w, sdt || yes_no, {{0.5}, {}});
-  qc.lapse = read_grid(r, q, "lapse", w, false, qc.lapse);
-  qc.target_probability = r.number(q, "target", w, qc.target_probability, 0.0, 1.0);
+  const auto grid = [&](const char* key, staircase::ParameterGrid& out, bool required) {
+    return custom_key(key, [&, key, required](const toml::node*, const std::string&) { out = read_grid(r, q, key, w, required, out); });
+  };
+  const auto unused = [](const char* key) { return custom_key(key, [](const toml::node*, const std::string&) {}); };  // refused above
+  staircase::ParameterGrid stimuli;
+  read_keys(r, q, w, {
+      unused("model"),
+      grid("stimuli", stimuli, true),
+      sdt ? unused("threshold") : grid("threshold", qc.threshold, true),
+      sdt ? grid("intercept", qc.threshold, true) : unused("intercept"),
+      grid("slope", qc.slope, true),
+      sdt ? unused("guess") : grid("guess", qc.guess, yes_no),
+      sdt ? grid("criterion", qc.guess, true) : unused("criterion"),
+      grid("lapse", qc.lapse, false),
+      number_key("target", qc.target_probability, 0.0, 1.0),
+      parsed_key("selection", qc.selection, staircase::parse_quest_selection),
+      integer_key("best_n", qc.best_n, 1, 1000),
+      integer_key("max_repeats", qc.max_repeats, 0, 1000),
+      integer_key("trials", qc.max_trials, 0, 100000),
+      number_key("stop_sd", qc.stop_sd, 0.0, 100.0),
+      integer_key("min_trials", qc.min_trials, 0, 100000),
+      one_of_key("threads", qc.threads, {1, 2}),
+  });
+  qc.stimuli = stimuli.values;
   qc.target_dprime = c.target_dprime;
-  qc.selection = staircase::parse_quest_selection(r.string(q, "selection", w, "min-entropy", {"min-entropy", "min-n-entropy", "min-variance"}));
-  qc.best_n = r.integer(q, "best_n", w, qc.best_n, 1, 1000);
-  qc.max_repeats = r.integer(q, "max_repeats", w, qc.max_repeats, 0, 1000);
-  qc.max_trials = r.integer(q, "trials", w, qc.max_trials, 0, 100000);
-  qc.stop_sd = r.number(q, "stop_sd", w, qc.stop_sd, 0.0, 100.0);
-  qc.min_trials = r.integer(q, "min_trials", w, qc.min_trials, 0, 100000);
-  qc.threads = r.one_of(q, "threads", w, qc.threads, {1, 2});
   for (double v : qc.stimuli) {
     if (v < 0) r.fail(*q.get("stimuli"), w + "stimuli", "levels are magnitudes (>= 0)");
     check_level(r, *q.get("stimuli"), w + "stimuli", k, v);
@@ -349,38 +435,61 @@ void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Con
   k.quest = std::move(qc);
 }
 
+constexpr core::NameTable<bool, 2> kMethodNames{{{false, "staircase"}, {true, "quest+"}}};
+
+// A condition's keys but its staircase and quest tables, read in order (the error before its
+// direction, the composite parts before the levels they scale).
+void read_condition_keys(const Reader& r, const toml::table& t, std::set<std::string>& ids, Condition& k, bool& quest) {
+  const std::string w = "condition.";
+  const auto table = [](const char* key) { return custom_key(key, [](const toml::node*, const std::string&) {}); };  // read after
+  read_keys(r, t, w, {
+      custom_key("id", [&](const toml::node*, const std::string& key) {
+        k.id = r.string(t, "id", w, "", {}, true);
+        if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), key, "letters, digits, '-' and '_' only");
+        if (!ids.insert(k.id).second) r.fail(*t.get("id"), key, "'" + k.id + "' is used twice");
+      }),
+      custom_key("error", [&](const toml::node*, const std::string& key) {
+        try {
+          k.variety = stimulus::parse_variety(r.string(t, "error", w, "", {}, true));
+          if (k.variety == stimulus::ErrorVariety::None) throw std::invalid_argument("error 'none' is not a condition's error");
+        } catch (const std::invalid_argument& e) {
+          r.fail(*t.get("error"), key, std::string(e.what()) + " (give " + stimulus::variety_names() + ")");
+        }
+      }),
+      custom_key("direction", [&](const toml::node*, const std::string& key) {
+        try {
+          k.sign = stimulus::parse_direction(k.variety, r.string(t, "direction", w, "", {}, true));
+        } catch (const std::invalid_argument& e) {
+          r.fail(*t.get("direction"), key, e.what());
+        }
+      }),
+      parsed_key("render", k.render, core::parse_render),
+      custom_key("composite", [&](const toml::node*, const std::string&) { read_composite(r, t, k); }),
+      custom_key("observer", [&](const toml::node* n, const std::string&) {
+        if (n) k.observer = read_observer(r, t, w, false);
+      }),
+      number_key("threshold_scale", k.threshold_scale, 0.01, 100.0),
+      number_key("stop_ci_width", k.stop_ci_width, 0.0, 100.0),
+      custom_key("levels", [&](const toml::node* n, const std::string& key) {
+        k.fixed_levels = r.numbers(t, "levels", w);
+        for (double v : k.fixed_levels) {
+          if (v < 0) r.fail(*n, key, "levels are magnitudes (>= 0)");
+          check_level(r, *n, key, k, v);
+        }
+      }),
+      integer_key("repeats", k.repeats, 0, 10000),
+      choice_key("method", quest, kMethodNames),
+      table("staircase"),
+      table("quest"),
+  });
+  if (!k.fixed_levels.empty() && k.repeats == 0) r.fail(*t.get("levels"), "condition.repeats", "give repeats with levels");
+}
+
 Condition read_condition(const Reader& r, const toml::table& t, const StudyConfig& c, std::set<std::string>& ids) {
   const std::string w = "condition.";
-  r.only(t, "condition", {"id", "error", "direction", "render", "method", "staircase", "quest", "observer", "stop_ci_width", "levels",
-                          "repeats", "composite", "threshold_scale"});
   Condition k;
-  k.id = r.string(t, "id", w, "", {}, true);
-  if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), "condition.id", "letters, digits, '-' and '_' only");
-  if (!ids.insert(k.id).second) r.fail(*t.get("id"), "condition.id", "'" + k.id + "' is used twice");
-  try {
-    k.variety = stimulus::parse_variety(r.string(t, "error", w, "", {}, true));
-    if (k.variety == stimulus::ErrorVariety::None) throw std::invalid_argument("error 'none' is not a condition's error");
-  } catch (const std::invalid_argument& e) {
-    r.fail(*t.get("error"), w + "error", std::string(e.what()) + " (give " + stimulus::variety_names() + ")");
-  }
-  try {
-    k.sign = stimulus::parse_direction(k.variety, r.string(t, "direction", w, "", {}, true));
-  } catch (const std::invalid_argument& e) {
-    r.fail(*t.get("direction"), w + "direction", e.what());
-  }
-  k.render = core::parse_render(r.string(t, "render", w, "human", {"human", "sphere"}));
-  read_composite(r, t, k);
-  if (t.contains("observer")) k.observer = read_observer(r, t, w, false);
-  k.threshold_scale = r.number(t, "threshold_scale", w, k.threshold_scale, 0.01, 100.0);
-  k.stop_ci_width = r.number(t, "stop_ci_width", w, k.stop_ci_width, 0.0, 100.0);
-  k.fixed_levels = r.numbers(t, "levels", w);
-  for (double v : k.fixed_levels) {
-    if (v < 0) r.fail(*t.get("levels"), "condition.levels", "levels are magnitudes (>= 0)");
-    check_level(r, *t.get("levels"), "condition.levels", k, v);
-  }
-  k.repeats = r.integer(t, "repeats", w, k.repeats, 0, 10000);
-  if (!k.fixed_levels.empty() && k.repeats == 0) r.fail(*t.get("levels"), "condition.repeats", "give repeats with levels");
-  const bool quest = r.string(t, "method", w, "staircase", {"staircase", "quest+"}) == "quest+";
+  bool quest = false;
+  read_condition_keys(r, t, ids, k, quest);
   const toml::table* s = r.table(t, "staircase", w);
   const toml::table* q = r.table(t, "quest", w);
   if (quest) {
@@ -404,38 +513,35 @@ void read_conditions(const Reader& r, const toml::table& root, StudyConfig& c) {
 }
 
 void read_training_and_breaks(const Reader& r, const toml::table& root, StudyConfig& c) {
-  if (const toml::table* t = r.table(root, "training", "")) {
-    r.only(*t, "training", {"trials", "error_fraction", "feedback"});
-    c.training_feedback = r.boolean(*t, "feedback", "training.", c.training_feedback);
-    c.training_trials = r.integer(*t, "trials", "training.", c.training_trials, 0, 1000);
-    c.training_error_fraction = r.number(*t, "error_fraction", "training.", c.training_error_fraction, 0.0, 1.0);
-  }
-  if (const toml::table* t = r.table(root, "breaks", "")) {
-    r.only(*t, "breaks", {"every", "enabled"});
-    c.block_trials = r.integer(*t, "every", "breaks.", c.block_trials, 5, 100000);
-    c.breaks = r.boolean(*t, "enabled", "breaks.", c.breaks);
-  }
+  if (const toml::table* t = r.table(root, "training", ""))
+    read_keys(r, *t, "training.", {
+        boolean_key("feedback", c.training_feedback),
+        integer_key("trials", c.training_trials, 0, 1000),
+        number_key("error_fraction", c.training_error_fraction, 0.0, 1.0),
+    });
+  if (const toml::table* t = r.table(root, "breaks", ""))
+    read_keys(r, *t, "breaks.", {integer_key("every", c.block_trials, 5, 100000), boolean_key("enabled", c.breaks)});
 }
+
+constexpr core::NameTable<TimingPolicy, 3> kTimingNames{{{TimingPolicy::Warn, "warn"}, {TimingPolicy::Refuse, "refuse"}, {TimingPolicy::Off, "off"}}};
 
 void read_display(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::table* t = r.table(root, "display", "");
   if (!t) return;
-  r.only(*t, "display", {"width", "height", "fullscreen", "monitor", "content_rate", "sphere_radius", "repeat_dropped", "max_put_backs", "timing_check",
-                         "blur_samples", "msaa", "shadow_size"});
-  c.blur_samples = r.one_of(*t, "blur_samples", "display.", c.blur_samples, {1, 2, 4});
-  c.msaa = r.one_of(*t, "msaa", "display.", c.msaa, {0, 1, 2, 4, 8, 16});
-  c.shadow_size = r.integer(*t, "shadow_size", "display.", c.shadow_size, 64, 8192);
-  c.width = r.integer(*t, "width", "display.", c.width, 160, 8192);
-  c.height = r.integer(*t, "height", "display.", c.height, 120, 8192);
-  c.fullscreen = r.boolean(*t, "fullscreen", "display.", c.fullscreen);
-  c.monitor = r.integer(*t, "monitor", "display.", c.monitor, 0, 16);
-  c.content_rate = r.number(*t, "content_rate", "display.", c.content_rate, 1.0, 240.0);
-  c.sphere_radius = r.number(*t, "sphere_radius", "display.", c.sphere_radius, 0.01, 1.0);
-  c.repeat_dropped = r.boolean(*t, "repeat_dropped", "display.", c.repeat_dropped);
-  constexpr core::NameTable<TimingPolicy, 3> kTimingNames{
-      {{TimingPolicy::Warn, "warn"}, {TimingPolicy::Refuse, "refuse"}, {TimingPolicy::Off, "off"}}};
-  c.timing_check = core::parse_name(kTimingNames, r.string(*t, "timing_check", "display.", "warn", {"warn", "refuse", "off"}), "timing_check");
-  c.max_put_backs = r.integer(*t, "max_put_backs", "display.", c.max_put_backs, 0, 100);
+  read_keys(r, *t, "display.", {
+      one_of_key("blur_samples", c.blur_samples, {1, 2, 4}),
+      one_of_key("msaa", c.msaa, {0, 1, 2, 4, 8, 16}),
+      integer_key("shadow_size", c.shadow_size, 64, 8192),
+      integer_key("width", c.width, 160, 8192),
+      integer_key("height", c.height, 120, 8192),
+      boolean_key("fullscreen", c.fullscreen),
+      integer_key("monitor", c.monitor, 0, 16),
+      number_key("content_rate", c.content_rate, 1.0, 240.0),
+      number_key("sphere_radius", c.sphere_radius, 0.01, 1.0),
+      boolean_key("repeat_dropped", c.repeat_dropped),
+      choice_key("timing_check", c.timing_check, kTimingNames),
+      integer_key("max_put_backs", c.max_put_backs, 0, 100),
+  });
 }
 
 // [instructions]: each key a screen's text, a string or a list of lines.
@@ -489,27 +595,28 @@ void read_comparisons(const Reader& r, const toml::table& root, StudyConfig& c) 
 void read_check(const Reader& r, const toml::table& root, StudyConfig& c) {
   const toml::table* t = r.table(root, "check", "");
   if (!t) return;
-  r.only(*t, "check", {"max_bias", "max_sd", "min_coverage"});
-  c.check.max_bias = r.number(*t, "max_bias", "check.", c.check.max_bias, 0.0, 1e6);
-  c.check.max_sd = r.number(*t, "max_sd", "check.", c.check.max_sd, 0.0, 1e6);
-  c.check.min_coverage = r.number(*t, "min_coverage", "check.", c.check.min_coverage, 0.0, 1.0);
+  read_keys(r, *t, "check.", {
+      number_key("max_bias", c.check.max_bias, 0.0, 1e6),
+      number_key("max_sd", c.check.max_sd, 0.0, 1e6),
+      number_key("min_coverage", c.check.min_coverage, 0.0, 1.0),
+  });
 }
 
 void read_simulation_and_analysis(const Reader& r, const toml::table& root, StudyConfig& c) {
-  if (const toml::table* t = r.table(root, "simulation", "")) {
-    r.only(*t, "simulation", {"observer", "spread", "criterion", "criterion_spread", "sphere_threshold_scale", "metric_noise"});
-    c.criterion_spread = r.number(*t, "criterion_spread", "simulation.", c.criterion_spread, 0.0, 5.0);
-    c.sphere_threshold_scale = r.number(*t, "sphere_threshold_scale", "simulation.", c.sphere_threshold_scale, 0.01, 100.0);
-    c.observer = read_observer(r, *t, "simulation.", true);
-    c.observer_spread = r.number(*t, "spread", "simulation.", c.observer_spread, 0.0, 2.0);
-    c.criterion = r.number(*t, "criterion", "simulation.", c.criterion, -5.0, 5.0);
-    c.metric_noise = r.number(*t, "metric_noise", "simulation.", c.metric_noise, 0.0, 10.0);
-  }
-  if (const toml::table* t = r.table(root, "analysis", "")) {
-    r.only(*t, "analysis", {"target_dprime", "bootstrap"});
-    c.target_dprime = r.number(*t, "target_dprime", "analysis.", c.target_dprime, 0.01, 5.0);
-    c.running_fit_bootstrap = r.integer(*t, "bootstrap", "analysis.", c.running_fit_bootstrap, 20, 100000);
-  }
+  if (const toml::table* t = r.table(root, "simulation", ""))
+    read_keys(r, *t, "simulation.", {
+        number_key("criterion_spread", c.criterion_spread, 0.0, 5.0),
+        number_key("sphere_threshold_scale", c.sphere_threshold_scale, 0.01, 100.0),
+        custom_key("observer", [&](const toml::node*, const std::string&) { c.observer = read_observer(r, *t, "simulation.", true); }),
+        number_key("spread", c.observer_spread, 0.0, 2.0),
+        number_key("criterion", c.criterion, -5.0, 5.0),
+        number_key("metric_noise", c.metric_noise, 0.0, 10.0),
+    });
+  if (const toml::table* t = r.table(root, "analysis", ""))
+    read_keys(r, *t, "analysis.", {
+        number_key("target_dprime", c.target_dprime, 0.01, 5.0),
+        integer_key("bootstrap", c.running_fit_bootstrap, 20, 100000),
+    });
 }
 
 // toml++ up to 3.3.0 (Debian 12's) reaches undefined behaviour (an "unreachable" switch default)
@@ -564,20 +671,24 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
   StudyConfig c;
   c.path = path;
   c.text = text;
-  r.only(root, "", {"study", "task", "motions", "condition", "staircase_order", "training", "breaks", "display", "simulation", "analysis",
-                    "check", "instructions", "compare"});
-  read_study(r, root, c);
-  read_task(r, root, c);
-  read_motions(r, root, path, c);
-  c.order = staircase::parse_order(r.string(root, "staircase_order", "", std::string(staircase::order_name(c.order)),
-                                            {"sequential", "random", "fully-random"}));
-  read_simulation_and_analysis(r, root, c);  // before the conditions: QUEST+ aims at the target d'
-  read_conditions(r, root, c);
-  read_training_and_breaks(r, root, c);
-  read_display(r, root, c);
-  read_check(r, root, c);
-  read_instructions(r, root, c);
-  read_comparisons(r, root, c);
+  const auto tables = [&](const char* name, auto read) {
+    return custom_key(name, [read](const toml::node*, const std::string&) { read(); });
+  };
+  read_keys(r, root, "", {
+      tables("study", [&] { read_study(r, root, c); }),
+      tables("task", [&] { read_task(r, root, c); }),
+      tables("motions", [&] { read_motions(r, root, path, c); }),
+      parsed_key("staircase_order", c.order, staircase::parse_order),
+      tables("simulation", [&] { read_simulation_and_analysis(r, root, c); }),  // before the conditions: QUEST+ aims at the target d'
+      tables("analysis", [] {}),                                                 // with [simulation]
+      tables("condition", [&] { read_conditions(r, root, c); }),
+      tables("training", [&] { read_training_and_breaks(r, root, c); }),
+      tables("breaks", [] {}),                                                   // with [training]
+      tables("display", [&] { read_display(r, root, c); }),
+      tables("check", [&] { read_check(r, root, c); }),
+      tables("instructions", [&] { read_instructions(r, root, c); }),
+      tables("compare", [&] { read_comparisons(r, root, c); }),
+  });
   return c;
 }
 
@@ -590,14 +701,6 @@ StudyConfig load_config(const std::filesystem::path& path) {
   return parse_config(ss.str(), path);
 }
 
-const char* response_scheme_name(ResponseScheme s) {
-  switch (s) {
-    case ResponseScheme::Rating: return "rating";
-    case ResponseScheme::YesNoConfidence: return "yesno+confidence";
-    case ResponseScheme::TwoInterval: return "2afc";
-    case ResponseScheme::YesNo: break;
-  }
-  return "yesno";
-}
+const char* response_scheme_name(ResponseScheme s) { return core::name_of(kResponseNames, s).data(); }  // the table's NUL-terminated literals
 
 }  // namespace ballistic::experiment
