@@ -114,9 +114,11 @@ struct Key {
 
 // Refuses a key the list does not name ("WHERE.KEY: unknown key"), then reads the keys in order.
 void read_keys(const Reader& r, const toml::table& t, const std::string& where, const std::vector<Key>& keys) {
-  for (const auto& [k, v] : t)
-    if (std::none_of(keys.begin(), keys.end(), [&](const Key& key) { return k.str() == key.name; }))
-      r.fail(v, where + std::string(k.str()), "unknown key");
+  for (const auto& entry : t) {  // no structured binding: clang 14's lambdas cannot capture one
+    const std::string_view name = entry.first.str();
+    if (std::none_of(keys.begin(), keys.end(), [&](const Key& key) { return name == key.name; }))
+      r.fail(entry.second, where + std::string(name), "unknown key");
+  }
   for (const Key& key : keys) key.read(r, t, where);
 }
 
