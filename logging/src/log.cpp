@@ -533,7 +533,14 @@ std::vector<std::filesystem::path> sessions(const std::filesystem::path& out, co
   if (!std::filesystem::is_directory(base, ec)) return found;
   for (const auto& e : std::filesystem::directory_iterator(base, ec))
     if (e.is_directory() && e.path().filename().string().rfind("session-", 0) == 0) found.push_back(e.path());
-  std::sort(found.begin(), found.end());
+  // By number, not by name: session-1000 comes after session-999.
+  const auto number = [](const std::filesystem::path& p) {
+    const std::string name = p.filename().string().substr(8);
+    unsigned long long n = 0;
+    const auto [end, ec] = std::from_chars(name.data(), name.data() + name.size(), n);
+    return std::pair{ec == std::errc() && end == name.data() + name.size() ? n : ~0ULL, name};
+  };
+  std::sort(found.begin(), found.end(), [&](const auto& a, const auto& b) { return number(a) < number(b); });
   return found;
 }
 

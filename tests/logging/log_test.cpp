@@ -259,3 +259,21 @@ TEST(Manifest, TheConfigHashIsStandardFnv1aAndOldManifestsStillVerify) {
   EXPECT_NE(edited.problem.find("config_hash"), std::string::npos) << edited.problem;
   fs::remove_all(dir);
 }
+
+// Sessions are ordered by number, not by name: after session-999 comes session-1000, which
+// is the latest (and --resume continues it); a new session takes the first free number.
+TEST(Sessions, SortByNumber) {
+  const fs::path out = fs::temp_directory_path() / ("ballistic-sessions-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  for (const char* name : {"session-002", "session-999", "session-1000", "session-010"})
+    fs::create_directories(out / "s" / "p" / name);
+  const std::vector<fs::path> all = sessions(out, "s", "p");
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_EQ(all[0].filename(), "session-002");
+  EXPECT_EQ(all[1].filename(), "session-010");
+  EXPECT_EQ(all[2].filename(), "session-999");
+  EXPECT_EQ(all[3].filename(), "session-1000");
+  EXPECT_EQ(latest_session(out, "s", "p")->filename(), "session-1000");
+  EXPECT_EQ(create_session(out, "s", "p").filename(), "session-001");  // the first free number
+  fs::remove_all(out);
+}

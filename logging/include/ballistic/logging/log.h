@@ -199,7 +199,7 @@ bool valid_participant_id(std::string_view id);
 // The next session folder for a participant ("session-001", "session-002", ...), created empty;
 // an existing one is never reused. Throws std::invalid_argument for a bad id.
 std::filesystem::path create_session(const std::filesystem::path& out, const std::string& study, const std::string& participant);
-// A participant's session folders, oldest first (none: empty).
+// A participant's session folders, oldest first, by number (session-999 before session-1000; none: empty).
 std::vector<std::filesystem::path> sessions(const std::filesystem::path& out, const std::string& study,
                                             const std::string& participant);
 // The newest session folder, if any.
