@@ -92,6 +92,8 @@ LevelRange level_range(const Data& data, const FitOptions& o) {
 
 Model make_model(const Data& data, const FitOptions& o, const LevelRange& range) {
   Model m{&data, o.family, o.task, o.lambda_min, o.lambda_max, o.lambda_max > o.lambda_min, false, 0.0, o.gamma_max, {}, {}};
+  m.alpha_log = core::traits(o.family).positive_levels;  // looked up once, not at every evaluation
+  m.beta_log = core::traits(o.family).positive_beta;
   const double lo = range.lo, hi = range.hi, span = hi - lo;
   if (range.positive_only) {
     m.u_lo[0] = std::log(lo) - 5; m.u_hi[0] = std::log(hi) + 5;
@@ -164,10 +166,9 @@ StartGrid start_grid(const Data& data, const FitOptions& o, const Model& m, cons
     g.alphas.push_back(range.positive_only ? std::log(lo) + t * (std::log(hi) - std::log(lo)) : lo + t * (hi - lo));
   }
   const core::FamilyTraits& t = core::traits(o.family);
-  for (double b : t.beta_starts) {
+  for (double b : t.beta_starts()) {
     const double beta = t.width ? b * (hi - lo) : b;
-    const double u = t.positive_beta ? std::log(beta) : beta;
-    if (g.betas.empty() || u != g.betas.back()) g.betas.push_back(u);  // a repeated last start is not tried twice
+    g.betas.push_back(t.positive_beta ? std::log(beta) : beta);
   }
   const double low_rate = std::clamp((data.k.front() + 0.5) / (data.n.front() + 1.0), 0.02, o.gamma_max - 0.02);
   if (m.fourth_free) g.fourth = m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max);

@@ -90,7 +90,7 @@ void better_start(const ceres::GradientProblem& problem, const LevelRange& range
   if (!problem.Evaluate(x.data(), &best, nullptr)) best = std::numeric_limits<double>::infinity();
   const core::FamilyTraits& traits = core::traits(family);
   std::vector<double> second;
-  for (double b : traits.beta_starts) second.push_back(traits.positive_beta ? std::log(b) : b);
+  for (double b : traits.beta_starts()) second.push_back(traits.positive_beta ? std::log(b) : b);
   for (int i = 0; i < 9; ++i) {
     trial[0] = std::log(range.lo) + i / 8.0 * (std::log(4 * range.hi) - std::log(range.lo));  // log alpha
     for (double b : second) {

@@ -30,8 +30,10 @@ struct Model {
   double gmax;
   double u_lo[4], u_hi[4];  // box that keeps every evaluation finite
 
-  bool log_alpha() const { return core::traits(family).positive_levels; }
-  bool log_beta() const { return core::traits(family).positive_beta; }  // else beta is an intercept
+  bool alpha_log = false, beta_log = false;  // the family's positive_levels and positive_beta (make_model)
+
+  bool log_alpha() const { return alpha_log; }
+  bool log_beta() const { return beta_log; }  // else beta is an intercept
   bool sdt_yes_no() const { return is_sdt(family) && task == Task::YesNo; }
 
   template <class T>
@@ -52,17 +54,10 @@ struct Model {
     using std::log;
     T sum(0.0);
     for (std::size_t i = 0; i < data->level.size(); ++i) {
-      const double k = data->k[i], n = data->n[i], x = data->level[i];
-      if (k > 0) {
-        T p = core::probability(family, task, alpha, beta, lambda, fourth, x);
-        if (p < T(kEps)) p = T(kEps);
-        sum -= T(k) * log(p);
-      }
-      if (n - k > 0) {
-        T q = core::probability_complement(family, task, alpha, beta, lambda, fourth, x);
-        if (q < T(kEps)) q = T(kEps);
-        sum -= T(n - k) * log(q);
-      }
+      const double k = data->k[i], n = data->n[i];
+      auto [p, q] = core::probability_and_complement(family, task, alpha, beta, lambda, fourth, data->level[i]);
+      if (k > 0) sum -= T(k) * log(p < T(kEps) ? T(kEps) : p);
+      if (n - k > 0) sum -= T(n - k) * log(q < T(kEps) ? T(kEps) : q);
     }
     return sum;
   }

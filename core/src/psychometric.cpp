@@ -8,23 +8,16 @@
 namespace ballistic::core {
 namespace {
 
-// One row per family: name, sdt, positive levels, positive beta, exponent, width, beta starts.
+// One row per family: name, sdt, positive levels, positive beta, exponent, width, beta starts (and how many).
 constexpr FamilyTraits kFamilies[] = {
-    {Family::CumulativeNormal, "cumnorm", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}},
-    {Family::Logistic, "logistic", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}},
-    {Family::Weibull, "weibull", false, true, true, true, false, {1.0, 2.0, 4.0, 4.0}},
-    {Family::Gumbel, "gumbel", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}},
-    {Family::SignalDetection, "sdt", true, true, true, true, false, {0.6, 1.0, 1.6, 2.5}},
-    {Family::SignalDetectionLinear, "sdt-linear", true, true, false, false, false, {-0.4, -0.1, 0.0, 0.2}},
+    {Family::CumulativeNormal, "cumnorm", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}, 4},
+    {Family::Logistic, "logistic", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}, 4},
+    {Family::Weibull, "weibull", false, true, true, true, false, {1.0, 2.0, 4.0}, 3},
+    {Family::Gumbel, "gumbel", false, false, true, false, true, {0.03, 0.1, 0.3, 1.0}, 4},
+    {Family::SignalDetection, "sdt", true, true, true, true, false, {0.6, 1.0, 1.6, 2.5}, 4},
+    {Family::SignalDetectionLinear, "sdt-linear", true, true, false, false, false, {-0.4, -0.1, 0.0, 0.2}, 4},
 };
-constexpr std::size_t kFamilyCount = sizeof kFamilies / sizeof kFamilies[0];
-
-constexpr NameTable<Family, kFamilyCount> family_table() {
-  NameTable<Family, kFamilyCount> t{};
-  for (std::size_t i = 0; i < kFamilyCount; ++i) t[i] = {kFamilies[i].family, kFamilies[i].name};
-  return t;
-}
-constexpr NameTable<Family, kFamilyCount> kFamilyNames = family_table();
+constexpr auto kFamilyNames = name_table(kFamilies, &FamilyTraits::family, &FamilyTraits::name);
 constexpr NameTable<Task, 2> kTaskNames{{{Task::TwoInterval, "2afc"}, {Task::YesNo, "yesno"}}};
 
 }  // namespace

@@ -69,7 +69,7 @@ struct Reader {
   }
 
   std::string string(const toml::table& t, const char* key, const std::string& where, const std::string& fallback,
-                     std::initializer_list<const char*> choices = {}, bool required = false) const {
+                     bool required = false) const {
     const toml::node* n = t.get(key);
     if (!n) {
       if (required) fail_line(t.source().begin.line, where + key, "missing");
@@ -77,12 +77,6 @@ struct Reader {
     }
     auto s = n->value_exact<std::string>();
     if (!s) fail(*n, where + key, "must be a string");
-    if (choices.size()) {
-      bool ok = false;
-      std::string list;
-      for (const char* c : choices) { ok = ok || *s == c; list += (list.empty() ? "" : ", ") + std::string(c); }
-      if (!ok) fail(*n, where + key, "'" + *s + "' is not one of " + list);
-    }
     return *s;
   }
 
@@ -165,6 +159,11 @@ Key choice_key(const char* name, E& out, const core::NameTable<E, N>& names) {
             r.fail(*n, w + name, "'" + s + "' is not one of " + list);
           }};
 }
+// A key read or refused by other code (a nested table, a key checked before, one read with another): only
+// allowed here.
+Key elsewhere_key(const char* name) {
+  return {name, [](const Reader&, const toml::table&, const std::string&) {}};
+}
 // Any other reading of a key: `read` gets the key's node (null when absent) and its full name.
 Key custom_key(const char* name, std::function<void(const toml::node* node, const std::string& key)> read) {
   return {name, [name, read](const Reader&, const toml::table& t, const std::string& w) { read(t.get(name), w + name); }};
@@ -237,7 +236,7 @@ void read_study(const Reader& r, const toml::table& root, StudyConfig& c) {
   if (!study) r.fail_line(1, "study", "missing: give [study] with a name and a seed");
   read_keys(r, *study, "study.", {
       custom_key("name", [&](const toml::node*, const std::string& key) {
-        c.name = r.string(*study, "name", "study.", "", {}, true);
+        c.name = r.string(*study, "name", "study.", "", true);
         if (!logging::valid_participant_id(c.name)) r.fail(*study->get("name"), key, "letters, digits, '-' and '_' only");
       }),
       custom_key("seed", [&](const toml::node*, const std::string&) {
@@ -403,16 +402,15 @@ void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Con
   const auto grid = [&](const char* key, staircase::ParameterGrid& out, bool required) {
     return custom_key(key, [&, key, required](const toml::node*, const std::string&) { out = read_grid(r, q, key, w, required, out); });
   };
-  const auto unused = [](const char* key) { return custom_key(key, [](const toml::node*, const std::string&) {}); };  // refused above
   staircase::ParameterGrid stimuli;
   read_keys(r, q, w, {
-      unused("model"),
+      elsewhere_key("model"),
       grid("stimuli", stimuli, true),
-      sdt ? unused("threshold") : grid("threshold", qc.threshold, true),
-      sdt ? grid("intercept", qc.threshold, true) : unused("intercept"),
+      sdt ? elsewhere_key("threshold") : grid("threshold", qc.threshold, true),
+      sdt ? grid("intercept", qc.threshold, true) : elsewhere_key("intercept"),
       grid("slope", qc.slope, true),
-      sdt ? unused("guess") : grid("guess", qc.guess, yes_no),
-      sdt ? grid("criterion", qc.guess, true) : unused("criterion"),
+      sdt ? elsewhere_key("guess") : grid("guess", qc.guess, yes_no),
+      sdt ? grid("criterion", qc.guess, true) : elsewhere_key("criterion"),
       grid("lapse", qc.lapse, false),
       number_key("target", qc.target_probability, 0.0, 1.0),
       parsed_key("selection", qc.selection, staircase::parse_quest_selection),
@@ -443,16 +441,15 @@ constexpr core::NameTable<bool, 2> kMethodNames{{{false, "staircase"}, {true, "q
 // direction, the composite parts before the levels they scale).
 void read_condition_keys(const Reader& r, const toml::table& t, std::set<std::string>& ids, Condition& k, bool& quest) {
   const std::string w = "condition.";
-  const auto table = [](const char* key) { return custom_key(key, [](const toml::node*, const std::string&) {}); };  // read after
   read_keys(r, t, w, {
       custom_key("id", [&](const toml::node*, const std::string& key) {
-        k.id = r.string(t, "id", w, "", {}, true);
+        k.id = r.string(t, "id", w, "", true);
         if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), key, "letters, digits, '-' and '_' only");
         if (!ids.insert(k.id).second) r.fail(*t.get("id"), key, "'" + k.id + "' is used twice");
       }),
       custom_key("error", [&](const toml::node*, const std::string& key) {
         try {
-          k.variety = stimulus::parse_variety(r.string(t, "error", w, "", {}, true));
+          k.variety = stimulus::parse_variety(r.string(t, "error", w, "", true));
           if (k.variety == stimulus::ErrorVariety::None) throw std::invalid_argument("error 'none' is not a condition's error");
         } catch (const std::invalid_argument& e) {
           r.fail(*t.get("error"), key, std::string(e.what()) + " (give " + stimulus::variety_names() + ")");
@@ -460,7 +457,7 @@ void read_condition_keys(const Reader& r, const toml::table& t, std::set<std::st
       }),
       custom_key("direction", [&](const toml::node*, const std::string& key) {
         try {
-          k.sign = stimulus::parse_direction(k.variety, r.string(t, "direction", w, "", {}, true));
+          k.sign = stimulus::parse_direction(k.variety, r.string(t, "direction", w, "", true));
         } catch (const std::invalid_argument& e) {
           r.fail(*t.get("direction"), key, e.what());
         }
@@ -481,8 +478,8 @@ void read_condition_keys(const Reader& r, const toml::table& t, std::set<std::st
       }),
       integer_key("repeats", k.repeats, 0, 10000),
       choice_key("method", quest, kMethodNames),
-      table("staircase"),
-      table("quest"),
+      elsewhere_key("staircase"),
+      elsewhere_key("quest"),
   });
   if (!k.fixed_levels.empty() && k.repeats == 0) r.fail(*t.get("levels"), "condition.repeats", "give repeats with levels");
 }
@@ -682,10 +679,10 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
       tables("motions", [&] { read_motions(r, root, path, c); }),
       parsed_key("staircase_order", c.order, staircase::parse_order),
       tables("simulation", [&] { read_simulation_and_analysis(r, root, c); }),  // before the conditions: QUEST+ aims at the target d'
-      tables("analysis", [] {}),                                                 // with [simulation]
+      elsewhere_key("analysis"),  // read with [simulation]
       tables("condition", [&] { read_conditions(r, root, c); }),
       tables("training", [&] { read_training_and_breaks(r, root, c); }),
-      tables("breaks", [] {}),                                                   // with [training]
+      elsewhere_key("breaks"),    // read with [training]
       tables("display", [&] { read_display(r, root, c); }),
       tables("check", [&] { read_check(r, root, c); }),
       tables("instructions", [&] { read_instructions(r, root, c); }),

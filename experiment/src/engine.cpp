@@ -230,7 +230,7 @@ Step SessionEngine::settle(logging::TrialRecord rec) {
   }
   records_.push_back(std::move(rec));
   planned_.reset();
-  Step step{records_.back(), 0};
+  Step step{records_.back()};
   if (counted && ++test_trials_ % config_.block_trials == 0) {
     step.block_ended = test_trials_ / config_.block_trials;
     retire_converged(step.block_ended);

@@ -359,15 +359,13 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   plot(tracks, "staircases.png", 300 * track_columns, 170, track_columns);
 
   ReportFacts facts;
-  facts.study = config.name;
-  facts.task = config.task;
   facts.target_dprime = f.bootstrap.target.value;
   for (const auto& [id, mine] : trials.by_participant) facts.participants.push_back(id);
   facts.sessions = static_cast<int>(sessions.size());
   facts.track_sessions = static_cast<int>(std::min(sessions.size(), kTrackSessions));
   facts.plots = {!fit_panels.empty(), !comparison_panels.empty(), !tracks.empty()};
   result.sessions = session_summaries(sessions);
-  core::write_file_atomically(out / "report.json", report_json(result, facts).dump(2) + "\n");
+  core::write_file_atomically(out / "report.json", report_json(result, facts, config).dump(2) + "\n");
   result.files.push_back("report.json");
   core::write_file_atomically(out / "report.md", report_markdown(result, facts, config));
   result.files.push_back("report.md");

@@ -57,17 +57,15 @@ analysis::Panel comparison_panel(const analysis::Data& da, const analysis::Data&
 std::vector<analysis::Panel> track_panels(const StudyConfig& config, const std::string& participant,
                                           const std::vector<logging::TrialRecord>& trials, const std::vector<ConditionSummary>& rows);
 
-// What the report says of the study beside its summaries.
+// What the report says of the study beside its summaries and its config.
 struct ReportFacts {
-  std::string study;
-  core::Task task = core::Task::YesNo;
   double target_dprime = 0;
   std::vector<std::string> participants;  // ids, in order
   int sessions = 0;
   int track_sessions = 0;                 // sessions whose staircases staircases.png shows
   struct Plots { bool fits = false, comparisons = false, staircases = false; } plots;  // which PNGs were drawn
 };
-nlohmann::json report_json(const Report& report, const ReportFacts& facts);
+nlohmann::json report_json(const Report& report, const ReportFacts& facts, const StudyConfig& config);
 std::string report_markdown(const Report& report, const ReportFacts& facts, const StudyConfig& config);
 
 // report.json's objects.

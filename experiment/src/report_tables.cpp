@@ -227,14 +227,14 @@ std::string notes_section(const std::vector<ConditionSummary>& rows) {
   return "\n## Notes\n\nEstimates above that are missing or came with a warning, in the words of the analysis:\n\n" + md;
 }
 
-json report_json(const Report& report, const ReportFacts& facts) {
+json report_json(const Report& report, const ReportFacts& facts, const StudyConfig& config) {
   json conditions = json::array(), comparisons = json::array(), left = json::array();
   for (const ConditionSummary& c : report.conditions) conditions.push_back(condition_json(c));
   for (const ComparisonSummary& c : report.comparisons) comparisons.push_back(comparison_json(c));
   for (const LeftOut& l : report.left_out)
     left.push_back({{"session", l.session}, {"problem", l.problem}, {"records_used", l.used}, {"left_out", l.dropped}});
-  return {{"study", facts.study},
-          {"task", core::task_name(facts.task)},
+  return {{"study", config.name},
+          {"task", core::task_name(config.task)},
           {"target_dprime", facts.target_dprime},
           {"participants", facts.participants.size()},
           {"sessions", facts.sessions},
@@ -247,9 +247,9 @@ json report_json(const Report& report, const ReportFacts& facts) {
 std::string report_markdown(const Report& report, const ReportFacts& facts, const StudyConfig& config) {
   const std::vector<ConditionSummary>& rows = report.conditions;
   std::ostringstream md;
-  md << "# " << facts.study << ": thresholds at d' = " << facts.target_dprime << "\n\n";
+  md << "# " << config.name << ": thresholds at d' = " << facts.target_dprime << "\n\n";
   md << facts.participants.size() << " participants, " << facts.sessions << " sessions, task "
-     << (facts.task == core::Task::YesNo ? "yes/no" : "2AFC") << ".\n\n";
+     << (config.task == core::Task::YesNo ? "yes/no" : "2AFC") << ".\n\n";
   md << thresholds_table(rows) << recovery_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows)
      << composite_table(rows) << participants_table(rows, facts.participants) << roc_table(rows) << comparisons_table(report.comparisons)
      << (facts.plots.comparisons ? "\n![comparisons](comparisons.png)\n" : "") << sessions_table(report.sessions)

@@ -196,8 +196,8 @@ struct Presenter {
 
 // The session's end: its counts into the result and the manifest, the log closed (on disk
 // before the manifest that vouches for it), the manifest written complete or aborted.
-void close_session(OpenSession& session, logging::TrialLog& log, SessionResult& result) {
-  const TrialCounts counts = count_trials(session.logged);
+void close_session(OpenSession& session, const std::vector<logging::TrialRecord>& records, logging::TrialLog& log, SessionResult& result) {
+  const TrialCounts counts = count_trials(records);
   result.trials = counts.trials;
   result.put_backs = counts.put_backs;
   result.shown_late = counts.shown_late;
@@ -312,8 +312,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
       break;
     }
   }
-  session.logged = engine.records();
-  close_session(session, log, result);
+  close_session(session, engine.records(), log, result);
   if (result.complete) responder.on_end();
   return result;
 }

@@ -46,8 +46,7 @@ std::array<double, 2> likelihoods(const QuestPlusConfig& c, double x, const std:
     return {core::sdt_probability(core::Task::YesNo, dprime, g, d), core::sdt_probability(core::Task::YesNo, dprime, g, d, true)};
   }
   const Sigmoid s = sigmoid_of(c, t, b);
-  return {core::psychometric(s.family, s.alpha, s.beta, g, d, x),
-          d + (1 - g - d) * core::sigmoid_complement(s.family, s.alpha, s.beta, x)};
+  return core::psychometric_and_complement(s.family, s.alpha, s.beta, g, d, x);
 }
 
 // The level where a cell's P(positive) (or d') reaches the config's target.

@@ -23,13 +23,7 @@ constexpr VarietyTraits kVarieties[] = {
     {ErrorVariety::Lateral, "lateral", "m/s", {"left", "right"}, GroundAxis::Across, false, false, {}},
 };
 constexpr std::size_t kVarietyCount = sizeof kVarieties / sizeof kVarieties[0];
-
-constexpr core::NameTable<ErrorVariety, kVarietyCount> variety_table() {
-  core::NameTable<ErrorVariety, kVarietyCount> t{};
-  for (std::size_t i = 0; i < kVarietyCount; ++i) t[i] = {kVarieties[i].variety, kVarieties[i].name};
-  return t;
-}
-constexpr core::NameTable<ErrorVariety, kVarietyCount> kVarietyNames = variety_table();
+constexpr auto kVarietyNames = core::name_table(kVarieties, &VarietyTraits::variety, &VarietyTraits::name);
 constexpr core::NameTable<Deseam, 2> kDeseamNames{{{Deseam::Paper, "paper"}, {Deseam::AfterLanding, "after-landing"}}};
 
 void check_range(const char* field, double value, double lo, double hi, const char* unit) {

@@ -26,6 +26,14 @@ constexpr std::string_view name_of(const NameTable<E, N>& table, E value) {
   return "?";
 }
 
+// The name table of a table of rows that each hold a value and its name (FamilyTraits, say).
+template <class E, class Row, std::size_t N>
+constexpr NameTable<E, N> name_table(const Row (&rows)[N], E Row::*value, std::string_view Row::*name) {
+  NameTable<E, N> t{};
+  for (std::size_t i = 0; i < N; ++i) t[i] = {rows[i].*value, rows[i].*name};
+  return t;
+}
+
 // "a, b or c": the table's names, for messages.
 template <class E, std::size_t N>
 std::string names_list(const NameTable<E, N>& table) {

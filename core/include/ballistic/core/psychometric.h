@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <span>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -29,7 +30,9 @@ struct FamilyTraits {
   bool positive_beta;               // beta > 0 (fits take log beta); else beta is an intercept
   bool exponent;                    // beta is an exponent: fits distrust a solution outside [0.2, 5]
   bool width;                       // beta is a width in the level's unit: its start values scale with the levels
-  std::array<double, 4> beta_starts;  // the fits' start values of beta (times the level span when `width`)
+  std::array<double, 4> beta_start_values;  // the fits' start values of beta (times the level span when `width`) ...
+  int beta_start_count;                     // ... the first this many
+  std::span<const double> beta_starts() const { return {beta_start_values.data(), static_cast<std::size_t>(beta_start_count)}; }
 };
 const FamilyTraits& traits(Family f);
 const std::vector<Family>& all_families();  // in the table's order
@@ -67,17 +70,45 @@ T sigmoid(Family family, const T& alpha, const T& beta, double x) {
   }
 }
 
+// {F, 1 - F} of x in one evaluation of what they share, each without cancellation.
+template <class T>
+std::array<T, 2> sigmoid_and_complement(Family family, const T& alpha, const T& beta, double x) {
+  using std::exp;
+  using std::expm1;
+  using std::pow;
+  switch (family) {
+    case Family::CumulativeNormal: {
+      const T z = (T(x) - alpha) / beta;
+      return {standard_normal_cdf(z), standard_normal_cdf(-z)};
+    }
+    case Family::Logistic: {
+      const T z = (T(x) - alpha) / beta;
+      return {T(1.0) / (T(1.0) + exp(-z)), T(1.0) / (T(1.0) + exp(z))};
+    }
+    case Family::Gumbel: {
+      const T e = exp((T(x) - alpha) / beta);
+      return {T(1.0) - exp(-e), exp(-e)};
+    }
+    default: {
+      if (!(x > 0.0)) return {T(0.0), T(1.0)};
+      const T e = pow(T(x) / alpha, beta);
+      return {-expm1(-e), exp(-e)};
+    }
+  }
+}
+
 // 1 - F(x; alpha, beta), computed without cancellation where F is close to 1.
 template <class T>
 T sigmoid_complement(Family family, const T& alpha, const T& beta, double x) {
-  using std::exp;
-  using std::pow;
-  switch (family) {
-    case Family::CumulativeNormal: return standard_normal_cdf((alpha - T(x)) / beta);
-    case Family::Logistic: return T(1.0) / (T(1.0) + exp((T(x) - alpha) / beta));
-    case Family::Gumbel: return exp(-exp((T(x) - alpha) / beta));
-    default: return x > 0.0 ? exp(-pow(T(x) / alpha, beta)) : T(1.0);
-  }
+  return sigmoid_and_complement(family, alpha, beta, x)[1];
+}
+
+// {psi, 1 - psi}: gamma + (1 - gamma - lambda) F and lambda + (1 - gamma - lambda) (1 - F).
+template <class T>
+std::array<T, 2> psychometric_and_complement(Family family, const T& alpha, const T& beta, const T& gamma, const T& lambda, double x) {
+  const auto [f, q] = sigmoid_and_complement(family, alpha, beta, x);
+  const T span = T(1.0) - gamma - lambda;
+  return {gamma + span * f, lambda + span * q};
 }
 
 // The level x where F(x; alpha, beta) = f, for f in (0, 1). Throws std::domain_error otherwise.
@@ -121,14 +152,23 @@ T probability(Family family, Task task, const T& alpha, const T& beta, const T& 
   return psychometric(family, alpha, beta, gamma, lambda, x);
 }
 
+// {probability(...), 1 - probability(...)} in one evaluation, each without cancellation.
+template <class T>
+std::array<T, 2> probability_and_complement(Family family, Task task, const T& alpha, const T& beta, const T& lambda, const T& fourth,
+                                            double x) {
+  if (is_sdt(family)) {
+    const T d = family == Family::SignalDetection ? sdt_dprime(alpha, beta, T(0.0), x) : sdt_dprime(alpha, 1.0, beta, x);
+    return {sdt_probability(task, d, fourth, lambda), sdt_probability(task, d, fourth, lambda, true)};
+  }
+  const T gamma = task == Task::TwoInterval ? T(0.5) : fourth;
+  return psychometric_and_complement(family, alpha, beta, gamma, lambda, x);
+}
+
 // 1 - probability(...), computed without cancellation: lambda + (1 - gamma - lambda) (1 - F), or
 // P(negative | d').
 template <class T>
 T probability_complement(Family family, Task task, const T& alpha, const T& beta, const T& lambda, const T& fourth, double x) {
-  if (family == Family::SignalDetection) return sdt_probability(task, sdt_dprime(alpha, beta, T(0.0), x), fourth, lambda, true);
-  if (family == Family::SignalDetectionLinear) return sdt_probability(task, sdt_dprime(alpha, 1.0, beta, x), fourth, lambda, true);
-  const T gamma = task == Task::TwoInterval ? T(0.5) : fourth;
-  return lambda + (T(1.0) - gamma - lambda) * sigmoid_complement(family, alpha, beta, x);
+  return probability_and_complement(family, task, alpha, beta, lambda, fourth, x)[1];
 }
 
 }  // namespace ballistic::core

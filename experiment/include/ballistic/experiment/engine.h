@@ -75,10 +75,11 @@ struct Presentation {
   std::optional<double> achieved_gravity;
 };
 
-// What an answer did: the trial's record, to be stored before the next trial, and the block
-// that it ended (0: none), after which a person may take a break.
+// What an answer did: the trial's record, to be stored before the next trial (the engine's own,
+// valid until its next answer or replay), and the block that it ended (0: none), after which a
+// person may take a break.
 struct Step {
-  logging::TrialRecord record;
+  const logging::TrialRecord& record;
   int block_ended = 0;
 };
 
