@@ -1,11 +1,18 @@
 """A person's sessions driven by xdotool under Xvfb: every key ends in the log as specified.
 
-Run by CTest under Xvfb: human_session_test.py SOURCE_DIR (BALLISTIC_EXE in the environment).
-The program names the screen on show in its window title ("ballistic: STUDY [answer]"); the
-driver presses a screen's keys once it sees that title, so nothing here depends on how fast
-the machine is. A reaction time is at least the driver's wait after the prompt appeared (1.3 s,
-above the studies' min_rt of 1 s) or, for the answer meant to be too fast, the few milliseconds
-xdotool takes.
+Run by CTest: human_session_test.py SOURCE_DIR (BALLISTIC_EXE in the environment). The test
+starts an X server of its own, so no other window takes the focus and no key state carries over
+from another test. The program names the screen on show in its window title ("ballistic: STUDY
+[answer]"); the driver presses a screen's keys once it sees that title, so nothing here depends
+on how fast the machine is. A reaction time is at least the driver's wait after the prompt
+appeared (1.3 s, above the studies' min_rt of 1 s) or, for the answer meant to be too fast, the
+few milliseconds xdotool takes.
+
+Every key is a whole press and release through XTEST, to the window given the focus first.
+`xdotool key --window` would send to an unfocused window with XSendEvent (time 0) and to a
+focused one through XTEST; GLFW drops a press whose time is older than that key's last press,
+and a key sent down without its release (the one that ends the program) stayed down and
+auto-repeated into the next session, where the same key then read as a repeat and was lost.
 """
 import json
 import os
@@ -39,15 +46,11 @@ class Session:
         raise AssertionError(f"no [{state}] screen within {limit} s")
 
     def press(self, state, key, wait=0.0):
+        """`key` pressed and released at the screen `state`, `wait` seconds after it appeared."""
         w = self.window(state)
         time.sleep(wait)
-        subprocess.run(["xdotool", "key", "--window", w, key], check=True)
-
-    def press_last(self, state, key):
-        """A key that ends the program: sent as a key press only, since the program acts on the
-        press and its window may be gone before a release could reach it (X's BadWindow)."""
-        w = self.window(state)
-        subprocess.run(["xdotool", "keydown", "--window", w, key], check=True)
+        subprocess.run(["xdotool", "windowfocus", "--sync", w], check=True)
+        subprocess.run(["xdotool", "key", key], check=True)  # XTEST: to the focus, no window named
 
     def answer(self, key, wait=1.3):
         """The next trial's answer: after its jump, at its prompt."""
@@ -83,7 +86,7 @@ def rating_scheme(configs, out):
     s.press("quit", "n")
     s.press("answer", "9", 1.3)
     s.answer("q")                         # Q, "yes": stopped
-    s.press_last("quit", "y")
+    s.press("quit", "y")
     status, out_text, err = s.end()
     assert status == STOPPED, (status, out_text, err)
     assert "stopped by the participant" in out_text, out_text
@@ -145,7 +148,7 @@ def confidence_scheme(configs, out):
     s.answer("e")
     s.press("confidence", "5")
     s.answer("q")
-    s.press_last("quit", "y")
+    s.press("quit", "y")
     status, out_text, err = s.end()
     assert status == STOPPED, (status, out_text, err)
     t = trials(out, "human-confidence")
@@ -156,11 +159,32 @@ def confidence_scheme(configs, out):
     print("confidence scheme: practice, feedback, pause at the question, window destroyed, resumed")
 
 
+def own_x_server():
+    """A fresh Xvfb on a display number it picks itself (-displayfd: no race with other servers);
+    DISPLAY names it for everything started from here on. Returns the server's process."""
+    read_end, write_end = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0", "1280x720x24", "-noreset",
+                               "-nolisten", "tcp"], pass_fds=(write_end,), stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    os.close(write_end)
+    with os.fdopen(read_end) as f:
+        number = f.readline().strip()
+    if not number:
+        raise AssertionError(f"Xvfb did not start (exit {server.wait()})")
+    os.environ["DISPLAY"] = f":{number}"
+    return server
+
+
 def main():
     configs = Path(sys.argv[1]) / "tests" / "data" / "configs"
-    with tempfile.TemporaryDirectory() as tmp:
-        rating_scheme(configs, Path(tmp) / "rating")
-        confidence_scheme(configs, Path(tmp) / "confidence")
+    server = own_x_server()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            rating_scheme(configs, Path(tmp) / "rating")
+            confidence_scheme(configs, Path(tmp) / "confidence")
+    finally:
+        server.terminate()
+        server.wait()
 
 
 if __name__ == "__main__":
