@@ -7,6 +7,10 @@
 #include <vector>
 
 namespace ballistic::analysis {
+namespace {
+// The largest level a data file may hold (in its own unit): beyond it a fit's sums overflow.
+constexpr double kMaxLevel = 1e6;
+}  // namespace
 
 Data parse_data_tsv(std::string_view text, std::string_view source) {
   std::istringstream in{std::string(text)};
@@ -38,8 +42,11 @@ Data parse_data_tsv(std::string_view text, std::string_view source) {
       if (used != v[i].size() || !std::isfinite(d)) fail(header[i] + " '" + v[i] + "' is not a number");
       x.push_back(d);
     }
+    if (std::abs(x[0]) > kMaxLevel) fail("level " + v[0] + " must lie in [-1e6, 1e6]");
     level.push_back(x[0]);
     if (header.size() == 3) {
+      if (x[1] != std::floor(x[1])) fail("k '" + v[1] + "' must be a whole number of trials");
+      if (x[2] != std::floor(x[2])) fail("n '" + v[2] + "' must be a whole number of trials");
       if (x[2] <= 0) fail("n must be positive");
       if (x[2] > 1e7) fail("n must be at most 10000000 trials");
       if (x[1] < 0 || x[1] > x[2]) fail("k must lie between 0 and n");

@@ -125,7 +125,7 @@ void add_fit_command(CLI::App& app) {
   cmd->add_option("--bootstrap", a->bootstrap.samples, "Parametric bootstrap samples")->capture_default_str()->check(CLI::Range(10, 1000000));
   cmd->add_option("--seed", a->bootstrap.seed, "Seed")->capture_default_str();
   cmd->add_flag("--json", a->json, "Print one JSON object");
-  cmd->add_option("--plot", a->plot, "Write the fit as a PNG");
+  cmd->add_option("--plot", a->plot, "Write the fit as a PNG")->check(non_empty());
   cmd->callback([a] { run_fit(*a); });
 }
 
@@ -184,7 +184,7 @@ void add_metric_command(CLI::App& app) {
   cmd->add_option("FILE", a->file, "BVH file")->required();
   cmd->add_flag("--json", a->json, "Print one JSON object");
   cmd->add_option("--thresholds", a->thresholds, "TSV of metric constants (layout of metric_constants.tsv)");
-  cmd->add_option("--plot", a->plot, "Write its centre-of-mass velocities as a PNG");
+  cmd->add_option("--plot", a->plot, "Write its centre-of-mass velocities as a PNG")->check(non_empty());
   cmd->add_option("--source", a->source, "With --plot: draw this unmodified motion's velocities too (Figure 6)");
   cmd->callback([a] { run_metric(*a); });
 }

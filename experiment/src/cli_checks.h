@@ -23,4 +23,12 @@ CLI::Validator parses_as(Parse parse) {
       "");
 }
 
+// A CLI11 check that refuses an empty value (`--out ""` is no folder: never the current one).
+inline CLI::Validator non_empty() {
+  return CLI::Validator([](std::string& s) { return s.empty() ? std::string("must not be empty") : std::string(); }, "");
+}
+
+// The seeds a config or the command line may give: whole numbers in [0, 9e15], as [study] seed.
+inline CLI::Validator seed_range() { return CLI::Range(0LL, 9000000000000000LL); }
+
 }  // namespace ballistic::experiment

@@ -11,6 +11,7 @@
 
 #include "ballistic/core/constants.h"
 #include "ballistic/core/names.h"
+#include "ballistic/experiment/engine.h"
 #include "ballistic/experiment/participant_texts.h"
 #include "ballistic/logging/log.h"
 #include "ballistic/staircase/observer.h"
@@ -51,13 +52,17 @@ struct Reader {
     return v;
   }
 
-  int integer(const toml::table& t, const char* key, const std::string& where, int fallback, int lo, int hi) const {
+  std::int64_t whole(const toml::table& t, const char* key, const std::string& where, std::int64_t fallback, std::int64_t lo,
+                     std::int64_t hi) const {
     const toml::node* n = t.get(key);
     if (!n) return fallback;
     auto i = n->value_exact<int64_t>();
     if (!i) fail(*n, where + key, "must be a whole number");
     if (*i < lo || *i > hi) fail(*n, where + key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return static_cast<int>(*i);
+    return *i;
+  }
+  int integer(const toml::table& t, const char* key, const std::string& where, int fallback, int lo, int hi) const {
+    return static_cast<int>(whole(t, key, where, fallback, lo, hi));
   }
 
   bool boolean(const toml::table& t, const char* key, const std::string& where, bool fallback) const {
@@ -237,10 +242,10 @@ void read_study(const Reader& r, const toml::table& root, StudyConfig& c) {
   read_keys(r, *study, "study.", {
       custom_key("name", [&](const toml::node*, const std::string& key) {
         c.name = r.string(*study, "name", "study.", "", true);
-        if (!logging::valid_participant_id(c.name)) r.fail(*study->get("name"), key, "letters, digits, '-' and '_' only");
+        if (!logging::valid_participant_id(c.name)) r.fail(*study->get("name"), key, std::string(logging::id_rule()) + " only");
       }),
       custom_key("seed", [&](const toml::node*, const std::string&) {
-        c.seed = static_cast<std::uint64_t>(r.number(*study, "seed", "study.", static_cast<double>(c.seed), 0, 9e15));
+        c.seed = static_cast<std::uint64_t>(r.whole(*study, "seed", "study.", static_cast<std::int64_t>(c.seed), 0, 9000000000000000));
       }),
       integer_key("max_trials", c.max_trials, 1, 100000),
   });
@@ -444,7 +449,7 @@ void read_condition_keys(const Reader& r, const toml::table& t, std::set<std::st
   read_keys(r, t, w, {
       custom_key("id", [&](const toml::node*, const std::string& key) {
         k.id = r.string(t, "id", w, "", true);
-        if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), key, "letters, digits, '-' and '_' only");
+        if (!logging::valid_participant_id(k.id)) r.fail(*t.get("id"), key, std::string(logging::id_rule()) + " only");
         if (!ids.insert(k.id).second) r.fail(*t.get("id"), key, "'" + k.id + "' is used twice");
       }),
       custom_key("error", [&](const toml::node*, const std::string& key) {
@@ -658,6 +663,20 @@ void refuse_toml_hazards(const std::string& text, const std::string& file) {
 
 }  // namespace
 
+// [study] max_trials must leave room for the whole schedule: a session cut by it would end
+// before its staircases do.
+void check_session_length(const Reader& r, const toml::table& root, const StudyConfig& c) {
+  if (c.conditions.empty()) return;
+  const int fewest = fewest_trials(c);
+  if (fewest <= c.max_trials) return;
+  const toml::table* study = root["study"].as_table();
+  const toml::node* key = study ? study->get("max_trials") : nullptr;
+  const std::string why = "the schedule takes at least " + std::to_string(fewest) + " trials (training, fixed levels and every staircase's least; "
+                          "catch trials come on top), more than max_trials = " + std::to_string(c.max_trials) + ": raise it";
+  if (key) r.fail(*key, "study.max_trials", why);
+  r.fail_line(study ? study->source().begin.line : 1, "study.max_trials", why);
+}
+
 StudyConfig parse_config(const std::string& text, const std::filesystem::path& path) {
   Reader r{path.string()};
   refuse_toml_hazards(text, path.string());
@@ -688,6 +707,7 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
       tables("instructions", [&] { read_instructions(r, root, c); }),
       tables("compare", [&] { read_comparisons(r, root, c); }),
   });
+  check_session_length(r, root, c);
   return c;
 }
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ballistic/experiment/commands.h"
+#include "cli_checks.h"
 #include "ballistic/experiment/design_check.h"
 #include "formatting.h"
 
@@ -53,7 +54,7 @@ void add_design_commands(CLI::App& app) {
   cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
   cmd->add_option("--studies", a->options.studies, "Simulated studies")->capture_default_str()->check(CLI::Range(2, 100000));
   cmd->add_option("--participants", a->options.participants, "Participants per study")->capture_default_str()->check(CLI::Range(1, 10000));
-  cmd->add_option("--seed", a->seed, "Seed of the studies (default: the config's)");
+  cmd->add_option("--seed", a->seed, "Seed of the studies (default: the config's)")->check(seed_range());
   cmd->add_option("--bootstrap", a->options.bootstrap, "Bootstrap samples per group interval")->capture_default_str()->check(CLI::Range(20, 100000));
   cmd->add_option("--threads", a->options.threads, "Studies run side by side")->capture_default_str()->check(CLI::Range(1, 64));
   cmd->add_flag("--json", a->json, "Print one JSON object");

@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "ballistic/experiment/commands.h"
+#include "cli_checks.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/session.h"
 #include "ballistic/stimulus/bvh.h"
@@ -21,7 +22,7 @@ void add_display_commands(CLI::App& app) {
     auto a = std::make_shared<Args>();
     RenderRequest& r = a->request;
     cmd->add_option("FILE", a->file, "BVH file")->required();
-    cmd->add_option("--out", r.out, "PNG to write")->required();
+    cmd->add_option("--out", r.out, "PNG to write")->required()->check(non_empty());
     cmd->add_flag("--sphere", r.sphere, "A sphere on the centre-of-mass path instead of the character");
     auto* f = cmd->add_option("--frame", r.frame, "Frame to render (default: the middle of the motion)");
     cmd->add_option("--contact-sheet", r.sheet, "N evenly spaced frames in one image")->excludes(f);
@@ -49,7 +50,7 @@ void add_display_commands(CLI::App& app) {
     struct Args { std::string config, out; };
     auto a = std::make_shared<Args>();
     cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
-    cmd->add_option("--out", a->out, "Folder to write them into (created if missing)")->required();
+    cmd->add_option("--out", a->out, "Folder to write them into (created if missing)")->required()->check(non_empty());
     cmd->callback([a] {
       const StudyConfig c = load_config(a->config);
       const Sources sources = load_sources(c);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <variant>
 #include <stdexcept>
 
 #include "ballistic/analysis/summaries.h"
@@ -48,6 +50,25 @@ std::vector<StaircaseSlot> staircase_slots(const StudyConfig& c) {
     }
   }
   return slots;
+}
+
+int fewest_trials(const StudyConfig& c) {
+  long long n = c.training_trials;
+  for (const Condition& k : c.conditions) n += static_cast<long long>(k.repeats) * static_cast<long long>(k.fixed_levels.size());
+  for (const StaircaseSlot& slot : staircase_slots(c)) {
+    if (const auto* q = std::get_if<staircase::QuestPlusConfig>(&slot.config)) {
+      n += q->stop_sd > 0 ? 0 : q->max_trials;
+      continue;
+    }
+    const auto& s = std::get<staircase::StaircaseConfig>(slot.config);
+    switch (s.termination) {
+      case staircase::Termination::Trials: n += s.max_trials; break;
+      case staircase::Termination::Reversals: n += s.max_reversals; break;
+      case staircase::Termination::Either: n += std::min(s.max_trials, s.max_reversals); break;
+      case staircase::Termination::Both: n += std::max(s.max_trials, s.max_reversals); break;
+    }
+  }
+  return static_cast<int>(std::min<long long>(n, std::numeric_limits<int>::max()));
 }
 
 std::uint64_t participant_stream(std::string_view id) { return core::fnv1a64(id); }
@@ -104,6 +125,7 @@ void SessionEngine::plan() {
   const int index = static_cast<int>(records_.size());
   if (index >= c.max_trials) {
     finished_ = true;
+    cut_short_ = index >= c.training_trials && !schedule_finished();
     return;
   }
   rng_ = trial_rng(c.seed, stream_, index);

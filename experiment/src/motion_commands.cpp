@@ -98,7 +98,7 @@ void check_output_path(const fs::path& out) {
 void add_synth_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth", "Write the 7 built-in synthetic jumps as BVH (jump01.bvh ... jump07.bvh)");
   auto out = std::make_shared<std::string>();
-  cmd->add_option("--out", *out, "Folder to write them into (created if missing)")->required();
+  cmd->add_option("--out", *out, "Folder to write them into (created if missing)")->required()->check(non_empty());
   cmd->callback([out] {
     std::error_code ec;
     fs::create_directories(*out, ec);
@@ -154,7 +154,7 @@ void add_perturb_command(CLI::App& app) {
                   "m/s for velocity errors (signed: + along the jump, up, or to the left across it; composite: the "
                   "horizontal part); for gravity the new constant G' in m/s^2, e.g. -12")->required();
   cmd->add_option("--vertical", a->vertical, "Composite only: the vertical part, m/s");
-  cmd->add_option("--out", a->out, "Output BVH file")->required();
+  cmd->add_option("--out", a->out, "Output BVH file")->required()->check(non_empty());
   cmd->add_option("--fps", a->fps, "Resample the output to this rate, Hz (default: the capture rate)");
   cmd->add_option("--deseam", a->deseam,
                   "Where a vertical or gravity error's landing seam is closed: paper (the appendix's cubic inside the "
@@ -180,7 +180,7 @@ void add_sphere_command(CLI::App& app) {
   struct Args { std::string file, out; };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "BVH file")->required();
-  cmd->add_option("--out", a->out, "Output BVH file")->required();
+  cmd->add_option("--out", a->out, "Output BVH file")->required()->check(non_empty());
   cmd->callback([a] {
     check_output_path(a->out);
     const stimulus::Motion m = stimulus::read_bvh(a->file);

@@ -327,6 +327,9 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   Report result;
   const std::vector<Session> sessions = read_sessions(dir, o, result.left_out);
   std::error_code ec;
+  for (const char* name : {"report.md", "report.json"})
+    if (!o.overwrite && fs::exists(out / name, ec))
+      throw std::runtime_error((out / name).string() + ": a report is there already; --overwrite replaces it, or give another --out");
   fs::create_directories(out, ec);
   if (ec) throw std::runtime_error(out.string() + ": cannot create (" + ec.message() + ")");
   write_trials(sessions, out / "trials.csv");

@@ -1,15 +1,43 @@
 #include "report_parts.h"
 
 #include <algorithm>
+#include <set>
 #include <stdexcept>
 
 namespace ballistic::experiment {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The study a session belongs to: its manifest's, or without one its folder's (STUDY/PARTICIPANT/SESSION).
+std::string study_of(const logging::SessionCheck& check) {
+  return check.manifest_read ? check.manifest.study : check.dir.parent_path().parent_path().filename().string();
+}
+
+// The sessions of the one study to report: o.study's, or the only study's. Throws naming the
+// studies when there are several and none was chosen, or the chosen one is not there.
+std::vector<logging::SessionCheck> one_study(std::vector<logging::SessionCheck> checks, const fs::path& dir, const ReportOptions& o) {
+  std::set<std::string> studies;
+  for (const logging::SessionCheck& c : checks) studies.insert(study_of(c));
+  std::string names;
+  for (const std::string& s : studies) names += (names.empty() ? "" : ", ") + s;
+  if (o.study.empty() && studies.size() > 1)
+    throw std::runtime_error(dir.string() + ": holds sessions of " + std::to_string(studies.size()) + " studies (" + names +
+                             "); a report is of one: --study NAME picks it");
+  if (!o.study.empty() && !studies.count(o.study))
+    throw std::runtime_error(dir.string() + ": no sessions of study '" + o.study + "' (it holds " + names + ")");
+  if (!o.study.empty())
+    checks.erase(std::remove_if(checks.begin(), checks.end(), [&](const logging::SessionCheck& c) { return study_of(c) != o.study; }),
+                 checks.end());
+  return checks;
+}
+
+}  // namespace
+
 std::vector<Session> read_sessions(const fs::path& dir, const ReportOptions& o, std::vector<LeftOut>& left_out) {
   std::vector<Session> sessions;
-  for (const logging::SessionCheck& check : check_sessions(dir)) {
+  for (const logging::SessionCheck& check : one_study(check_sessions(dir), dir, o)) {
     if (check.ok() && check.manifest.state != logging::SessionState::Complete && !o.include_incomplete) {
       left_out.push_back({check.dir.string(), "the session is " + std::string(logging::session_state_name(check.manifest.state)) + ", not complete (--include-incomplete uses it)", 0,
                           static_cast<int>(check.log.trials.size())});
@@ -18,6 +46,10 @@ std::vector<Session> read_sessions(const fs::path& dir, const ReportOptions& o, 
     if (!check.ok() && !o.force)
       throw std::runtime_error(check.problem + "; `ballistic verify " + dir.string() + "` lists every damaged session, " +
                                "`report --force` uses the records that verify and lists what it leaves out");
+    if (!check.manifest_read) {  // forced: without its manifest the session's config and counts are unknown
+      left_out.push_back({check.dir.string(), check.problem, 0, static_cast<int>(check.log.trials.size())});
+      continue;
+    }
     Session s;
     s.manifest = check.manifest;
     s.config = parse_config(s.manifest.config, check.dir / "manifest.json");
@@ -67,13 +99,35 @@ std::vector<SessionSummary> session_summaries(const std::vector<Session>& sessio
 std::vector<logging::SessionCheck> check_sessions(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": no such folder");
-  std::vector<fs::path> found;
-  for (const auto& e : fs::recursive_directory_iterator(dir, ec))
-    if (e.path().filename() == "manifest.json") found.push_back(e.path().parent_path());
+  // Every folder named session-N and every folder holding a manifest: a session whose manifest
+  // went missing is found too.
+  std::set<fs::path> found;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const fs::path& p = it->path();
+    if (p.filename() == "manifest.json") found.insert(p.parent_path());
+    else if (logging::session_number(p) != ~0ULL && it->is_directory(ec)) found.insert(p);
+  }
+  if (ec) throw std::runtime_error(dir.string() + ": cannot be read (" + ec.message() + ")");
   if (found.empty()) throw std::runtime_error(dir.string() + ": no sessions (manifest.json) found");
-  std::sort(found.begin(), found.end());
+  std::vector<fs::path> ordered(found.begin(), found.end());
+  // Folder order, sessions by number (session-999 before session-1000).
+  std::sort(ordered.begin(), ordered.end(), [](const fs::path& a, const fs::path& b) {
+    if (a.parent_path() != b.parent_path()) return a.parent_path() < b.parent_path();
+    return std::pair{logging::session_number(a), a.filename()} < std::pair{logging::session_number(b), b.filename()};
+  });
   std::vector<logging::SessionCheck> checks;
-  for (const fs::path& d : found) checks.push_back(logging::check_session(d));
+  for (const fs::path& d : ordered) {
+    try {
+      checks.push_back(logging::check_session(d));
+    } catch (const std::runtime_error& e) {  // no manifest, or not one: the others are still checked
+      logging::SessionCheck c;
+      c.dir = d;
+      c.log = logging::read_log(d / "trials.jsonl");
+      c.manifest_read = false;
+      c.problem = std::string(e.what()) + " (the log holds " + std::to_string(c.log.trials.size()) + " records)";
+      checks.push_back(std::move(c));
+    }
+  }
   return checks;
 }
 

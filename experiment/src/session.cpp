@@ -62,14 +62,23 @@ void check_new_participant(const StudyConfig& c, const SessionOptions& o) {
     }
     listed += (listed.empty() ? "" : ", ") + dir.filename().string() + " (" + state + ")";
   }
-  char next[32];
-  std::snprintf(next, sizeof next, "session-%03zu", existing.size() + 1);
+  const std::string next = logging::session_name(logging::next_session_number(o.out, c.name, o.participant));
   throw std::runtime_error("participant " + o.participant + " of study " + c.name + " already has sessions in " +
                            existing.front().parent_path().string() + ": " + listed + "; --resume continues the latest, --new-session starts " +
                            next);
 }
 
 namespace {
+
+// A session whose manifest is gone but whose log holds trials is never resumed by appending
+// (its records would be run again after them): throws, naming both files.
+void refuse_log_without_manifest(const fs::path& dir) {
+  const logging::RecoveredLog log = logging::read_log(dir / "trials.jsonl");
+  if (log.trials.empty() && log.damage.empty() && !log.torn) return;
+  throw std::runtime_error((dir / "manifest.json").string() + ": missing, but " + (dir / "trials.jsonl").string() + " holds " +
+                           std::to_string(log.trials.size()) + " records; nothing was changed (restore the manifest, or move the "
+                           "session folder aside to start again)");
+}
 
 // What refuses a resume unless forced: another seed or config, a log that does not verify.
 void check_resumable(const StudyConfig& c, const logging::SessionCheck& check, bool force) {
@@ -90,17 +99,20 @@ void check_resumable(const StudyConfig& c, const logging::SessionCheck& check, b
 
 void check_before_run(const StudyConfig& c, const SessionOptions& o) {
   if (!logging::valid_participant_id(o.participant))
-    throw std::invalid_argument("participant id '" + o.participant + "' may hold only letters, digits, '-' and '_' (1-64 of them)");
+    throw std::invalid_argument("participant id '" + o.participant + "' may hold only " + std::string(logging::id_rule()));
   check_new_participant(c, o);
   if (!o.resume) return;
   const auto dir = logging::latest_session(o.out, c.name, o.participant);
+  if (!dir) return;  // nothing to resume yet: it starts
   std::error_code ec;
-  if (!dir || !fs::exists(*dir / "manifest.json", ec)) return;  // nothing to resume yet: it starts
+  if (!fs::exists(*dir / "manifest.json", ec)) {
+    refuse_log_without_manifest(*dir);
+    return;  // killed before its manifest: it starts in place
+  }
   const logging::SessionCheck check = logging::check_session(*dir);
   check_resumable(c, check, o.force);
   if (check.manifest.state == logging::SessionState::Complete) {
-    char next[32];
-    std::snprintf(next, sizeof next, "session-%03zu", logging::sessions(o.out, c.name, o.participant).size() + 1);
+    const std::string next = logging::session_name(logging::next_session_number(o.out, c.name, o.participant));
     throw std::runtime_error(dir->string() + " is complete (" + std::to_string(check.manifest.trials) +
                              " trials): nothing to resume; --new-session starts " + next);
   }
@@ -110,20 +122,26 @@ namespace {
 
 // A new session folder, or with o.resume the newest one (checked against the config's seed
 // and hash and verified, its torn tail cut off).
+// A plain start makes session-001 (so two at once cannot both start one), --new-session the
+// next number; either way the folder is made exclusively.
 OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
   OpenSession s;
   if (!o.resume) {
     check_new_participant(c, o);
-    s.dir = logging::create_session(o.out, c.name, o.participant);
+    s.dir = logging::create_session(o.out, c.name, o.participant,
+                                    o.new_session ? logging::next_session_number(o.out, c.name, o.participant) : 1);
     s.lock = std::make_unique<logging::SessionLock>(s.dir);
     return s;
   }
   auto dir = logging::latest_session(o.out, c.name, o.participant);
-  s.dir = dir ? *dir : logging::create_session(o.out, c.name, o.participant);  // nothing yet: start it
+  s.dir = dir ? *dir : logging::create_session(o.out, c.name, o.participant, 1);  // nothing yet: start it
   s.lock = std::make_unique<logging::SessionLock>(s.dir);
   const fs::path manifest = s.dir / "manifest.json";
   std::error_code ec;
-  if (!fs::exists(manifest, ec)) return s;  // killed before its manifest (and so before any trial): start in place
+  if (!fs::exists(manifest, ec)) {  // killed before its manifest (and so before any trial): start in place
+    refuse_log_without_manifest(s.dir);
+    return s;
+  }
   s.fresh = false;
   const logging::SessionCheck check = logging::check_session(s.dir);
   check_resumable(c, check, o.force);
@@ -253,7 +271,7 @@ Sources load_sources(const StudyConfig& c) {
 
 SessionResult run_session(const StudyConfig& c, const Sources& sources, Responder& responder, const SessionOptions& o) {
   if (!logging::valid_participant_id(o.participant))
-    throw std::invalid_argument("participant id '" + o.participant + "' may hold only letters, digits, '-' and '_'");
+    throw std::invalid_argument("participant id '" + o.participant + "' may hold only " + std::string(logging::id_rule()));
   if (sources.jumps.empty()) throw std::runtime_error("the study has no source motions");
   OpenSession session = open_session(c, o);
   SessionResult result;
@@ -311,6 +329,11 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
       result.aborted = true;
       break;
     }
+  }
+  if (engine.cut_short()) {  // never complete: the report leaves it out unless told
+    result.aborted = true;
+    result.warning = "the session stopped at [study] max_trials = " + std::to_string(c.max_trials) +
+                     " before its schedule was done (marked aborted; raise max_trials)";
   }
   close_session(session, engine.records(), log, result);
   if (result.complete) responder.on_end();

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "ballistic/experiment/commands.h"
+#include "cli_checks.h"
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/participant_texts.h"
 #include "ballistic/experiment/report.h"
@@ -87,8 +88,8 @@ void add_simulate_command(CLI::App& app) {
   auto a = std::make_shared<SimulateArgs>();
   cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
   cmd->add_option("--participants", a->participants, "Simulated participants")->capture_default_str()->check(CLI::Range(1, 10000));
-  cmd->add_option("--out", a->out, "Output folder")->required();
-  cmd->add_option("--seed", a->seed, "Replace the config's seed");
+  cmd->add_option("--out", a->out, "Output folder")->required()->check(non_empty());
+  cmd->add_option("--seed", a->seed, "Replace the config's seed")->check(seed_range());
   auto* resume = cmd->add_flag("--resume", a->resume, "Continue each participant's latest session from its log");
   cmd->add_flag("--new-session", a->new_session, "Start a further session for participants who have one")->excludes(resume);
   cmd->add_flag("--force", a->force, "Resume even if the config changed");
@@ -106,8 +107,8 @@ void add_run_command(CLI::App& app) {
   struct Args { std::string config, participant, out; bool resume = false, new_session = false, force = false; };
   auto a = std::make_shared<Args>();
   cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
-  cmd->add_option("--participant", a->participant, "Participant id: letters, digits, '-' and '_'")->required();
-  cmd->add_option("--out", a->out, "Output folder")->required();
+  cmd->add_option("--participant", a->participant, "Participant id: letters, digits, '-' and '_', the first a letter or digit")->required();
+  cmd->add_option("--out", a->out, "Output folder")->required()->check(non_empty());
   auto* resume = cmd->add_flag("--resume", a->resume, "Continue the participant's latest session from its log");
   cmd->add_flag("--new-session", a->new_session, "Start a further session for a participant who has one")->excludes(resume);
   cmd->add_flag("--force", a->force, "Resume even if the config changed");
@@ -138,12 +139,14 @@ void add_report_command(CLI::App& app) {
   struct Args { std::string dir, out; ReportOptions options; };
   auto a = std::make_shared<Args>();
   cmd->add_option("DIR", a->dir, "Folder of session logs (simulate's or run's --out)")->required();
-  cmd->add_option("--out", a->out, "Report folder")->required();
+  cmd->add_option("--out", a->out, "Report folder")->required()->check(non_empty());
   cmd->add_option("--target-dprime", a->options.target_dprime, "Threshold at this d' (default: the study config's [analysis] target_dprime, 0.25 unless set)")
       ->check(CLI::Range(0.01, 5.0));
   cmd->add_option("--bootstrap", a->options.bootstrap, "Bootstrap samples")->capture_default_str()->check(CLI::Range(20, 100000));
   cmd->add_flag("--force", a->options.force, "Use the records that verify of a damaged session (the report lists what it left out)");
   cmd->add_flag("--include-incomplete", a->options.include_incomplete, "Use running (crashed) and aborted sessions too");
+  cmd->add_option("--study", a->options.study, "The study to report, when DIR holds sessions of several");
+  cmd->add_flag("--overwrite", a->options.overwrite, "Replace a report already in --out");
   cmd->callback([a] {
     const Report report = write_report(a->dir, a->out, a->options);
     const auto& rows = report.conditions;

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <tuple>
 #include <type_traits>
 #include <cstring>
 #include <ctime>
@@ -447,6 +448,22 @@ Manifest read_manifest(const std::filesystem::path& path) {
   }
 }
 
+namespace {
+// Where a manifest's study, participant or session disagrees with the folders it sits in
+// (STUDY/PARTICIPANT/SESSION/manifest.json): "FILE: field 'study' is X, its folder Y"; empty: none.
+std::string folder_disagreement(const std::filesystem::path& dir, const Manifest& m) {
+  const std::filesystem::path folder = std::filesystem::absolute(dir).lexically_normal();
+  const std::filesystem::path session = folder.filename(), participant = folder.parent_path().filename(),
+                              study = folder.parent_path().parent_path().filename();
+  for (const auto& [field, value, name] : {std::tuple{"session", &m.session, session}, std::tuple{"participant", &m.participant, participant},
+                                          std::tuple{"study", &m.study, study}})
+    if (*value != name.string())
+      return (dir / "manifest.json").string() + ": field '" + field + "' is '" + *value + "', but the manifest sits in the folder '" +
+             name.string() + "'";
+  return "";
+}
+}  // namespace
+
 SessionCheck check_session(const std::filesystem::path& dir) {
   SessionCheck c;
   c.dir = dir;
@@ -457,6 +474,8 @@ SessionCheck check_session(const std::filesystem::path& dir) {
     c.problem = (dir / "manifest.json").string() + ": config_hash " + c.manifest.config_hash + " is not the hash of its config text";
     return c;
   }
+  c.problem = folder_disagreement(dir, c.manifest);
+  if (!c.problem.empty()) return c;
   if (!c.log.damage.empty()) {
     c.problem = c.log.damage;
     return c;
@@ -500,29 +519,55 @@ SessionLock::~SessionLock() {
   if (fd_ >= 0) ::close(fd_);  // closing releases the lock
 }
 
+unsigned long long session_number(const std::filesystem::path& dir) {
+  const std::string name = dir.filename().string();
+  if (name.rfind("session-", 0) != 0) return ~0ULL;
+  unsigned long long n = 0;
+  const char* first = name.data() + 8;
+  const char* last = name.data() + name.size();
+  const auto [end, ec] = std::from_chars(first, last, n);
+  return ec == std::errc() && end == last && first != last ? n : ~0ULL;
+}
+
+std::string session_name(unsigned long long number) {
+  char name[32];
+  std::snprintf(name, sizeof name, "session-%03llu", number);
+  return name;
+}
+
+std::string_view id_rule() { return "letters, digits, '-' and '_' (1-64, the first a letter or digit)"; }
+
 bool valid_participant_id(std::string_view id) {
   if (id.empty() || id.size() > 64) return false;
+  if (!std::isalnum(static_cast<unsigned char>(id.front()))) return false;  // never an option ("--help")
   for (char c : id)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) return false;
   return true;
 }
 
-std::filesystem::path create_session(const std::filesystem::path& out, const std::string& study, const std::string& participant) {
+unsigned long long next_session_number(const std::filesystem::path& out, const std::string& study, const std::string& participant) {
+  unsigned long long next = 1;
+  for (const std::filesystem::path& dir : sessions(out, study, participant))
+    if (session_number(dir) != ~0ULL) next = std::max(next, session_number(dir) + 1);
+  return next;
+}
+
+std::filesystem::path create_session(const std::filesystem::path& out, const std::string& study, const std::string& participant,
+                                     unsigned long long number) {
   if (!valid_participant_id(participant))
-    throw std::invalid_argument("participant id '" + participant + "' may hold only letters, digits, '-' and '_' (1-64)");
-  if (!valid_participant_id(study)) throw std::invalid_argument("study name '" + study + "' may hold only letters, digits, '-' and '_'");
+    throw std::invalid_argument("participant id '" + participant + "' may hold only " + std::string(id_rule()));
+  if (!valid_participant_id(study)) throw std::invalid_argument("study name '" + study + "' may hold only " + std::string(id_rule()));
+  if (number < 1 || number > 99999) throw std::invalid_argument("session number " + std::to_string(number) + ": must lie in [1, 99999]");
   const std::filesystem::path base = out / study / participant;
   std::error_code ec;
   std::filesystem::create_directories(base, ec);
   if (ec) throw std::runtime_error(base.string() + ": cannot create (" + ec.message() + ")");
-  for (int i = 1; i < 100000; ++i) {
-    char name[32];
-    std::snprintf(name, sizeof name, "session-%03d", i);
-    const std::filesystem::path dir = base / name;
-    if (::mkdir(dir.c_str(), 0755) == 0) return dir;  // atomic: never an existing one
-    if (errno != EEXIST) throw std::runtime_error(dir.string() + ": cannot create (" + std::strerror(errno) + ")");
-  }
-  throw std::runtime_error(base.string() + ": too many sessions");
+  const std::filesystem::path dir = base / session_name(number);
+  if (::mkdir(dir.c_str(), 0755) == 0) return dir;  // atomic: of two starts at once, one makes it
+  if (errno == EEXIST)
+    throw std::runtime_error(dir.string() + ": already exists (another start of participant " + participant +
+                             " made it at the same moment?); nothing was written");
+  throw std::runtime_error(dir.string() + ": cannot create (" + std::strerror(errno) + ")");
 }
 
 std::vector<std::filesystem::path> sessions(const std::filesystem::path& out, const std::string& study,
@@ -534,13 +579,8 @@ std::vector<std::filesystem::path> sessions(const std::filesystem::path& out, co
   for (const auto& e : std::filesystem::directory_iterator(base, ec))
     if (e.is_directory() && e.path().filename().string().rfind("session-", 0) == 0) found.push_back(e.path());
   // By number, not by name: session-1000 comes after session-999.
-  const auto number = [](const std::filesystem::path& p) {
-    const std::string name = p.filename().string().substr(8);
-    unsigned long long n = 0;
-    const auto [end, ec] = std::from_chars(name.data(), name.data() + name.size(), n);
-    return std::pair{ec == std::errc() && end == name.data() + name.size() ? n : ~0ULL, name};
-  };
-  std::sort(found.begin(), found.end(), [&](const auto& a, const auto& b) { return number(a) < number(b); });
+  const auto key = [](const std::filesystem::path& p) { return std::pair{session_number(p), p.filename().string()}; };
+  std::sort(found.begin(), found.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); });
   return found;
 }
 

@@ -225,6 +225,9 @@ TEST(Cli, FitRefusesBadData) {
       {"", "empty file"},
       {"level\tk\tn\n0.1\t1\t5\t7\n", "expected 3 columns"},
       {"level\tk\tn\n", "no data rows"},
+      {"level\tk\tn\n0.1\t3.5\t5\n0.2\t3\t5\n", ":2: k '3.5' must be a whole number"},
+      {"level\tk\tn\n0.1\t3\t5.5\n0.2\t3\t5\n", ":2: n '5.5' must be a whole number"},
+      {"level\tk\tn\n1e308\t3\t5\n0.2\t3\t5\n", ":2: level 1e308 must lie in [-1e6, 1e6]"},
   };
   int i = 0;
   for (const auto& [text, fragment] : cases) {

@@ -79,7 +79,7 @@ TEST(Study, MalformedConfigsAreRefusedAndNothingIsWritten) {
 
 TEST(Study, BadParticipantIdsAreRefused) {
   const fs::path out = scratch("bad-ids") / "out";
-  for (const std::string& id : std::vector<std::string>{"../escape", "a b", "x/y", "semi;colon", "dot.dot", std::string(65, 'a')}) {
+  for (const std::string& id : std::vector<std::string>{"../escape", "a b", "x/y", "semi;colon", "dot.dot", std::string(65, 'a'), "--help", "-x", "_p"}) {
     const Outcome r = run("run " + quoted(kConfigs / "good.toml") + " --participant '" + id + "' --out " + quoted(out));
     EXPECT_EQ(r.status, 1) << id;
     EXPECT_NE(r.err.find("participant id"), std::string::npos) << id << ": " << r.err;

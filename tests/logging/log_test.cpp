@@ -229,8 +229,9 @@ TEST(Manifest, TheConfigHashIsStandardFnv1aAndOldManifestsStillVerify) {
   const std::string text = "[study]\nname = \"tiny\"\n";
   EXPECT_EQ(config_hash(text), "b379e85fc7c5172c");
   EXPECT_EQ(config_hash(""), "cbf29ce484222325");  // FNV-1a 64's offset basis
-  const fs::path dir = fs::temp_directory_path() / ("ballistic-hash-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const fs::path root = fs::temp_directory_path() / ("ballistic-hash-" + std::to_string(::getpid()));
+  const fs::path dir = root / "tiny" / "p" / "session-001";  // where the program puts it
+  fs::remove_all(root);
   fs::create_directories(dir);
   std::uint32_t crc = 0;
   {
@@ -257,11 +258,12 @@ TEST(Manifest, TheConfigHashIsStandardFnv1aAndOldManifestsStillVerify) {
   const SessionCheck edited = check_session(dir);
   EXPECT_FALSE(edited.ok());
   EXPECT_NE(edited.problem.find("config_hash"), std::string::npos) << edited.problem;
-  fs::remove_all(dir);
+  fs::remove_all(root);
 }
 
 // Sessions are ordered by number, not by name: after session-999 comes session-1000, which
-// is the latest (and --resume continues it); a new session takes the first free number.
+// is the latest (and --resume continues it); a new session takes the number after it, and never
+// an existing one.
 TEST(Sessions, SortByNumber) {
   const fs::path out = fs::temp_directory_path() / ("ballistic-sessions-" + std::to_string(::getpid()));
   fs::remove_all(out);
@@ -274,6 +276,9 @@ TEST(Sessions, SortByNumber) {
   EXPECT_EQ(all[2].filename(), "session-999");
   EXPECT_EQ(all[3].filename(), "session-1000");
   EXPECT_EQ(latest_session(out, "s", "p")->filename(), "session-1000");
-  EXPECT_EQ(create_session(out, "s", "p").filename(), "session-001");  // the first free number
+  EXPECT_EQ(next_session_number(out, "s", "p"), 1001u);
+  EXPECT_EQ(create_session(out, "s", "p", 1001).filename(), "session-1001");
+  EXPECT_EQ(latest_session(out, "s", "p")->filename(), "session-1001");
+  EXPECT_THROW(create_session(out, "s", "p", 1001), std::runtime_error);  // never an existing one
   fs::remove_all(out);
 }

@@ -4,7 +4,8 @@
 //   level   k   n          grouped counts: k positive of n at each level
 //   level   response       or one trial a row, response 0 or 1
 //
-// Values are separated by tabs or spaces; a CR before the newline is allowed.
+// Values are separated by tabs or spaces; a CR before the newline is allowed. k and n are whole
+// numbers (n up to 1e7), levels lie in [-1e6, 1e6].
 #pragma once
 
 #include <string_view>

@@ -91,6 +91,11 @@ struct StaircaseSlot {
 };
 std::vector<StaircaseSlot> staircase_slots(const StudyConfig& config);
 
+// The fewest trials a session of `config` can take: its training, every fixed level's repeats,
+// and each controller's least (its trial count; one trial per reversal it must see; none for
+// QUEST+ with stop_sd). Catch trials and put-backs come on top. [study] max_trials must allow it.
+int fewest_trials(const StudyConfig& config);
+
 // What seeds a participant's streams (trial order, jumps, intervals): core::fnv1a64 of the id,
 // so two ids see different sequences and one id the same. The manifest records it.
 std::uint64_t participant_stream(std::string_view participant_id);
@@ -118,6 +123,8 @@ class SessionEngine {
   Step replay(const logging::TrialRecord& record);
 
   bool done() { return next() == nullptr; }
+  // The session ended at [study] max_trials before its schedule was done: it is not complete.
+  bool cut_short() const { return cut_short_; }
   const std::vector<logging::TrialRecord>& records() const { return records_; }
   // The data the running fit of condition k is made of: fit_data of the records so far.
   analysis::Data running_fit_data(int k) const;
@@ -151,6 +158,7 @@ class SessionEngine {
   int test_trials_ = 0;              // counted test trials so far (blocks are made of them)
   std::optional<PlannedTrial> planned_;
   bool finished_ = false;
+  bool cut_short_ = false;
   std::mt19937_64 rng_;
 };
 

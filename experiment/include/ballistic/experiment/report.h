@@ -31,6 +31,11 @@ struct ReportOptions {
   // Only complete sessions are used, unless this is set: running (crashed) and aborted (quit)
   // ones are left out and listed.
   bool include_incomplete = false;
+  // A report is of one study: sessions of several under the folder are refused, naming them,
+  // unless this names the one to report.
+  std::string study;
+  // An existing report in the output folder (report.md or report.json) is refused unless this is set.
+  bool overwrite = false;
 };
 
 // A session the report did not use whole (unfinished, or damaged and forced), and why.

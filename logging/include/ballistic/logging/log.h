@@ -159,13 +159,16 @@ Manifest read_manifest(const std::filesystem::path& path);                // thr
 // Throws std::invalid_argument naming the field for text that is not a manifest.
 Manifest parse_manifest(std::string_view text);
 
-// A session's files checked against each other: the manifest's config text against its hash,
-// the log's chain, and for a finished session the manifest's count and last checksum.
+// A session's files checked against each other and against their folder: the manifest's config
+// text against its hash, its study, participant and session against the folders it sits in
+// (STUDY/PARTICIPANT/SESSION), the log's chain, and for a finished session the manifest's count
+// and last checksum.
 struct SessionCheck {
   std::filesystem::path dir;
   Manifest manifest;
   RecoveredLog log;
   std::string problem;  // "FILE:LINE: what is wrong"; empty when the session verifies
+  bool manifest_read = true;  // false: the manifest is missing or unreadable (`problem` says which)
   bool ok() const { return problem.empty(); }
 };
 // Throws std::runtime_error for a missing or unreadable manifest.
@@ -193,12 +196,23 @@ std::string config_hash(std::string_view config_text);
 bool config_hash_matches(std::string_view hash, std::string_view config_text);
 std::string utc_now();  // ISO 8601
 
-// Letters, digits, '-' and '_' only, 1 to 64 of them: never a path.
+// Letters, digits, '-' and '_' only, 1 to 64 of them, the first a letter or digit: never a path
+// and never an option ("--help").
 bool valid_participant_id(std::string_view id);
+// That rule in words, for messages: "letters, digits, '-' and '_' (1-64, the first a letter or digit)".
+std::string_view id_rule();
 
-// The next session folder for a participant ("session-001", "session-002", ...), created empty;
-// an existing one is never reused. Throws std::invalid_argument for a bad id.
-std::filesystem::path create_session(const std::filesystem::path& out, const std::string& study, const std::string& participant);
+// The folder OUT/STUDY/PARTICIPANT/session-NNN (number 1 to 99999), created empty and
+// exclusively: of two starts that want one number, one gets it and the other a
+// std::runtime_error that says so. Throws std::invalid_argument for a bad id or number.
+std::filesystem::path create_session(const std::filesystem::path& out, const std::string& study, const std::string& participant,
+                                     unsigned long long number);
+// One past the participant's newest session number (1: none yet).
+unsigned long long next_session_number(const std::filesystem::path& out, const std::string& study, const std::string& participant);
+// "session-001", ..., "session-999", "session-1000".
+std::string session_name(unsigned long long number);
+// N of a folder named session-N (~0: another name).
+unsigned long long session_number(const std::filesystem::path& dir);
 // A participant's session folders, oldest first, by number (session-999 before session-1000; none: empty).
 std::vector<std::filesystem::path> sessions(const std::filesystem::path& out, const std::string& study,
                                             const std::string& participant);
