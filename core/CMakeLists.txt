@@ -1,5 +1,6 @@
 ballistic_add_module(core SOURCES
   src/atomic_file.cpp
+  src/file_read.cpp
   src/hash.cpp
   src/normal.cpp
   src/paper.cpp

@@ -5,7 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <string_view>
+#include <vector>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 
@@ -84,9 +87,13 @@ class Canvas {
     OIIO::ImageBufAlgo::paste(buf_, int(x) - w / 2, int(y) - h / 2, 0, 0, turned);
   }
   void write(const std::filesystem::path& path) {
-    core::replace_file_atomically(path, [&](const std::filesystem::path& tmp) {
-      if (!buf_.write(tmp.string(), OIIO::TypeDesc::UINT8)) throw std::runtime_error(path.string() + ": cannot be written (" + buf_.geterror() + ")");
-    });
+    // Encoded in memory, then written by the atomic writer, which checks every write (the
+    // image library's own file writes missed a full disk and left a truncated PNG).
+    std::vector<unsigned char> png;
+    OIIO::Filesystem::IOVecOutput memory(png);
+    buf_.set_write_ioproxy(&memory);
+    if (!buf_.write(path.string(), OIIO::TypeDesc::UINT8)) throw std::runtime_error(path.string() + ": cannot be encoded (" + buf_.geterror() + ")");
+    core::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
   }
 
  private:

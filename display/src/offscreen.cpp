@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string_view>
+#include <vector>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 
 #include "ballistic/core/atomic_file.h"
@@ -57,9 +60,13 @@ Image Offscreen::contact_sheet(const Track& track, int count, int width, int hei
 
 void write_png(const Image& image, const std::filesystem::path& path) {
   OIIO::ImageBuf buf(OIIO::ImageSpec(image.width, image.height, 3, OIIO::TypeDesc::UINT8), const_cast<std::uint8_t*>(image.rgb.data()));
-  core::replace_file_atomically(path, [&](const std::filesystem::path& tmp) {
-    if (!buf.write(tmp.string())) throw std::runtime_error(path.string() + ": cannot be written (" + buf.geterror() + ")");
-  });
+  // Encoded in memory, then written by the atomic writer, which checks every write (an image
+  // library's own file writes can miss a full disk and leave a truncated PNG).
+  std::vector<unsigned char> png;
+  OIIO::Filesystem::IOVecOutput memory(png);
+  buf.set_write_ioproxy(&memory);
+  if (!buf.write(path.string())) throw std::runtime_error(path.string() + ": cannot be encoded (" + buf.geterror() + ")");
+  core::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace ballistic::display

@@ -13,6 +13,7 @@
 #include "ballistic/analysis/data_tsv.h"
 #include "ballistic/analysis/metric.h"
 #include "ballistic/analysis/plot.h"
+#include "ballistic/core/file_read.h"
 #include "ballistic/experiment/commands.h"
 #include "cli_checks.h"
 #include "ballistic/stimulus/bvh.h"
@@ -24,14 +25,13 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// A data or constants file, whole: a regular file of at most 64 MiB.
 std::string read_text(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw CommandError(path.string() + ": no such file");
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (!in && !in.eof()) throw CommandError(path.string() + ": cannot be read");
-  return ss.str();
+  try {
+    return core::read_regular_file(path, {std::size_t{64} << 20, "a data file"});
+  } catch (const std::runtime_error& e) {
+    throw CommandError(e.what());
+  }
 }
 
 analysis::Data read_data(const fs::path& path) {

@@ -4,14 +4,15 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
 
 #include <toml++/toml.h>
 
 #include "ballistic/core/constants.h"
+#include "ballistic/core/file_read.h"
 #include "ballistic/core/names.h"
-#include "ballistic/experiment/engine.h"
 #include "ballistic/experiment/participant_texts.h"
 #include "ballistic/logging/log.h"
 #include "ballistic/staircase/observer.h"
@@ -663,6 +664,20 @@ void refuse_toml_hazards(const std::string& text, const std::string& file) {
 
 }  // namespace
 
+// The fewest trials one adaptive controller runs: its trial count, or one trial per reversal it
+// must see (QUEST+ with stop_sd may stop at any trial).
+long long fewest_controller_trials(const Condition& k) {
+  if (k.quest) return k.quest->stop_sd > 0 ? 0 : k.quest->max_trials;
+  const staircase::StaircaseConfig& s = k.staircase;
+  switch (s.termination) {
+    case staircase::Termination::Trials: return s.max_trials;
+    case staircase::Termination::Reversals: return s.max_reversals;
+    case staircase::Termination::Either: return std::min(s.max_trials, s.max_reversals);
+    case staircase::Termination::Both: return std::max(s.max_trials, s.max_reversals);
+  }
+  return 0;
+}
+
 // [study] max_trials must leave room for the whole schedule: a session cut by it would end
 // before its staircases do.
 void check_session_length(const Reader& r, const toml::table& root, const StudyConfig& c) {
@@ -712,12 +727,22 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
 }
 
 StudyConfig load_config(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError(path.string() + ": no such file");
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_config(ss.str(), path);
+  std::string text;
+  try {
+    text = core::read_regular_file(path, {kMaxConfigBytes, "a study config"});
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(e.what());
+  }
+  return parse_config(text, path);
+}
+
+int fewest_trials(const StudyConfig& c) {
+  long long n = c.training_trials;
+  for (const Condition& k : c.conditions) {
+    if (!k.fixed_levels.empty()) n += static_cast<long long>(k.repeats) * static_cast<long long>(k.fixed_levels.size());
+    else n += fewest_controller_trials(k) * (k.two_staircases && !k.quest ? 2 : 1);
+  }
+  return static_cast<int>(std::min<long long>(n, std::numeric_limits<int>::max()));
 }
 
 const char* response_scheme_name(ResponseScheme s) { return core::name_of(kResponseNames, s).data(); }  // the table's NUL-terminated literals

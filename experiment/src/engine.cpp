@@ -2,8 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <variant>
+#include <cstdio>
 #include <stdexcept>
 
 #include "ballistic/analysis/summaries.h"
@@ -11,6 +10,7 @@
 #include "ballistic/core/hash.h"
 #include "ballistic/core/random.h"
 #include "ballistic/experiment/condition_data.h"
+#include "ballistic/stimulus/perturb.h"
 
 namespace ballistic::experiment {
 namespace {
@@ -52,23 +52,40 @@ std::vector<StaircaseSlot> staircase_slots(const StudyConfig& c) {
   return slots;
 }
 
-int fewest_trials(const StudyConfig& c) {
-  long long n = c.training_trials;
-  for (const Condition& k : c.conditions) n += static_cast<long long>(k.repeats) * static_cast<long long>(k.fixed_levels.size());
-  for (const StaircaseSlot& slot : staircase_slots(c)) {
-    if (const auto* q = std::get_if<staircase::QuestPlusConfig>(&slot.config)) {
-      n += q->stop_sd > 0 ? 0 : q->max_trials;
-      continue;
+stimulus::ErrorSpec trial_spec(const StudyConfig& c, const Condition* k, double level, const stimulus::SourceJump& source) {
+  stimulus::ErrorSpec spec = k && level > 0 ? k->error_at(level) : stimulus::ErrorSpec::none();
+  spec.deseam = c.deseam;
+  if (c.gravity_from_source && stimulus::traits(spec.variety).gravity)  // from this source's own gravity
+    spec.gravity += source.com_fit.gravity - core::kGravity;
+  return spec;
+}
+
+std::vector<double> reachable_levels(const Condition& k) {
+  if (!k.fixed_levels.empty()) return k.fixed_levels;
+  if (k.quest) return k.quest->stimuli;
+  std::vector<double> levels{k.staircase.start};
+  if (k.two_staircases) levels.push_back(k.low_start);
+  for (int i = 0; i <= 8; ++i) levels.push_back(k.staircase.min_level + (k.staircase.max_level - k.staircase.min_level) * i / 8.0);
+  return levels;
+}
+
+void check_levels_render(const StudyConfig& c, const Sources& sources) {
+  stimulus::Motion out;
+  stimulus::StimulusWorkspace workspace;
+  for (const Condition& k : c.conditions)
+    for (double level : reachable_levels(k)) {
+      if (level <= 0) continue;
+      for (std::size_t j = 0; j < sources.jumps.size(); ++j) {
+        try {
+          stimulus::apply_error(sources.jumps[j], trial_spec(c, &k, level, sources.jumps[j]), out, workspace);
+        } catch (const std::exception& e) {
+          char value[32];
+          std::snprintf(value, sizeof value, "%g", level);
+          throw std::runtime_error("condition " + k.id + ": level " + value + " " + k.unit() + " on " + sources.names[j] +
+                                   " cannot be shown: " + e.what() + " (lower the largest level the condition can reach)");
+        }
+      }
     }
-    const auto& s = std::get<staircase::StaircaseConfig>(slot.config);
-    switch (s.termination) {
-      case staircase::Termination::Trials: n += s.max_trials; break;
-      case staircase::Termination::Reversals: n += s.max_reversals; break;
-      case staircase::Termination::Either: n += std::min(s.max_trials, s.max_reversals); break;
-      case staircase::Termination::Both: n += std::max(s.max_trials, s.max_reversals); break;
-    }
-  }
-  return static_cast<int>(std::min<long long>(n, std::numeric_limits<int>::max()));
 }
 
 std::uint64_t participant_stream(std::string_view id) { return core::fnv1a64(id); }
@@ -148,10 +165,7 @@ void SessionEngine::plan() {
   }
   if (t.condition) t.render = t.condition->render;
   t.source = static_cast<int>(core::uniform_below(rng_, sources_.jumps.size()));
-  t.spec = t.condition && t.level > 0 ? t.condition->error_at(t.level) : stimulus::ErrorSpec::none();
-  t.spec.deseam = c.deseam;
-  if (c.gravity_from_source && stimulus::traits(t.spec.variety).gravity)  // from this source's own gravity
-    t.spec.gravity += sources_.jumps[t.source].com_fit.gravity - core::kGravity;
+  t.spec = trial_spec(c, t.condition, t.level, sources_.jumps[t.source]);
   if (c.task == core::Task::TwoInterval && t.kind != core::TrialKind::Catch) t.interval_with_error = core::uniform_unit(rng_) < 0.5 ? 1 : 2;
   t.other_source = t.source;
   if (c.different_sources && sources_.jumps.size() > 1)  // any source but this one

@@ -1,6 +1,7 @@
 // ballistic: adaptive perception experiments on errors in animated human motion.
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include <CLI/CLI.hpp>
 #include <glog/logging.h>
@@ -26,6 +27,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const ballistic::experiment::SessionStopped&) {
     return ballistic::experiment::kExitStopped;
+  } catch (const std::bad_alloc&) {  // every file read has a limit: this is a bug to report
+    std::fprintf(stderr, "ballistic: error: out of memory (every input has a size limit; please report what was run)\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ballistic: error: %s\n", e.what());
     return 1;

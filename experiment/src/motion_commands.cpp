@@ -155,7 +155,7 @@ void add_perturb_command(CLI::App& app) {
                   "horizontal part); for gravity the new constant G' in m/s^2, e.g. -12")->required();
   cmd->add_option("--vertical", a->vertical, "Composite only: the vertical part, m/s");
   cmd->add_option("--out", a->out, "Output BVH file")->required()->check(non_empty());
-  cmd->add_option("--fps", a->fps, "Resample the output to this rate, Hz (default: the capture rate)");
+  cmd->add_option("--fps", a->fps, "Resample the output to this rate, Hz (default: the capture rate)")->check(CLI::Range(1.0, 1000.0));
   cmd->add_option("--deseam", a->deseam,
                   "Where a vertical or gravity error's landing seam is closed: paper (the appendix's cubic inside the "
                   "flight, from 0.2 s to landing) or after-landing (the flight stays ballistic; the 0.1 s after landing rejoin)")

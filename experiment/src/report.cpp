@@ -1,5 +1,7 @@
 #include "ballistic/experiment/report.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -323,15 +325,10 @@ Report summarise_study(const fs::path& dir, const ReportOptions& o) {
   return result;
 }
 
-Report write_report(const fs::path& dir, const fs::path& out, const ReportOptions& o) {
-  Report result;
-  const std::vector<Session> sessions = read_sessions(dir, o, result.left_out);
-  std::error_code ec;
-  for (const char* name : {"report.md", "report.json"})
-    if (!o.overwrite && fs::exists(out / name, ec))
-      throw std::runtime_error((out / name).string() + ": a report is there already; --overwrite replaces it, or give another --out");
-  fs::create_directories(out, ec);
-  if (ec) throw std::runtime_error(out.string() + ": cannot create (" + ec.message() + ")");
+namespace {
+
+// The report's files written into `out` (a staging folder: write_report moves them into place).
+void write_report_files(const std::vector<Session>& sessions, const fs::path& out, const ReportOptions& o, Report& result) {
   write_trials(sessions, out / "trials.csv");
   result.files.push_back("trials.csv");
 
@@ -372,6 +369,43 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   result.files.push_back("report.json");
   core::write_file_atomically(out / "report.md", report_markdown(result, facts, config));
   result.files.push_back("report.md");
+}
+
+// Moves the staged files into `out`, each by one rename, and removes the staging folder.
+void install_report(const fs::path& staging, const fs::path& out, const std::vector<std::string>& files) {
+  for (const std::string& name : files) {
+    std::error_code ec;
+    fs::rename(staging / name, out / name, ec);
+    if (ec) throw std::runtime_error((out / name).string() + ": cannot be written (" + ec.message() + ")");
+  }
+  std::error_code ec;
+  fs::remove(staging, ec);
+}
+
+}  // namespace
+
+Report write_report(const fs::path& dir, const fs::path& out, const ReportOptions& o) {
+  Report result;
+  std::error_code ec;
+  for (const char* name : {"report.md", "report.json"})
+    if (!o.overwrite && fs::exists(out / name, ec))
+      throw std::runtime_error((out / name).string() + ": a report is there already; --overwrite replaces it, or give another --out");
+  const std::vector<Session> sessions = read_sessions(dir, o, result.left_out);
+  const bool made = !fs::exists(out, ec);
+  fs::create_directories(out, ec);
+  if (ec) throw std::runtime_error(out.string() + ": cannot create (" + ec.message() + ")");
+  // Every file is written into a staging folder first: a report that fails half-way (a full
+  // disk, a fit that throws) leaves no part of itself in `out`.
+  const fs::path staging = out / (".report-partial-" + std::to_string(::getpid()));
+  try {
+    fs::create_directory(staging);
+    write_report_files(sessions, staging, o, result);
+    install_report(staging, out, result.files);
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    if (made) fs::remove(out, ec);  // only if empty
+    throw;
+  }
   return result;
 }
 

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 
 #include "ballistic/analysis/metric.h"
+#include "ballistic/core/hash.h"
 #include "ballistic/stimulus/bvh.h"
 #include "ballistic/stimulus/synthetic.h"
 
@@ -42,7 +44,7 @@ void repair(OpenSession& s, const logging::SessionCheck& check) {
   s.manifest.repairs.push_back(check.problem + " (forced resume: kept the first " + std::to_string(check.log.trials.size()) +
                                " records, the damaged log is " + kept.filename().string() + ")");
   s.manifest.state = logging::SessionState::Running;
-  s.warning = "repaired " + check.problem;
+  s.warning += (s.warning.empty() ? "" : "; ") + ("repaired " + check.problem);
 }
 
 }  // namespace
@@ -70,6 +72,16 @@ void check_new_participant(const StudyConfig& c, const SessionOptions& o) {
 
 namespace {
 
+// A session's manifest and log are its own files: one that is a symbolic link is refused before
+// anything is read or written (--force included), naming it.
+void refuse_links(const fs::path& dir) {
+  for (const char* name : {"manifest.json", "trials.jsonl"}) {
+    std::error_code ec;
+    if (fs::is_symlink(dir / name, ec))
+      throw std::runtime_error((dir / name).string() + ": is a symbolic link; a session folder's files must be its own (nothing was changed)");
+  }
+}
+
 // A session whose manifest is gone but whose log holds trials is never resumed by appending
 // (its records would be run again after them): throws, naming both files.
 void refuse_log_without_manifest(const fs::path& dir) {
@@ -80,9 +92,38 @@ void refuse_log_without_manifest(const fs::path& dir) {
                            "session folder aside to start again)");
 }
 
-// What refuses a resume unless forced: another seed or config, a log that does not verify.
-void check_resumable(const StudyConfig& c, const logging::SessionCheck& check, bool force) {
+// The study's sources by name with their hashes, as a manifest records them.
+std::map<std::string, std::string> source_hashes(const Sources& sources) {
+  std::map<std::string, std::string> out;
+  for (std::size_t i = 0; i < sources.names.size() && i < sources.hashes.size(); ++i) out[sources.names[i]] = sources.hashes[i];
+  return out;
+}
+
+// How the sources differ from those a manifest recorded ("jump01.bvh changed (hash A, now B)",
+// "x.bvh is new", "y.bvh is gone"); empty: the same, or a manifest from before source hashes.
+std::string changed_sources(const logging::Manifest& m, const Sources& sources) {
+  if (!m.source_hashes) return "";
+  const std::map<std::string, std::string> now = source_hashes(sources);
+  std::string out;
+  const auto say = [&](const std::string& what) { out += (out.empty() ? "" : ", ") + what; };
+  for (const auto& [name, hash] : *m.source_hashes) {
+    const auto it = now.find(name);
+    if (it == now.end()) say(name + " is gone");
+    else if (it->second != hash) say(name + " changed (hash " + hash + ", now " + it->second + ")");
+  }
+  for (const auto& [name, hash] : now)
+    if (!m.source_hashes->count(name)) say(name + " is new");
+  return out;
+}
+
+// What refuses a resume unless forced: another seed or config, a changed source motion, a log
+// that does not verify.
+void check_resumable(const StudyConfig& c, const Sources& sources, const logging::SessionCheck& check, bool force) {
   const fs::path manifest = check.dir / "manifest.json";
+  const std::string changed = changed_sources(check.manifest, sources);
+  if (!changed.empty() && !force)
+    throw std::runtime_error(manifest.string() + ": the source motions changed since the session began: " + changed +
+                             "; nothing was changed (--force resumes anyway)");
   const std::string hash = logging::config_hash(c.text);
   if (check.manifest.seed != c.seed && !force)
     throw std::runtime_error(manifest.string() + ": the session was run with seed " + std::to_string(check.manifest.seed) + ", not " +
@@ -97,7 +138,7 @@ void check_resumable(const StudyConfig& c, const logging::SessionCheck& check, b
 
 }  // namespace
 
-void check_before_run(const StudyConfig& c, const SessionOptions& o) {
+void check_before_run(const StudyConfig& c, const Sources& sources, const SessionOptions& o) {
   if (!logging::valid_participant_id(o.participant))
     throw std::invalid_argument("participant id '" + o.participant + "' may hold only " + std::string(logging::id_rule()));
   check_new_participant(c, o);
@@ -110,7 +151,7 @@ void check_before_run(const StudyConfig& c, const SessionOptions& o) {
     return;  // killed before its manifest: it starts in place
   }
   const logging::SessionCheck check = logging::check_session(*dir);
-  check_resumable(c, check, o.force);
+  check_resumable(c, sources, check, o.force);
   if (check.manifest.state == logging::SessionState::Complete) {
     const std::string next = logging::session_name(logging::next_session_number(o.out, c.name, o.participant));
     throw std::runtime_error(dir->string() + " is complete (" + std::to_string(check.manifest.trials) +
@@ -124,7 +165,7 @@ namespace {
 // and hash and verified, its torn tail cut off).
 // A plain start makes session-001 (so two at once cannot both start one), --new-session the
 // next number; either way the folder is made exclusively.
-OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
+OpenSession open_session(const StudyConfig& c, const Sources& sources, const SessionOptions& o) {
   OpenSession s;
   if (!o.resume) {
     check_new_participant(c, o);
@@ -136,6 +177,7 @@ OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
   auto dir = logging::latest_session(o.out, c.name, o.participant);
   s.dir = dir ? *dir : logging::create_session(o.out, c.name, o.participant, 1);  // nothing yet: start it
   s.lock = std::make_unique<logging::SessionLock>(s.dir);
+  refuse_links(s.dir);
   const fs::path manifest = s.dir / "manifest.json";
   std::error_code ec;
   if (!fs::exists(manifest, ec)) {  // killed before its manifest (and so before any trial): start in place
@@ -144,12 +186,16 @@ OpenSession open_session(const StudyConfig& c, const SessionOptions& o) {
   }
   s.fresh = false;
   const logging::SessionCheck check = logging::check_session(s.dir);
-  check_resumable(c, check, o.force);
+  check_resumable(c, sources, check, o.force);
   s.manifest = check.manifest;
+  if (const std::string changed = changed_sources(check.manifest, sources); !changed.empty()) {  // forced: say so, and keep it
+    s.manifest.repairs.push_back("resumed (forced) with changed source motions: " + changed);
+    s.warning = "the source motions changed since the session began: " + changed;
+  }
   if (!check.ok()) repair(s, check);
   else if (check.log.torn) {
     logging::truncate_log(s.dir / "trials.jsonl", check.log.valid_bytes);
-    s.warning = check.log.warning;
+    s.warning += (s.warning.empty() ? "" : "; ") + check.log.warning;
   }
   s.logged = check.log.trials;
   s.last_crc = check.log.last_crc;
@@ -266,6 +312,8 @@ Sources load_sources(const StudyConfig& c) {
     }
     s.names.push_back(f.filename().string());
   }
+  for (const stimulus::SourceJump& j : s.jumps) s.hashes.push_back(core::hex64(stimulus::motion_hash(j.motion)));
+  check_levels_render(c, s);  // nothing the config accepts may fail half-way through a session
   return s;
 }
 
@@ -273,7 +321,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   if (!logging::valid_participant_id(o.participant))
     throw std::invalid_argument("participant id '" + o.participant + "' may hold only " + std::string(logging::id_rule()));
   if (sources.jumps.empty()) throw std::runtime_error("the study has no source motions");
-  OpenSession session = open_session(c, o);
+  OpenSession session = open_session(c, sources, o);
   SessionResult result;
   result.dir = session.dir;
   result.warning = session.warning;
@@ -292,6 +340,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   const std::uint64_t stream = manifest.participant_stream.value_or(static_cast<std::uint64_t>(o.participant_index));
   manifest.participant_stream = stream;
   manifest.response_scheme = response_scheme_name(c.response);
+  manifest.source_hashes = source_hashes(sources);
   manifest.state = logging::SessionState::Running;
   logging::write_manifest(session.dir / "manifest.json", manifest);
   // People's answers are fsync'd one by one; a simulation's log once, at the end (README).
@@ -332,7 +381,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
   }
   if (engine.cut_short()) {  // never complete: the report leaves it out unless told
     result.aborted = true;
-    result.warning = "the session stopped at [study] max_trials = " + std::to_string(c.max_trials) +
+    result.warning += std::string(result.warning.empty() ? "" : "; ") + "the session stopped at [study] max_trials = " + std::to_string(c.max_trials) +
                      " before its schedule was done (marked aborted; raise max_trials)";
   }
   close_session(session, engine.records(), log, result);

@@ -122,7 +122,7 @@ void add_run_command(CLI::App& app) {
     o.new_session = a->new_session;
     o.force = a->force;
     o.mode = "run";
-    check_before_run(c, o);  // what can be refused is, before the window opens
+    check_before_run(c, sources, o);  // what can be refused is, before the window opens
     auto responder = drawing().human_responder(c, participant_texts(c));
     const auto r = run_session(c, sources, *responder, o);
     if (!r.warning.empty()) std::fprintf(stderr, "warning: %s\n", r.warning.c_str());

@@ -11,6 +11,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
 #include <tuple>
 #include <type_traits>
@@ -24,6 +25,7 @@
 #include <zlib.h>
 
 #include "ballistic/core/atomic_file.h"
+#include "ballistic/core/file_read.h"
 #include "ballistic/core/hash.h"
 #include "ballistic/core/names.h"
 
@@ -89,6 +91,7 @@ void for_each_field_of_manifest(M& m, Visit&& visit) {
   visit("put_backs", m.put_backs);
   visit("shown_late", m.shown_late);
   visit("response_scheme", m.response_scheme);
+  visit("source_hashes", m.source_hashes);
 }
 
 // One CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break, with quotes
@@ -209,6 +212,19 @@ bool read_value(const json& v, std::vector<std::string>& out) {
   return true;
 }
 
+// Source name -> hash: an object of 16-hex-digit strings.
+bool read_value(const json& v, std::map<std::string, std::string>& out) {
+  if (!v.is_object()) return false;
+  out.clear();
+  for (const auto& [name, hash] : v.items()) {
+    if (!hash.is_string()) return false;
+    const std::string h = hash.get<std::string>();
+    if (h.size() != 16 || h.find_first_not_of("0123456789abcdef") != std::string::npos) return false;
+    out[name] = h;
+  }
+  return true;
+}
+
 // An enum from its name: false for any other string.
 template <class E, class Parse>
 bool read_name(const json& v, E& out, Parse parse) {
@@ -323,7 +339,8 @@ TrialRecord unseal_line(std::string_view line, std::uint32_t previous, std::uint
 
 TrialLog::TrialLog(const std::filesystem::path& path, std::uint32_t last_crc, Durability durability)
     : path_(path), crc_(last_crc), durability_(durability) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd_ < 0 && errno == ELOOP) throw std::runtime_error(path.string() + ": is a symbolic link; a session's log must be its own file");
   if (fd_ < 0) throw std::runtime_error(path.string() + ": cannot be opened for appending (" + std::strerror(errno) + ")");
 }
 
@@ -364,11 +381,15 @@ void TrialLog::append(const TrialRecord& r) {
 
 RecoveredLog read_log(const std::filesystem::path& path) {
   RecoveredLog out;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return out;
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) return out;  // none yet: no trials
+  std::string text;
+  try {
+    text = core::read_regular_file(path, {kMaxLogBytes, "a session log", false});
+  } catch (const std::runtime_error& e) {  // a link, a FIFO, too large: nothing of it is used
+    out.damage = e.what();
+    return out;
+  }
   std::size_t pos = 0;
   int line_no = 0;
   std::uint32_t previous = 0;  // the stored checksum of the line before
@@ -401,8 +422,11 @@ RecoveredLog read_log(const std::filesystem::path& path) {
 }
 
 void truncate_log(const std::filesystem::path& path, std::size_t valid_bytes) {
-  if (::truncate(path.c_str(), static_cast<off_t>(valid_bytes)) != 0)
-    throw std::runtime_error(path.string() + ": cannot be repaired (" + std::strerror(errno) + ")");
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
+  const bool cut = fd >= 0 && ::ftruncate(fd, static_cast<off_t>(valid_bytes)) == 0;
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  if (!cut) throw std::runtime_error(path.string() + ": cannot be repaired (" + std::strerror(err) + ")");
 }
 
 std::string_view session_state_name(SessionState s) { return core::name_of(kStateNames, s); }
@@ -437,21 +461,17 @@ Manifest parse_manifest(std::string_view text) {
 }
 
 Manifest read_manifest(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": no manifest");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) throw std::runtime_error(path.string() + ": no manifest");
+  const std::string text = core::read_regular_file(path, {kMaxManifestBytes, "a session manifest", false});
   try {
-    return parse_manifest(ss.str());
+    return parse_manifest(text);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(path.string() + ": not a session manifest (" + e.what() + ")");
   }
 }
 
-namespace {
-// Where a manifest's study, participant or session disagrees with the folders it sits in
-// (STUDY/PARTICIPANT/SESSION/manifest.json): "FILE: field 'study' is X, its folder Y"; empty: none.
-std::string folder_disagreement(const std::filesystem::path& dir, const Manifest& m) {
+std::string manifest_folder_problem(const Manifest& m, const std::filesystem::path& dir) {
   const std::filesystem::path folder = std::filesystem::absolute(dir).lexically_normal();
   const std::filesystem::path session = folder.filename(), participant = folder.parent_path().filename(),
                               study = folder.parent_path().parent_path().filename();
@@ -462,7 +482,6 @@ std::string folder_disagreement(const std::filesystem::path& dir, const Manifest
              name.string() + "'";
   return "";
 }
-}  // namespace
 
 SessionCheck check_session(const std::filesystem::path& dir) {
   SessionCheck c;
@@ -474,7 +493,7 @@ SessionCheck check_session(const std::filesystem::path& dir) {
     c.problem = (dir / "manifest.json").string() + ": config_hash " + c.manifest.config_hash + " is not the hash of its config text";
     return c;
   }
-  c.problem = folder_disagreement(dir, c.manifest);
+  c.problem = manifest_folder_problem(c.manifest, dir);
   if (!c.problem.empty()) return c;
   if (!c.log.damage.empty()) {
     c.problem = c.log.damage;
@@ -492,26 +511,38 @@ SessionCheck check_session(const std::filesystem::path& dir) {
   return c;
 }
 
-SessionLock::SessionLock(const std::filesystem::path& dir) : path_(dir / "lock") {
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error(path_.string() + ": cannot be opened (" + std::strerror(errno) + ")");
+SessionLock::SessionLock(const std::filesystem::path& dir) {
+  // The lock is on the session folder itself: no file a user could delete lets a second writer in.
+  fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error(dir.string() + ": cannot be opened as a session folder (" + std::strerror(errno) + ")");
+  const std::filesystem::path holder_file = dir / "lock";
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
-    char buf[32] = {};
-    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
     ::close(fd_);
     fd_ = -1;
-    if (err != EWOULDBLOCK) throw std::runtime_error(path_.string() + ": cannot be locked (" + std::strerror(err) + ")");
-    const std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("unknown");
+    if (err != EWOULDBLOCK) throw std::runtime_error(dir.string() + ": cannot be locked (" + std::strerror(err) + ")");
+    std::string holder = "unknown";
+    try {
+      holder = core::read_regular_file(holder_file, {64, "a session's lock", false});
+    } catch (const std::runtime_error&) {
+      // the holder has not said who it is yet, or its note is gone: it still holds the folder
+    }
     throw std::runtime_error(dir.string() + ": the session is in use by process " + holder.substr(0, holder.find('\n')) +
                              "; wait for it to finish, or stop it first");
   }
-  // The lock is ours (a lock left by a killed process went with it): say who holds it.
+  // The folder is ours (a lock left by a killed process went with it): say who holds it, in a
+  // file of its own, never through a link.
+  const int note = ::open(holder_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+  const int err = errno;
+  const bool written = note >= 0 && ::write(note, pid.data(), pid.size()) == static_cast<ssize_t>(pid.size());
+  if (note >= 0) ::close(note);
+  if (!written) {
     ::close(fd_);
     fd_ = -1;
-    throw std::runtime_error(path_.string() + ": cannot be written (" + std::strerror(errno) + ")");
+    if (note < 0 && err == ELOOP)
+      throw std::runtime_error(holder_file.string() + ": is a symbolic link; a session folder's files must be its own (nothing was changed)");
+    throw std::runtime_error(holder_file.string() + ": cannot be written (" + std::strerror(note < 0 ? err : errno) + ")");
   }
 }
 

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <system_error>
+
+#include "ballistic/core/file_read.h"
 
 namespace ballistic::stimulus {
 namespace {
@@ -159,6 +159,9 @@ Motion parse_bvh(std::string_view text, std::string_view name, const BvhReadOpti
   const int time_line = r.line();
   const double frame_time = r.number("Frame Time");
   if (!(frame_time > 0.0)) r.fail_at(time_line, "Frame Time must be positive, found " + std::to_string(frame_time));
+  if (frame_time > kMaxFrameTime) r.fail_at(time_line, "Frame Time " + std::to_string(frame_time) + " s: at most 1 s per frame");
+  if (frames * frame_time > kMaxBvhSeconds)
+    r.fail_at(frames_line, std::to_string(frames) + " frames of " + std::to_string(frame_time) + " s: more than the 600 s a motion may last");
   r.rest_of_line();  // end of the Frame Time line
   m.frame_time = frame_time;
   m.frames = frames;
@@ -211,15 +214,13 @@ Motion parse_bvh(std::string_view text, std::string_view name, const BvhReadOpti
 }
 
 Motion read_bvh(const std::filesystem::path& path, const BvhReadOptions& options) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw BvhError(path.string() + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) throw BvhError(path.string() + ": is a directory, not a BVH file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw BvhError(path.string() + ": cannot be read");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw BvhError(path.string() + ": read error");
-  return parse_bvh(buffer.str(), path.string(), options);
+  std::string text;
+  try {
+    text = core::read_regular_file(path, {kMaxBvhBytes, "a BVH file"});
+  } catch (const std::runtime_error& e) {
+    throw BvhError(e.what());
+  }
+  return parse_bvh(text, path.string(), options);
 }
 
 namespace {

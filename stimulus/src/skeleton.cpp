@@ -1,5 +1,7 @@
 #include "ballistic/stimulus/motion.h"
 
+#include "ballistic/core/hash.h"
+
 namespace ballistic::stimulus {
 
 std::string_view channel_name(Channel c) {
@@ -28,6 +30,22 @@ std::array<int, 3> Skeleton::root_position_columns() const {
     if (!is_rotation(root.channels[k]))
       columns[channel_axis(root.channels[k])] = root.first_channel + static_cast<int>(k);
   return columns;
+}
+
+std::uint64_t motion_hash(const Motion& m) {
+  std::uint64_t h = core::kFnv1a64OffsetBasis;
+  const auto add = [&h](const void* data, std::size_t bytes) {
+    h = core::fnv1a64(std::string_view(static_cast<const char*>(data), bytes), h);
+  };
+  add(&m.frame_time, sizeof m.frame_time);
+  add(&m.frames, sizeof m.frames);
+  for (const Joint& j : m.skeleton.joints) {
+    add(&j.offset, sizeof j.offset);
+    add(&j.parent, sizeof j.parent);
+    add(j.channels.data(), j.channels.size() * sizeof(Channel));
+  }
+  add(m.values.data(), m.values.size() * sizeof(double));
+  return h;
 }
 
 }  // namespace ballistic::stimulus

@@ -184,7 +184,9 @@ TEST(Families, SigmoidsComplementsAndInversesAgree) {
     for (double x : {0.05, 0.2, 0.4, 0.55, 0.8}) {
       const double F = sigmoid(f, alpha, beta, x), Q = sigmoid_complement(f, alpha, beta, x);
       EXPECT_NEAR(F + Q, 1.0, 1e-15) << x;
-      if (F < 1 - 1e-6) EXPECT_NEAR(sigmoid_inverse(f, alpha, beta, F), x, 1e-9) << x;  // else F has lost x's digits
+      if (F < 1 - 1e-6) {  // else F has lost x's digits
+        EXPECT_NEAR(sigmoid_inverse(f, alpha, beta, F), x, 1e-9) << x;
+      }
       EXPECT_NEAR(probability(f, Task::YesNo, alpha, beta, 0.03, 0.1, x) + probability_complement(f, Task::YesNo, alpha, beta, 0.03, 0.1, x),
                   1.0, 1e-15);
     }

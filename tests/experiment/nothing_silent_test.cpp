@@ -1,10 +1,13 @@
 // Nothing accepted silently (issue 29): mixed studies, missing manifests, doubled sessions,
 // cut sessions and the small refusals, each through the ballistic program.
 #include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <regex>
 #include <string>
 #include <vector>
@@ -19,6 +22,8 @@ using namespace ballistic::testing;
 namespace {
 
 const fs::path kConfigs = test_data_dir() / "configs";
+// Above the trials.csv of one participant of good.toml (29 KB), below its fits.png (37 KB).
+constexpr rlim_t kReportFileLimit = 33000;
 
 std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -81,7 +86,7 @@ TEST(NothingSilent, AReportIsOfOneStudy) {
 TEST(NothingSilent, AManifestMustMatchItsFolder) {
   const fs::path dir = scratch("moved-manifest");
   ASSERT_EQ(run(simulate(kConfigs / "good.toml", dir / "logs")).status, 0);
-  for (const std::string field : std::vector<std::string>{"participant", "study", "session"}) {
+  for (const std::string& field : std::vector<std::string>{"participant", "study", "session"}) {
     const fs::path manifest = dir / "logs" / "tiny" / "sim-002" / "session-001" / "manifest.json";
     const std::string original = read_file(manifest);
     auto m = nlohmann::json::parse(original);
@@ -215,4 +220,222 @@ TEST(NothingSilent, SmallValuesAreRefusedNamingThem) {
   const Outcome help = run("simulate " + cfg + " --participants 1 --out " + quoted(dir / "b") + " --seed 1.5");
   EXPECT_NE(help.status, 0);
   EXPECT_FALSE(fs::exists(dir / "b"));
+}
+
+namespace {
+
+// The program run with `args` (no shell) under a 60 s bound, with its peak memory. With
+// `file_limit`, no file it writes may grow past that many bytes (RLIMIT_FSIZE, its signal
+// ignored): a write past it fails as on a full disk.
+struct Measured {
+  int status = -1;  // exit status; -1: killed at the bound or by a signal
+  long peak_kib = 0;
+  std::string err;
+};
+
+Measured run_measured(const std::vector<std::string>& args, rlim_t file_limit = 0) {
+  const fs::path err_file = fs::temp_directory_path() / ("ballistic-measured-" + std::to_string(::getpid()) + ".err");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<std::string> copy = args;
+    std::string exe = BALLISTIC_EXE;
+    std::vector<char*> argv{exe.data()};
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int null = ::open("/dev/null", O_WRONLY);
+    const int err = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(null, 1);
+    dup2(err, 2);
+    ::alarm(60);  // a read that never ends is a failure, not a hang
+    if (file_limit > 0) {
+      ::signal(SIGXFSZ, SIG_IGN);
+      const struct rlimit limit{file_limit, file_limit};
+      ::setrlimit(RLIMIT_FSIZE, &limit);
+    }
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  Measured m;
+  int st = 0;
+  struct rusage use {};
+  wait4(pid, &st, 0, &use);
+  m.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  m.peak_kib = use.ru_maxrss;
+  m.err = read_file(err_file);
+  fs::remove(err_file);
+  return m;
+}
+
+// good.toml reading its jumps from `source`.
+fs::path config_with_source(const fs::path& dir, const std::string& name, const fs::path& source) {
+  std::string text = read_file(kConfigs / "good.toml");
+  text.replace(text.find("builtin = [1, 2]"), 16, "files = [\"" + source.string() + "\"]");
+  const fs::path p = dir / (name + ".toml");
+  write_file(p, text);
+  return p;
+}
+
+}  // namespace
+
+// A source that is a device, a FIFO or a 1 GB (sparse) file is refused by name before any of it
+// is read: one line, exit 1, under 50 MiB of memory, and no session folder.
+TEST(NothingSilent, SourcesAreReadWithLimits) {
+  const fs::path dir = scratch("read-limits");
+  ASSERT_EQ(::mkfifo((dir / "fifo.bvh").c_str(), 0644), 0);
+  {
+    std::ofstream big(dir / "big.bvh");
+    big << "HIERARCHY\n";
+  }
+  fs::resize_file(dir / "big.bvh", std::uintmax_t{1} << 30);  // sparse: no disk used
+  const std::vector<std::pair<fs::path, std::string>> cases = {
+      {"/dev/zero", "/dev/zero: is a device, not a regular file"},
+      {dir / "fifo.bvh", "fifo.bvh: is a FIFO, not a regular file"},
+      {dir / "big.bvh", "big.bvh: 1073741824 bytes, more than the 64 MiB a BVH file may hold"},
+  };
+  int i = 0;
+  for (const auto& [source, fragment] : cases) {
+    const fs::path cfg = config_with_source(dir, "source" + std::to_string(i++), source);
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"simulate", cfg.string(), "--participants", "1", "--out", (dir / "logs").string()},
+          std::vector<std::string>{"inspect", source.string()}}) {
+      const Measured m = run_measured(args);
+      EXPECT_EQ(m.status, 1) << args[0] << " " << source << ": " << m.err;
+      EXPECT_NE(m.err.find(fragment), std::string::npos) << m.err;
+      EXPECT_EQ(std::count(m.err.begin(), m.err.end(), '\n'), 1) << m.err;
+      EXPECT_LT(m.peak_kib, 50 * 1024) << args[0] << " " << source;
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir / "logs"));
+  // A config, a log and a manifest that are FIFOs are refused the same way, never waited on.
+  ASSERT_EQ(::mkfifo((dir / "config.toml").c_str(), 0644), 0);
+  const Measured config = run_measured({"simulate", (dir / "config.toml").string(), "--participants", "1", "--out", (dir / "c").string()});
+  EXPECT_EQ(config.status, 1);
+  EXPECT_NE(config.err.find("config.toml: is a FIFO"), std::string::npos) << config.err;
+  ASSERT_EQ(run(simulate(kConfigs / "good.toml", dir / "logs")).status, 0);
+  const fs::path session = dir / "logs" / "tiny" / "sim-001" / "session-001";
+  fs::remove(session / "trials.jsonl");
+  ASSERT_EQ(::mkfifo((session / "trials.jsonl").c_str(), 0644), 0);
+  const Measured verify = run_measured({"verify", (dir / "logs").string()});
+  EXPECT_EQ(verify.status, 1);
+  const Outcome listed = run("verify " + quoted(dir / "logs"));
+  EXPECT_NE(listed.out.find("trials.jsonl: is a FIFO, not a regular file"), std::string::npos) << listed.out;
+  // A Frame Time no capture has is refused at read, naming the line.
+  write_file(dir / "slow.bvh", "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Xposition Yposition Zposition\n\tEnd Site\n\t{\n\t\tOFFSET 0 1 0\n\t}\n}\n"
+                               "MOTION\nFrames: 2\nFrame Time: 1000\n0 0 0\n0 0 0\n");
+  const Outcome slow = run("inspect " + quoted(dir / "slow.bvh"));
+  EXPECT_EQ(slow.status, 1);
+  EXPECT_NE(slow.err.find("slow.bvh:13: Frame Time 1000.000000 s: at most 1 s per frame"), std::string::npos) << slow.err;
+}
+
+// Symbolic links inside a session folder are never followed: a `lock` or a `trials.jsonl` that
+// is one is refused, naming it, and the file it points to is untouched.
+TEST(NothingSilent, NoLinkInASessionFolderIsFollowed) {
+  const fs::path dir = scratch("links");
+  ASSERT_EQ(run(simulate(kConfigs / "good.toml", dir / "logs")).status, 0);
+  const fs::path session = dir / "logs" / "tiny" / "sim-001" / "session-001";
+  auto manifest = nlohmann::json::parse(read_file(session / "manifest.json"));
+  manifest["state"] = "running";
+  write_file(session / "manifest.json", manifest.dump(2));
+  const std::string precious = "a file of the user's\n";
+  write_file(dir / "precious.txt", precious);
+
+  fs::remove(session / "lock");
+  fs::create_symlink(dir / "precious.txt", session / "lock");
+  const Outcome lock = run(simulate(kConfigs / "good.toml", dir / "logs", "--resume"));
+  EXPECT_EQ(lock.status, 1);
+  EXPECT_NE(lock.err.find((session / "lock").string() + ": is a symbolic link"), std::string::npos) << lock.err;
+  EXPECT_EQ(read_file(dir / "precious.txt"), precious);
+  fs::remove(session / "lock");
+
+  const std::string log = read_file(session / "trials.jsonl");
+  fs::rename(session / "trials.jsonl", dir / "elsewhere.jsonl");
+  fs::create_symlink(dir / "elsewhere.jsonl", session / "trials.jsonl");
+  for (const std::string extra : {"--resume", "--resume --force"}) {
+    const Outcome linked = run(simulate(kConfigs / "good.toml", dir / "logs", extra));
+    EXPECT_EQ(linked.status, 1) << extra;
+    EXPECT_NE(linked.err.find((session / "trials.jsonl").string() + ": is a symbolic link"), std::string::npos) << linked.err;
+    EXPECT_EQ(read_file(dir / "elsewhere.jsonl"), log) << extra;
+  }
+  const Outcome verify = run("verify " + quoted(dir / "logs"));
+  EXPECT_EQ(verify.status, 1);
+  EXPECT_NE(verify.out.find("trials.jsonl: is a symbolic link"), std::string::npos) << verify.out;
+}
+
+// The manifest pins each source motion by its hash: a source replaced between a kill and its
+// resume is refused, naming it; --force resumes and says what changed, on stderr and in the
+// manifest's repairs.
+TEST(NothingSilent, AResumeRefusesAChangedSource) {
+  const fs::path dir = scratch("pinned");
+  ASSERT_EQ(run("synth --out " + quoted(dir)).status, 0);
+  const fs::path cfg = config_with_source(dir, "files", dir / "jump01.bvh");
+  ASSERT_EQ(run(simulate(cfg, dir / "logs")).status, 0);
+  const fs::path session = dir / "logs" / "tiny" / "sim-001" / "session-001";
+  auto manifest = nlohmann::json::parse(read_file(session / "manifest.json"));
+  ASSERT_TRUE(manifest.contains("source_hashes")) << manifest.dump();
+  const std::string hash = manifest["source_hashes"]["jump01.bvh"];
+  EXPECT_EQ(hash.size(), 16u);
+  manifest["state"] = "running";  // as if killed
+  write_file(session / "manifest.json", manifest.dump(2));
+  const std::string log = read_file(session / "trials.jsonl");
+  fs::copy_file(dir / "jump02.bvh", dir / "jump01.bvh", fs::copy_options::overwrite_existing);
+  const Outcome refused = run(simulate(cfg, dir / "logs", "--resume"));
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(refused.err.find("the source motions changed since the session began: jump01.bvh changed (hash " + hash + ", now "),
+            std::string::npos) << refused.err;
+  EXPECT_EQ(read_file(session / "trials.jsonl"), log);
+  const Outcome forced = run(simulate(cfg, dir / "logs", "--resume --force"));
+  ASSERT_EQ(forced.status, 0) << forced.err;
+  EXPECT_NE(forced.err.find("warning: the source motions changed since the session began: jump01.bvh changed"), std::string::npos)
+      << forced.err;
+  const auto after = nlohmann::json::parse(read_file(session / "manifest.json"));
+  ASSERT_EQ(after["repairs"].size(), 1u) << after.dump();
+  EXPECT_NE(after["repairs"][0].get<std::string>().find("resumed (forced) with changed source motions: jump01.bvh changed"), std::string::npos);
+  EXPECT_NE(after["source_hashes"]["jump01.bvh"], hash);  // what the rest of the session showed
+}
+
+// A PNG that cannot be written whole (a full disk; here a file size limit) is an error that
+// names it and leaves nothing behind; a report that fails half-way leaves none of its files.
+TEST(NothingSilent, WritesThatFailAreErrorsAndLeaveNothing) {
+  const fs::path dir = scratch("full");
+  write_file(dir / "data.tsv", "level k n\n0.1 12 20\n0.2 15 20\n0.4 19 20\n");
+  const Measured png = run_measured({"fit", (dir / "data.tsv").string(), "--task", "2afc", "--bootstrap", "20", "--plot",
+                                     (dir / "fit.png").string()}, 4096);
+  EXPECT_EQ(png.status, 1) << png.err;
+  EXPECT_NE(png.err.find((dir / "fit.png").string() + ": cannot be written"), std::string::npos) << png.err;
+  EXPECT_FALSE(fs::exists(dir / "fit.png"));
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+
+  ASSERT_EQ(run("simulate " + quoted(kConfigs / "good.toml") + " --participants 1 --out " + quoted(dir / "logs")).status, 0);
+  // trials.csv fits under the limit, fits.png does not.
+  const Measured report = run_measured({"report", (dir / "logs").string(), "--out", (dir / "report").string(), "--bootstrap", "20"},
+                                       kReportFileLimit);
+  EXPECT_EQ(report.status, 1) << report.err;
+  EXPECT_NE(report.err.find("cannot be written"), std::string::npos) << report.err;
+  EXPECT_FALSE(fs::exists(dir / "report")) << "a failed report left its folder";
+}
+
+// Issue 28, item 4: every level a condition can reach is made on every source at load. A 2AFC
+// vertical human-vs-sphere study whose staircases reach 1.5 m/s is refused before anything is
+// written, naming the condition, the level and the source; with its largest level lowered it
+// runs to the end.
+TEST(NothingSilent, ALevelThatCannotBeShownIsRefusedBeforeTheFirstTrial) {
+  const fs::path dir = scratch("unshowable");
+  const fs::path cfg = kConfigs / "vertical_too_far.toml";
+  const Outcome refused = run("simulate " + quoted(cfg) + " --participants 2 --out " + quoted(dir / "logs"));
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(refused.err.find("condition V_down_human: level "), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find(" m/s on builtin:jump0"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("cannot be shown"), std::string::npos) << refused.err;
+  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
+  EXPECT_FALSE(fs::exists(dir / "logs"));
+  const Outcome design = run("check-design " + quoted(cfg) + " --studies 2 --participants 1");
+  EXPECT_EQ(design.status, 1);
+  EXPECT_NE(design.err.find("cannot be shown"), std::string::npos) << design.err;
+
+  std::string text = read_file(cfg);
+  for (std::size_t at; (at = text.find("max = 1.5")) != std::string::npos;) text.replace(at, 9, "max = 0.6");
+  write_file(dir / "within.toml", text);
+  const Outcome ran = run("simulate " + quoted(dir / "within.toml") + " --participants 2 --out " + quoted(dir / "logs"));
+  ASSERT_EQ(ran.status, 0) << ran.err;
+  EXPECT_EQ(run("verify " + quoted(dir / "logs")).status, 0);
 }

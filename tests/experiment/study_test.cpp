@@ -53,6 +53,40 @@ pid_t spawn(const std::vector<std::string>& args) {
   return pid;
 }
 
+// Starts the program stopped (SIGSTOP before it runs a single instruction of its own); returns
+// its pid. step() lets it run a moment and stops it again: a test that watches a child's output
+// then bounds how far it gets between two looks, whatever the machine's speed or load.
+pid_t spawn_stopped(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    std::string exe = BALLISTIC_EXE;
+    argv.push_back(exe.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int null = ::open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    ::raise(SIGSTOP);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, WUNTRACED);  // stopped before exec
+  return pid;
+}
+
+// Lets a stopped child run for about `slice` and stops it again. False: it exited meanwhile
+// (its status in `status`).
+bool step(pid_t pid, int& status, std::chrono::microseconds slice = std::chrono::microseconds(300)) {
+  kill(pid, SIGCONT);
+  std::this_thread::sleep_for(slice);
+  kill(pid, SIGSTOP);
+  waitpid(pid, &status, WUNTRACED);
+  return WIFSTOPPED(status);
+}
+
 fs::path session_log(const fs::path& out, const std::string& study, const std::string& participant) {
   return out / study / participant / "session-001" / "trials.jsonl";
 }
@@ -195,17 +229,24 @@ void expect_kills_resume_to_the_uninterrupted_log(const std::string& name, const
   int partial_kills = 0;
   for (int attempt = 0; attempt < 200 && partial_kills < 8; ++attempt) {
     const auto before = lines(read_file(log));
-    const pid_t pid = spawn({"simulate", cfg.string(), "--participants", "1", "--out", (dir / "killed").string(), "--resume"});
-    // Wait until this run has logged a random number (1-40) of trials of its own, then kill it:
-    // kill points follow the log, not the clock.
+    // Run in short steps until this run has logged a random number (1-40) of trials of its own,
+    // then killed: kill points follow the log, not the clock, and a step is too short for the
+    // run to reach the session's end unseen.
+    // (A run that still got to the end unseen, the machine being busy, is undone and tried again.)
+    fs::remove_all(dir / "before");
+    if (fs::exists(dir / "killed")) fs::copy(dir / "killed", dir / "before", fs::copy_options::recursive);
+    const pid_t pid = spawn_stopped({"simulate", cfg.string(), "--participants", "1", "--out", (dir / "killed").string(), "--resume"});
     const auto target = before + std::uniform_int_distribution<int>(1, 40)(rng);
     int status = 0;
     bool exited = false;
-    for (int i = 0; i < 40000 && lines(read_file(log)) < target; ++i) {
-      if (waitpid(pid, &status, WNOHANG) == pid) { exited = true; break; }
-      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    for (int i = 0; i < 400000 && lines(read_file(log)) < target; ++i)
+      if (!step(pid, status)) { exited = true; break; }
+    if (exited && before + 40 < lines(reference)) {  // it ran far past its kill point: undo it
+      fs::remove_all(dir / "killed");
+      if (fs::exists(dir / "before")) fs::copy(dir / "before", dir / "killed", fs::copy_options::recursive);
+      continue;
     }
-    if (exited) break;  // it finished before this kill: the log is complete
+    if (exited) break;  // it finished before this kill, near the session's end: the log is complete
     kill(pid, SIGKILL);
     waitpid(pid, &status, 0);
     const std::string killed = read_file(log);
@@ -385,69 +426,56 @@ TEST(Study, OneWriterPerSession) {
   };
   const std::string resume = "simulate " + quoted(kConfigs / "good.toml") + " --participants 1 --resume --out ";
 
+  // The lock is on the session folder itself: held by this test, the resume is refused naming
+  // the holder; a deleted lock file lets no second writer in.
   const fs::path held = interrupted(dir / "held");
   {
-    const int fd = ::open((held / "lock").c_str(), O_RDWR | O_CREAT, 0644);
+    const int fd = ::open(held.c_str(), O_RDONLY | O_DIRECTORY);
     ASSERT_GE(fd, 0);
     ASSERT_EQ(flock(fd, LOCK_EX | LOCK_NB), 0);
-    const std::string pid = std::to_string(::getpid()) + "\n";
-    ASSERT_EQ(::write(fd, pid.data(), pid.size()), static_cast<ssize_t>(pid.size()));
+    std::ofstream(held / "lock") << ::getpid() << "\n";
     const Outcome refused = run(resume + quoted(dir / "held"));
     EXPECT_EQ(refused.status, 1);
     EXPECT_NE(refused.err.find("in use by process " + std::to_string(::getpid())), std::string::npos) << refused.err;
+    fs::remove(held / "lock");
+    const Outcome no_file = run(resume + quoted(dir / "held"));
+    EXPECT_EQ(no_file.status, 1);
+    EXPECT_NE(no_file.err.find("in use by process"), std::string::npos) << no_file.err;
     ::close(fd);
   }
   // The lock file stays, naming a process that holds nothing: the next run takes it over.
+  std::ofstream(held / "lock") << "1\n";
   const Outcome after = run(resume + quoted(dir / "held"));
   ASSERT_EQ(after.status, 0) << after.err;
   EXPECT_EQ(read_file(held / "trials.jsonl"), reference);
 
-  // Two resumes of one session at once. The first is held at a known point while it holds the
-  // lock: its manifest is a FIFO, which it waits to read until the test writes into it. The
-  // second is refused naming it and writes nothing; the first, given its manifest, finishes.
-  const fs::path raced = interrupted(dir / "raced");
-  const auto lines_of = [](const std::string& text) { return std::count(text.begin(), text.end(), '\n'); };
-  const auto before = lines_of(read_file(raced / "trials.jsonl"));
-  fs::remove(raced / "manifest.json");
-  ASSERT_EQ(::mkfifo((raced / "manifest.json").c_str(), 0644), 0);
-  const pid_t first = spawn({"simulate", (kConfigs / "good.toml").string(), "--participants", "1", "--resume", "--out", (dir / "raced").string()});
+  // Two programs on one session. The first is a person's session waiting at its welcome screen
+  // (it holds the lock from before that screen until it ends); the second, a resume of it, is
+  // refused naming it and writes nothing.
+  if (!std::getenv("DISPLAY")) {
+    if (std::getenv("CI")) FAIL() << "no DISPLAY: run the tests under xvfb-run -a";
+    GTEST_SKIP() << "no DISPLAY";
+  }
+  const fs::path raced = dir / "raced";
+  const fs::path session = raced / "human" / "P02" / "session-001";
+  const pid_t first = spawn({"run", (kConfigs / "human.toml").string(), "--participant", "P02", "--out", raced.string()});
   struct Reaper {  // a failed assertion must not leave a waiting process behind
     pid_t pid;
     ~Reaper() {
       if (pid > 0) { kill(pid, SIGKILL); waitpid(pid, nullptr, 0); }
     }
   } reaper{first};
-  // Should a broken lock let the second resume through to the FIFO too, this feeds it after 30 s,
-  // so that the test fails instead of hanging.
-  struct Watchdog {
-    std::atomic<bool> done{false};
-    std::thread thread;
-    ~Watchdog() { done = true; thread.join(); }
-  } watchdog;
-  const std::string fifo = (raced / "manifest.json").string(), text = manifest.dump(2);
-  watchdog.thread = std::thread([&watchdog, fifo, text] {
-    for (int i = 0; i < 300 && !watchdog.done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    struct stat st{};
-    while (!watchdog.done && ::stat(fifo.c_str(), &st) == 0 && S_ISFIFO(st.st_mode)) {
-      const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
-      if (fd >= 0) { (void)!::write(fd, text.data(), text.size()); ::close(fd); }
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-  });
   const std::string holder = std::to_string(first) + "\n";
-  for (int i = 0; i < 40000 && read_file(raced / "lock") != holder; ++i) std::this_thread::sleep_for(std::chrono::microseconds(250));
-  ASSERT_EQ(read_file(raced / "lock"), holder) << "the first resume never took the lock";
-  const Outcome second = run(resume + quoted(dir / "raced"));
+  for (int i = 0; i < 240000 && read_file(session / "lock") != holder; ++i) {
+    ASSERT_EQ(waitpid(first, nullptr, WNOHANG), 0) << "the first session ended before it took the lock";
+    std::this_thread::sleep_for(std::chrono::microseconds(250));
+  }
+  ASSERT_EQ(read_file(session / "lock"), holder) << "the first session never took the lock";
+  const Outcome second = run("run " + quoted(kConfigs / "human.toml") + " --participant P02 --resume --out " + quoted(raced));
   EXPECT_EQ(second.status, 1);
   EXPECT_NE(second.err.find("in use by process " + std::to_string(first)), std::string::npos) << second.err;
-  EXPECT_EQ(lines_of(read_file(raced / "trials.jsonl")), before) << "the refused resume wrote to the log";
-  std::ofstream(raced / "manifest.json") << manifest.dump(2);  // opens when the first reads: it goes on
-  int status = 0;
-  waitpid(first, &status, 0);
-  reaper.pid = -1;
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  EXPECT_EQ(read_file(raced / "trials.jsonl"), reference);
-  EXPECT_EQ(run("verify " + quoted(dir / "raced")).status, 0);
+  EXPECT_EQ(read_file(session / "trials.jsonl"), "") << "the refused resume wrote to the log";
+  EXPECT_EQ(read_file(session / "lock"), holder);
 }
 
 TEST(Study, ALogCutAtAnyByteResumesToTheSameLog) {

@@ -84,7 +84,8 @@ TEST(Readers, ABvhClaimingAHundredMillionFramesAllocatesLittle) {
   const std::size_t peak = peak_allocation([&] {
     what = message_of<ballistic::stimulus::BvhError>([&] { ballistic::stimulus::parse_bvh(text, path.string()); });
   });
-  EXPECT_NE(what.find("truncated: Frames says 100000000"), std::string::npos) << what;
+  // Refused at its Frames line now: 100 M frames of 1/120 s would last 9.6 days.
+  EXPECT_NE(what.find(":17: 100000000 frames of 0.008333 s: more than the 600 s a motion may last"), std::string::npos) << what;
   EXPECT_LT(peak, 50u << 20) << "the reader allocated " << peak << " bytes for " << text.size();
   EXPECT_LT(peak, 64 * text.size() + (64u << 10));  // a small multiple of the input
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -175,7 +176,16 @@ inline double planted_scale(const StudyConfig& c, const Condition& k) {
   return k.threshold_scale * (k.render == Render::Sphere ? c.sphere_threshold_scale : 1.0);
 }
 
-// Reads and validates; throws ConfigError.
+// The fewest trials a session of `config` can take: its training, every fixed level's repeats,
+// and each controller's least (its trial count; one trial per reversal it must see; none for
+// QUEST+ with stop_sd). Catch trials and put-backs come on top. [study] max_trials must allow it.
+int fewest_trials(const StudyConfig& config);
+
+// The largest study config read: 1 MiB (a config is a page or two of TOML).
+constexpr std::size_t kMaxConfigBytes = std::size_t{1} << 20;
+
+// Reads and validates; throws ConfigError (also for a file that is not a regular one, or larger
+// than kMaxConfigBytes).
 StudyConfig load_config(const std::filesystem::path& path);
 StudyConfig parse_config(const std::string& text, const std::filesystem::path& path);
 

@@ -35,6 +35,7 @@ namespace ballistic::experiment {
 struct Sources {
   std::vector<stimulus::SourceJump> jumps;
   std::vector<std::string> names;
+  std::vector<std::string> hashes;  // core::hex64 of stimulus::motion_hash of each motion as read
 };
 
 // One trial as the engine plans it, before it is shown.
@@ -91,10 +92,21 @@ struct StaircaseSlot {
 };
 std::vector<StaircaseSlot> staircase_slots(const StudyConfig& config);
 
-// The fewest trials a session of `config` can take: its training, every fixed level's repeats,
-// and each controller's least (its trial count; one trial per reversal it must see; none for
-// QUEST+ with stop_sd). Catch trials and put-backs come on top. [study] max_trials must allow it.
-int fewest_trials(const StudyConfig& config);
+// The error spec a trial of condition `k` (null: a catch trial) at `level` gets on `source`: the
+// condition's, with the study's deseam and, with gravity_levels = "from-source", the source's
+// own gravity in place of 9.81 m/s^2.
+stimulus::ErrorSpec trial_spec(const StudyConfig& config, const Condition* k, double level, const stimulus::SourceJump& source);
+
+// The levels condition k can present: its fixed levels or QUEST+ stimuli, or its staircase's
+// start (and low_start) with 9 levels spread evenly over [min, max], both ends included.
+std::vector<double> reachable_levels(const Condition& k);
+
+// Makes every reachable level of every condition on every source, as a trial would, before
+// anything is shown or written. Throws std::runtime_error naming the condition, level and source
+// of the first that cannot be made ("condition V_up: level 1.5 m/s on builtin:jump03 cannot be
+// shown: ...").
+void check_levels_render(const StudyConfig& config, const Sources& sources);
+
 
 // What seeds a participant's streams (trial order, jumps, intervals): core::fnv1a64 of the id,
 // so two ids see different sequences and one id the same. The manifest records it.

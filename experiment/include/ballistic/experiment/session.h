@@ -21,7 +21,9 @@
 
 namespace ballistic::experiment {
 
-// Built-in jumps and files of the config; throws std::runtime_error naming a bad file.
+// Built-in jumps and files of the config, each with its hash, and every level the conditions can
+// reach tried on each (check_levels_render). Throws std::runtime_error naming a bad file, or a
+// condition, level and source that cannot be shown.
 Sources load_sources(const StudyConfig& config);
 
 // A planned trial as shown: its motions, generated for it.
@@ -86,10 +88,10 @@ void check_new_participant(const StudyConfig& config, const SessionOptions& opti
 
 // Everything that refuses a person's session, checked before its window opens, changing
 // nothing: a bad participant id, an existing participant without resume or new_session, and for
-// resume a session run with another seed or config, a log that does not verify (both unless
+// resume a session run with another seed, config or source motions, a log that does not verify (all unless
 // force), or one that is complete. (A session another process holds is refused when it opens.) Throws std::runtime_error
 // (std::invalid_argument for the id) with a one-line message.
-void check_before_run(const StudyConfig& config, const SessionOptions& options);
+void check_before_run(const StudyConfig& config, const Sources& sources, const SessionOptions& options);
 
 // Runs (or resumes) a session. Throws std::runtime_error for a log that does not belong to
 // this config (hash) or does not replay, std::invalid_argument for a bad participant id.

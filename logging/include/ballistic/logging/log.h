@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -119,9 +120,16 @@ struct RecoveredLog {
   std::vector<int> bad_lines;         // every line that does not verify
 };
 
-// Reads and verifies a log. Missing file: no trials. Never throws for what the file holds.
+// The largest session log and manifest read (a session of 100000 trials logs about 100 MiB; a
+// manifest holds its config, at most 1 MiB).
+constexpr std::size_t kMaxLogBytes = std::size_t{256} << 20, kMaxManifestBytes = std::size_t{4} << 20;
+
+// Reads and verifies a log. Missing file: no trials. Never throws for what the file holds; a
+// log that is a symbolic link, not a regular file or larger than kMaxLogBytes is `damage`.
+// The session's files are never read or written through a symbolic link.
 RecoveredLog read_log(const std::filesystem::path& path);
-// Cuts the file back to its valid records (after read_log found a torn tail or damage).
+// Cuts the file back to its valid records (after read_log found a torn tail or damage); never
+// through a symbolic link.
 void truncate_log(const std::filesystem::path& path, std::size_t valid_bytes);
 
 // A session as its manifest says: still being written (or killed), finished, or stopped by the
@@ -152,6 +160,9 @@ struct Manifest {
   std::optional<int> put_backs, shown_late;
   // How answers were taken: "yesno", "rating", "yesno+confidence" or "2afc". Absent in older manifests.
   std::optional<std::string> response_scheme;
+  // Each source motion as shown, by name: 16 hex digits of its hash (stimulus::motion_hash), so a
+  // resume can refuse a source changed since the session began. Absent in older manifests.
+  std::optional<std::map<std::string, std::string>> source_hashes;
 };
 
 void write_manifest(const std::filesystem::path& path, const Manifest& m);  // atomic
@@ -173,10 +184,16 @@ struct SessionCheck {
 };
 // Throws std::runtime_error for a missing or unreadable manifest.
 SessionCheck check_session(const std::filesystem::path& dir);
+// Where manifest `m`'s study, participant or session disagrees with the folders of `dir`, the
+// session folder it sits in (STUDY/PARTICIPANT/SESSION): "DIR/manifest.json: field 'study' is
+// 'X', but the manifest sits in the folder 'Y'"; empty when they agree.
+std::string manifest_folder_problem(const Manifest& m, const std::filesystem::path& dir);
 
-// One writer per session: an advisory lock (flock) on DIR/lock for the object's lifetime. A second
-// process is refused with std::runtime_error naming the holder's pid; a lock left by a killed
-// process is free (the kernel dropped it with the process).
+// One writer per session: an advisory lock (flock) on the session folder itself for the object's
+// lifetime, so that deleting a file cannot let a second writer in; DIR/lock names the holder's
+// pid. A second process is refused with std::runtime_error naming it; a lock left by a killed
+// process is free (the kernel dropped it with the process). A `lock` that is a symbolic link is
+// refused and never written through.
 class SessionLock {
  public:
   explicit SessionLock(const std::filesystem::path& dir);
@@ -185,8 +202,7 @@ class SessionLock {
   SessionLock& operator=(const SessionLock&) = delete;
 
  private:
-  std::filesystem::path path_;
-  int fd_ = -1;
+  int fd_ = -1;  // the session folder, locked
 };
 
 // What a manifest's config_hash holds: FNV-1a 64 of the config text (core::fnv1a64), 16 hex digits.

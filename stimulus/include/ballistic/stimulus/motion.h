@@ -65,4 +65,8 @@ struct Motion {
   }
 };
 
+// FNV-1a 64 of what a motion shows: its frame time, skeleton offsets and channel layout, and every
+// channel value, as their bytes. Two motions with one hash are the same motion to the program.
+std::uint64_t motion_hash(const Motion& motion);
+
 }  // namespace ballistic::stimulus
