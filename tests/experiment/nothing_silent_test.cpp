@@ -292,6 +292,13 @@ TEST(NothingSilent, SourcesAreReadWithLimits) {
       {dir / "fifo.bvh", "fifo.bvh: is a FIFO, not a regular file"},
       {dir / "big.bvh", "big.bvh: 1073741824 bytes, more than the 64 MiB a BVH file may hold"},
   };
+  // 50 MiB at most; under the sanitizers, 50 MiB above what the program takes to print its
+  // version (their shadow memory alone is more).
+#ifdef BALLISTIC_SANITIZED
+  const long limit_kib = run_measured({"--version"}).peak_kib + 50 * 1024;
+#else
+  const long limit_kib = 50 * 1024;
+#endif
   int i = 0;
   for (const auto& [source, fragment] : cases) {
     const fs::path cfg = config_with_source(dir, "source" + std::to_string(i++), source);
@@ -302,7 +309,7 @@ TEST(NothingSilent, SourcesAreReadWithLimits) {
       EXPECT_EQ(m.status, 1) << args[0] << " " << source << ": " << m.err;
       EXPECT_NE(m.err.find(fragment), std::string::npos) << m.err;
       EXPECT_EQ(std::count(m.err.begin(), m.err.end(), '\n'), 1) << m.err;
-      EXPECT_LT(m.peak_kib, 50 * 1024) << args[0] << " " << source;
+      EXPECT_LT(m.peak_kib, limit_kib) << args[0] << " " << source;
     }
   }
   EXPECT_FALSE(fs::exists(dir / "logs"));

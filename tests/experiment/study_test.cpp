@@ -34,8 +34,11 @@ std::string read_file(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// Starts the program in the background; returns its pid.
-pid_t spawn(const std::vector<std::string>& args) {
+// Starts the program in the background, its output to /dev/null; returns its pid. `stopped`:
+// it stops itself (SIGSTOP) before it runs a single instruction of its own, and step() lets it
+// run a moment and stops it again, so that a test watching a child's output bounds how far it
+// gets between two looks, whatever the machine's speed or load.
+pid_t spawn(const std::vector<std::string>& args, bool stopped = false) {
   const pid_t pid = fork();
   if (pid == 0) {
     std::vector<char*> argv;
@@ -47,33 +50,12 @@ pid_t spawn(const std::vector<std::string>& args) {
     const int null = ::open("/dev/null", O_WRONLY);
     dup2(null, 1);
     dup2(null, 2);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-// Starts the program stopped (SIGSTOP before it runs a single instruction of its own); returns
-// its pid. step() lets it run a moment and stops it again: a test that watches a child's output
-// then bounds how far it gets between two looks, whatever the machine's speed or load.
-pid_t spawn_stopped(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    std::string exe = BALLISTIC_EXE;
-    argv.push_back(exe.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const int null = ::open("/dev/null", O_WRONLY);
-    dup2(null, 1);
-    dup2(null, 2);
-    ::raise(SIGSTOP);
+    if (stopped) ::raise(SIGSTOP);
     execv(exe.c_str(), argv.data());
     _exit(127);
   }
   int status = 0;
-  waitpid(pid, &status, WUNTRACED);  // stopped before exec
+  if (stopped) waitpid(pid, &status, WUNTRACED);  // stopped before exec
   return pid;
 }
 
@@ -235,7 +217,7 @@ void expect_kills_resume_to_the_uninterrupted_log(const std::string& name, const
     // (A run that still got to the end unseen, the machine being busy, is undone and tried again.)
     fs::remove_all(dir / "before");
     if (fs::exists(dir / "killed")) fs::copy(dir / "killed", dir / "before", fs::copy_options::recursive);
-    const pid_t pid = spawn_stopped({"simulate", cfg.string(), "--participants", "1", "--out", (dir / "killed").string(), "--resume"});
+    const pid_t pid = spawn({"simulate", cfg.string(), "--participants", "1", "--out", (dir / "killed").string(), "--resume"}, true);
     const auto target = before + std::uniform_int_distribution<int>(1, 40)(rng);
     int status = 0;
     bool exited = false;
