@@ -73,7 +73,7 @@ void replace_file_atomically(const fs::path& path, const std::function<void(cons
 void write_file_atomically(const fs::path& path, std::string_view contents) {
   const fs::path tmp = temporary_for(path);
   write_temporary(tmp, [&] {
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);  // never through a link
     if (fd < 0) fail(path, std::strerror(errno));
     std::size_t done = 0;
     while (done < contents.size()) {

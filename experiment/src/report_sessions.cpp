@@ -96,16 +96,26 @@ std::vector<SessionSummary> session_summaries(const std::vector<Session>& sessio
   return out;
 }
 
+namespace {
+// Whether `dir` holds a folder: a session folder holds files only.
+bool holds_folders(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_directory(ec)) return true;
+  return false;
+}
+}  // namespace
+
 std::vector<logging::SessionCheck> check_sessions(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": no such folder");
-  // Every folder named session-N and every folder holding a manifest: a session whose manifest
-  // went missing is found too.
+  // Every folder holding a manifest, and every folder named session-N with no folder in it (a
+  // participant or study may be called session-5): a session whose manifest went missing is found too.
   std::set<fs::path> found;
   for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     const fs::path& p = it->path();
     if (p.filename() == "manifest.json") found.insert(p.parent_path());
-    else if (logging::session_number(p) != ~0ULL && it->is_directory(ec)) found.insert(p);
+    else if (logging::session_number(p) != ~0ULL && it->is_directory(ec) && !holds_folders(p)) found.insert(p);
   }
   if (ec) throw std::runtime_error(dir.string() + ": cannot be read (" + ec.message() + ")");
   if (found.empty()) throw std::runtime_error(dir.string() + ": no sessions (manifest.json) found");

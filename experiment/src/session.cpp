@@ -72,6 +72,19 @@ void check_new_participant(const StudyConfig& c, const SessionOptions& o) {
 
 namespace {
 
+// The lock of a session folder just made; the folder goes again (it is empty) if it cannot be
+// locked, so that a failed start leaves no session behind.
+std::unique_ptr<logging::SessionLock> lock_new_session(const fs::path& dir) {
+  try {
+    return std::make_unique<logging::SessionLock>(dir);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(dir / "lock", ec);
+    fs::remove(dir, ec);
+    throw;
+  }
+}
+
 // A session's manifest and log are its own files: one that is a symbolic link is refused before
 // anything is read or written (--force included), naming it.
 void refuse_links(const fs::path& dir) {
@@ -93,9 +106,15 @@ void refuse_log_without_manifest(const fs::path& dir) {
 }
 
 // The study's sources by name with their hashes, as a manifest records them.
+// A name that repeats (two files called jump.bvh in two folders) is keyed "jump.bvh #2" the
+// second time, so that each is pinned.
 std::map<std::string, std::string> source_hashes(const Sources& sources) {
   std::map<std::string, std::string> out;
-  for (std::size_t i = 0; i < sources.names.size() && i < sources.hashes.size(); ++i) out[sources.names[i]] = sources.hashes[i];
+  std::map<std::string, int> seen;
+  for (std::size_t i = 0; i < sources.names.size() && i < sources.hashes.size(); ++i) {
+    const int n = ++seen[sources.names[i]];
+    out[n == 1 ? sources.names[i] : sources.names[i] + " #" + std::to_string(n)] = sources.hashes[i];
+  }
   return out;
 }
 
@@ -171,12 +190,12 @@ OpenSession open_session(const StudyConfig& c, const Sources& sources, const Ses
     check_new_participant(c, o);
     s.dir = logging::create_session(o.out, c.name, o.participant,
                                     o.new_session ? logging::next_session_number(o.out, c.name, o.participant) : 1);
-    s.lock = std::make_unique<logging::SessionLock>(s.dir);
+    s.lock = lock_new_session(s.dir);
     return s;
   }
   auto dir = logging::latest_session(o.out, c.name, o.participant);
   s.dir = dir ? *dir : logging::create_session(o.out, c.name, o.participant, 1);  // nothing yet: start it
-  s.lock = std::make_unique<logging::SessionLock>(s.dir);
+  s.lock = dir ? std::make_unique<logging::SessionLock>(s.dir) : lock_new_session(s.dir);
   refuse_links(s.dir);
   const fs::path manifest = s.dir / "manifest.json";
   std::error_code ec;
@@ -188,11 +207,11 @@ OpenSession open_session(const StudyConfig& c, const Sources& sources, const Ses
   const logging::SessionCheck check = logging::check_session(s.dir);
   check_resumable(c, sources, check, o.force);
   s.manifest = check.manifest;
+  if (!check.ok()) repair(s, check);
   if (const std::string changed = changed_sources(check.manifest, sources); !changed.empty()) {  // forced: say so, and keep it
     s.manifest.repairs.push_back("resumed (forced) with changed source motions: " + changed);
-    s.warning = "the source motions changed since the session began: " + changed;
+    s.warning += (s.warning.empty() ? "" : "; ") + ("the source motions changed since the session began: " + changed);
   }
-  if (!check.ok()) repair(s, check);
   else if (check.log.torn) {
     logging::truncate_log(s.dir / "trials.jsonl", check.log.valid_bytes);
     s.warning += (s.warning.empty() ? "" : "; ") + check.log.warning;
@@ -379,10 +398,10 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
       break;
     }
   }
-  if (engine.cut_short()) {  // never complete: the report leaves it out unless told
-    result.aborted = true;
-    result.warning += std::string(result.warning.empty() ? "" : "; ") + "the session stopped at [study] max_trials = " + std::to_string(c.max_trials) +
-                     " before its schedule was done (marked aborted; raise max_trials)";
+  if (engine.cut_short()) {  // never complete: saved as aborted, and the command fails
+    result.aborted = result.cut_short = true;
+    result.warning += std::string(result.warning.empty() ? "" : "; ") + "the session stopped at [study] max_trials = " +
+                      std::to_string(c.max_trials) + " before its schedule was done (saved as aborted; raise max_trials)";
   }
   close_session(session, engine.records(), log, result);
   if (result.complete) responder.on_end();

@@ -66,6 +66,7 @@ long simulate_participants(const SimulateArgs& a, const StudyConfig& c, const So
         o.force = a.force;
         o.on_trial = [&](int) { if (++trials % 200 == 0) progress(); };
         const auto r = run_session(c, sources, *responder, o);
+        if (r.cut_short) throw std::runtime_error(r.warning);  // saved; the command fails with it
         if (!r.warning.empty()) std::fprintf(stderr, "\nwarning: %s\n", r.warning.c_str());
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
@@ -125,6 +126,7 @@ void add_run_command(CLI::App& app) {
     check_before_run(c, sources, o);  // what can be refused is, before the window opens
     auto responder = drawing().human_responder(c, participant_texts(c));
     const auto r = run_session(c, sources, *responder, o);
+    if (r.cut_short) throw CommandError(r.dir.string() + ": " + r.warning);  // saved; not the participant's doing
     if (!r.warning.empty()) std::fprintf(stderr, "warning: %s\n", r.warning.c_str());
     std::printf("%s: %d trials (%d put back, %d counted although late, %d answered faster than %.2f s, %d with keys during the "
                 "stimulus, %d shown again after a pause), %s\n",

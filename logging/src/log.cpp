@@ -472,7 +472,8 @@ Manifest read_manifest(const std::filesystem::path& path) {
 }
 
 std::string manifest_folder_problem(const Manifest& m, const std::filesystem::path& dir) {
-  const std::filesystem::path folder = std::filesystem::absolute(dir).lexically_normal();
+  std::filesystem::path folder = std::filesystem::absolute(dir).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();  // "session-001/" (from "." or "..")
   const std::filesystem::path session = folder.filename(), participant = folder.parent_path().filename(),
                               study = folder.parent_path().parent_path().filename();
   for (const auto& [field, value, name] : {std::tuple{"session", &m.session, session}, std::tuple{"participant", &m.participant, participant},
@@ -511,38 +512,70 @@ SessionCheck check_session(const std::filesystem::path& dir) {
   return c;
 }
 
+namespace {
+
+// Who holds a session, from its `lock` note ("unknown" when there is none yet, or it is gone).
+std::string session_holder(const std::filesystem::path& note) {
+  std::string holder;
+  try {
+    holder = core::read_regular_file(note, {64, "a session's lock", false});
+  } catch (const std::runtime_error&) {
+    // the holder has not said who it is yet, or its note is gone: it still holds the folder
+  }
+  holder = holder.substr(0, holder.find('\n'));
+  return holder.empty() ? "unknown" : holder;
+}
+
+// Writes this process's pid into the `lock` note, never through a link; "" or why it failed.
+// `locked_note`: the note's own descriptor when it is what holds the lock (it is written through
+// that one: closing another descriptor of the file would drop an emulated lock).
+std::string write_holder(const std::filesystem::path& note, int locked_note) {
+  const int fd = locked_note >= 0 ? locked_note : ::open(note.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0 && errno == ELOOP) return note.string() + ": is a symbolic link; a session folder's files must be its own (nothing was changed)";
+  if (fd < 0) return note.string() + ": cannot be written (" + std::strerror(errno) + ")";
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  const ssize_t n = locked_note >= 0 && ::ftruncate(fd, 0) != 0 ? -1 : ::pwrite(fd, pid.data(), pid.size(), 0);
+  const int err = errno;
+  if (fd != locked_note) ::close(fd);
+  if (n == static_cast<ssize_t>(pid.size())) return "";
+  return note.string() + ": cannot be written (" + (n < 0 ? std::strerror(err) : "short write") + ")";
+}
+
+}  // namespace
+
 SessionLock::SessionLock(const std::filesystem::path& dir) {
-  // The lock is on the session folder itself: no file a user could delete lets a second writer in.
+  // The lock is on the session folder itself: no file a user could delete lets a second writer
+  // in. Where the file system cannot lock a folder (NFS emulates flock with byte-range locks,
+  // which need a file open for writing), the `lock` file is locked instead.
   fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
   if (fd_ < 0) throw std::runtime_error(dir.string() + ": cannot be opened as a session folder (" + std::strerror(errno) + ")");
-  const std::filesystem::path holder_file = dir / "lock";
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
+  const std::filesystem::path note = dir / "lock";
+  int locked = ::flock(fd_, LOCK_EX | LOCK_NB), err = errno;
+  bool on_note = false;
+  if (locked != 0 && (err == EBADF || err == ENOLCK || err == EINVAL)) {
+    on_note = true;
+    ::close(fd_);
+    fd_ = ::open(note.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      err = errno;
+      throw std::runtime_error(note.string() + (err == ELOOP ? ": is a symbolic link; a session folder's files must be its own (nothing was changed)"
+                                                             : ": cannot be opened (" + std::string(std::strerror(err)) + ")"));
+    }
+    locked = ::flock(fd_, LOCK_EX | LOCK_NB);
+    err = errno;
+  }
+  if (locked != 0) {
     ::close(fd_);
     fd_ = -1;
     if (err != EWOULDBLOCK) throw std::runtime_error(dir.string() + ": cannot be locked (" + std::strerror(err) + ")");
-    std::string holder = "unknown";
-    try {
-      holder = core::read_regular_file(holder_file, {64, "a session's lock", false});
-    } catch (const std::runtime_error&) {
-      // the holder has not said who it is yet, or its note is gone: it still holds the folder
-    }
-    throw std::runtime_error(dir.string() + ": the session is in use by process " + holder.substr(0, holder.find('\n')) +
+    throw std::runtime_error(dir.string() + ": the session is in use by process " + session_holder(note) +
                              "; wait for it to finish, or stop it first");
   }
-  // The folder is ours (a lock left by a killed process went with it): say who holds it, in a
-  // file of its own, never through a link.
-  const int note = ::open(holder_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
-  const std::string pid = std::to_string(::getpid()) + "\n";
-  const int err = errno;
-  const bool written = note >= 0 && ::write(note, pid.data(), pid.size()) == static_cast<ssize_t>(pid.size());
-  if (note >= 0) ::close(note);
-  if (!written) {
+  // The folder is ours (a lock left by a killed process went with it): say who holds it.
+  if (const std::string problem = write_holder(note, on_note ? fd_ : -1); !problem.empty()) {
     ::close(fd_);
     fd_ = -1;
-    if (note < 0 && err == ELOOP)
-      throw std::runtime_error(holder_file.string() + ": is a symbolic link; a session folder's files must be its own (nothing was changed)");
-    throw std::runtime_error(holder_file.string() + ": cannot be written (" + std::strerror(note < 0 ? err : errno) + ")");
+    throw std::runtime_error(problem);
   }
 }
 

@@ -171,7 +171,8 @@ TEST(NothingSilent, TwoStartsAtOnceGiveOneSession) {
 }
 
 // [study] max_trials: a schedule longer than it is refused at load naming the key; a session
-// that reaches it anyway (a staircase ending by reversals) is aborted, never complete.
+// that reaches it anyway (a staircase ending by reversals) is saved as aborted, never complete,
+// and the command fails saying so.
 TEST(NothingSilent, MaxTrialsNeverCutsASessionSilently) {
   const fs::path dir = scratch("max-trials");
   std::string text = read_file(kConfigs / "good.toml");
@@ -189,8 +190,8 @@ TEST(NothingSilent, MaxTrialsNeverCutsASessionSilently) {
   by_reversals = std::regex_replace(by_reversals, std::regex("1-up-2-down"), "1-up-3-down");
   write_file(dir / "reversals.toml", by_reversals);
   const Outcome cut = run(simulate(dir / "reversals.toml", dir / "logs"));
-  ASSERT_EQ(cut.status, 0) << cut.err;
-  EXPECT_NE(cut.err.find("stopped at [study] max_trials = 30 before its schedule was done (marked aborted"), std::string::npos) << cut.err;
+  EXPECT_EQ(cut.status, 1) << cut.err;
+  EXPECT_NE(cut.err.find("stopped at [study] max_trials = 30 before its schedule was done (saved as aborted"), std::string::npos) << cut.err;
   const auto m = nlohmann::json::parse(read_file(dir / "logs" / "tiny" / "sim-001" / "session-001" / "manifest.json"));
   EXPECT_EQ(m["state"], "aborted");
   EXPECT_EQ(m["trials"], 30);
@@ -445,4 +446,17 @@ TEST(NothingSilent, ALevelThatCannotBeShownIsRefusedBeforeTheFirstTrial) {
   const Outcome ran = run("simulate " + quoted(dir / "within.toml") + " --participants 2 --out " + quoted(dir / "logs"));
   ASSERT_EQ(ran.status, 0) << ran.err;
   EXPECT_EQ(run("verify " + quoted(dir / "logs")).status, 0);
+}
+
+// A study or participant may be called session-5, and a session verified from inside itself
+// ("session-001/."): neither is mistaken for a damaged session.
+TEST(NothingSilent, FoldersThatLookLikeSessionsAreNotMistakenForThem) {
+  const fs::path dir = scratch("session-names");
+  ASSERT_EQ(run(simulate(renamed_config(dir, "session-5"), dir / "logs")).status, 0);
+  const Outcome all = run("verify " + quoted(dir / "logs"));
+  EXPECT_EQ(all.status, 0) << all.out;
+  EXPECT_NE(all.out.find("2 sessions: 2 verify"), std::string::npos) << all.out;
+  const Outcome inside = run("verify " + quoted(dir / "logs" / "session-5" / "sim-001" / "session-001" / "."));
+  EXPECT_EQ(inside.status, 0) << inside.out;
+  EXPECT_NE(inside.out.find("1 sessions: 1 verify"), std::string::npos) << inside.out;
 }

@@ -67,6 +67,7 @@ struct SessionResult {
   int anticipated = 0;         // ... with keys pressed during the stimulus
   int reshown = 0;             // ... whose stimulus was shown again after a pause
   bool complete = false, aborted = false;
+  bool cut_short = false;      // stopped at [study] max_trials before its schedule was done (saved as aborted)
   std::string warning;         // e.g. a torn last line that was dropped
 };
 
