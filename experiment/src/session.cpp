@@ -91,7 +91,7 @@ void refuse_links(const fs::path& dir) {
   for (const char* name : {"manifest.json", "trials.jsonl"}) {
     std::error_code ec;
     if (fs::is_symlink(dir / name, ec))
-      throw std::runtime_error((dir / name).string() + ": is a symbolic link; a session folder's files must be its own (nothing was changed)");
+      throw std::runtime_error(logging::link_refused(dir / name));
   }
 }
 

@@ -340,7 +340,7 @@ TrialRecord unseal_line(std::string_view line, std::uint32_t previous, std::uint
 TrialLog::TrialLog(const std::filesystem::path& path, std::uint32_t last_crc, Durability durability)
     : path_(path), crc_(last_crc), durability_(durability) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_CLOEXEC, 0644);
-  if (fd_ < 0 && errno == ELOOP) throw std::runtime_error(path.string() + ": is a symbolic link; a session's log must be its own file");
+  if (fd_ < 0 && errno == ELOOP) throw std::runtime_error(link_refused(path));
   if (fd_ < 0) throw std::runtime_error(path.string() + ": cannot be opened for appending (" + std::strerror(errno) + ")");
 }
 
@@ -531,7 +531,7 @@ std::string session_holder(const std::filesystem::path& note) {
 // that one: closing another descriptor of the file would drop an emulated lock).
 std::string write_holder(const std::filesystem::path& note, int locked_note) {
   const int fd = locked_note >= 0 ? locked_note : ::open(note.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
-  if (fd < 0 && errno == ELOOP) return note.string() + ": is a symbolic link; a session folder's files must be its own (nothing was changed)";
+  if (fd < 0 && errno == ELOOP) return link_refused(note);
   if (fd < 0) return note.string() + ": cannot be written (" + std::strerror(errno) + ")";
   const std::string pid = std::to_string(::getpid()) + "\n";
   const ssize_t n = locked_note >= 0 && ::ftruncate(fd, 0) != 0 ? -1 : ::pwrite(fd, pid.data(), pid.size(), 0);
@@ -558,8 +558,7 @@ SessionLock::SessionLock(const std::filesystem::path& dir) {
     fd_ = ::open(note.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
     if (fd_ < 0) {
       err = errno;
-      throw std::runtime_error(note.string() + (err == ELOOP ? ": is a symbolic link; a session folder's files must be its own (nothing was changed)"
-                                                             : ": cannot be opened (" + std::string(std::strerror(err)) + ")"));
+      throw std::runtime_error(err == ELOOP ? link_refused(note) : note.string() + ": cannot be opened (" + std::strerror(err) + ")");
     }
     locked = ::flock(fd_, LOCK_EX | LOCK_NB);
     err = errno;
@@ -597,6 +596,10 @@ std::string session_name(unsigned long long number) {
   char name[32];
   std::snprintf(name, sizeof name, "session-%03llu", number);
   return name;
+}
+
+std::string link_refused(const std::filesystem::path& file) {
+  return file.string() + ": is a symbolic link; a session folder's files must be its own (nothing was changed)";
 }
 
 std::string_view id_rule() { return "letters, digits, '-' and '_' (1-64, the first a letter or digit)"; }

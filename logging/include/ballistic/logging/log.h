@@ -215,6 +215,8 @@ std::string utc_now();  // ISO 8601
 // Letters, digits, '-' and '_' only, 1 to 64 of them, the first a letter or digit: never a path
 // and never an option ("--help").
 bool valid_participant_id(std::string_view id);
+// The one-line refusal of a session file that is a symbolic link: "FILE: is a symbolic link; ...".
+std::string link_refused(const std::filesystem::path& file);
 // That rule in words, for messages: "letters, digits, '-' and '_' (1-64, the first a letter or digit)".
 std::string_view id_rule();
 
