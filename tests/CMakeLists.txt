@@ -42,6 +42,9 @@ ballistic_test_suite(staircase_tests LIBS ballistic::staircase ballistic::analys
 target_include_directories(staircase_tests PRIVATE ../bench)  # adaptive_scenarios.h, shared with bench/quest_vs_levitt
 ballistic_test_suite(analysis_tests LIBS ballistic::analysis SOURCES
   analysis/fit_test.cpp analysis/group_test.cpp analysis/detection_metric_test.cpp analysis/summaries_test.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TEST_OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+ballistic_test_suite(plot_tests LIBS ballistic::analysis_png PkgConfig::TEST_OIIO SOURCES analysis/plot_png_test.cpp)
 ballistic_test_suite(logging_tests LIBS ballistic::logging nlohmann_json::nlohmann_json SOURCES logging/log_test.cpp)
 ballistic_test_suite(reader_tests LIBS ballistic::experiment SOURCES readers/reader_regression_test.cpp)
 # Display tests need a display: scripts/test.sh runs CTest under xvfb-run.
@@ -50,7 +53,7 @@ ballistic_test_suite(display_tests LIBS ballistic::display PkgConfig::EPOXY SOUR
 target_include_directories(display_tests PRIVATE ${PROJECT_SOURCE_DIR}/display/src)
 ballistic_test_suite(cli_tests LIBS nlohmann_json::nlohmann_json SOURCES cli/cli_test.cpp PROGRAM GL)
 ballistic_test_suite(session_tests LIBS ballistic::experiment SOURCES experiment/session_test.cpp)
-ballistic_test_suite(study_tests LIBS nlohmann_json::nlohmann_json SOURCES experiment/study_test.cpp experiment/nothing_silent_test.cpp PROGRAM GL SERIAL)
+ballistic_test_suite(study_tests LIBS nlohmann_json::nlohmann_json SOURCES experiment/study_test.cpp experiment/nothing_silent_test.cpp experiment/comparison_test.cpp PROGRAM GL SERIAL)
 
 # The module layout of DESIGN.md: who may include whom, umbrella headers, function lengths.
 foreach(check dependencies umbrellas functions)

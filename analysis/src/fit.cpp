@@ -352,4 +352,13 @@ double threshold(const FitResult& r, const Target& t) {
   return core_inverse((hit - p.gamma) / (1 - p.gamma));
 }
 
+bool slope_at_bound(const Data& data, const FitOptions& options, const FitResult& r) {
+  FitOptions o = options;
+  o.family = r.family;
+  const detail::Model m = detail::make_model(data, o, detail::level_range(data, o));
+  double u[4] = {0, 0, 0, 0};
+  detail::to_unconstrained(m, o, r, u);
+  return u[1] < m.u_lo[1] + 1e-3 || u[1] > m.u_hi[1] - 1e-3;
+}
+
 }  // namespace ballistic::analysis

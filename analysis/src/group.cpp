@@ -10,6 +10,7 @@
 #include <ceres/gradient_problem_solver.h>
 #include <ceres/jet.h>
 
+#include "ballistic/analysis/bootstrap.h"
 #include "ballistic/core/normal.h"
 #include "likelihood_model.h"
 
@@ -214,10 +215,11 @@ double design_standard_error(const std::vector<Data>& participants, const FitOpt
   return var >= 0 ? std::sqrt(var) : NAN;
 }
 
-// The jackknife standard error over participants (NaN when a leave-one-out fit fails).
-double jackknife_standard_error(const std::vector<Data>& participants, const FitOptions& o, const GroupFit& full, const Target& t) {
+// The thresholds of the n fits leaving one participant out (empty when one fails).
+std::vector<double> leave_one_out_thresholds(const std::vector<Data>& participants, const FitOptions& o, const GroupFit& full,
+                                             const Target& t) {
   const std::size_t n = participants.size();
-  if (n < 3) return NAN;  // a fit needs two participants
+  if (n < 3) return {};  // a fit needs two participants
   std::vector<double> leave_one_out;
   for (std::size_t i = 0; i < n; ++i) {
     std::vector<Data> rest;
@@ -230,17 +232,131 @@ double jackknife_standard_error(const std::vector<Data>& participants, const Fit
     }
     try {
       const GroupFit g = fit_group_from(rest, o, &start);
-      if (!g.converged) return NAN;
+      if (!g.converged) return {};
       leave_one_out.push_back(threshold(g.shared, t));
     } catch (const std::exception&) {
-      return NAN;
+      return {};
     }
   }
+  return leave_one_out;
+}
+
+// The jackknife standard error of values computed without one unit each.
+double jackknife_se(const std::vector<double>& leave_one_out) {
+  const std::size_t n = leave_one_out.size();
+  if (n < 3) return NAN;
   double mean = 0, ss = 0;
   for (double v : leave_one_out) mean += v;
   mean /= static_cast<double>(n);
   for (double v : leave_one_out) ss += (v - mean) * (v - mean);
   return std::sqrt(ss * static_cast<double>(n - 1) / static_cast<double>(n));
+}
+
+// Phi^-1 of a Jet (d/dp Phi^-1(p) = 1 / phi(Phi^-1(p))).
+template <int N>
+ceres::Jet<double, N> quantile(const ceres::Jet<double, N>& p) {
+  const double q = core::normal_quantile(p.a);
+  return ceres::Jet<double, N>(q, p.v / (std::exp(-0.5 * q * q) / std::sqrt(2 * M_PI)));
+}
+
+bool scale_family(Family f) { return f == Family::SignalDetection || f == Family::SignalDetectionLinear || f == Family::Weibull; }
+
+// The log of the level where a scale family's function with alpha = 1 reaches the target, so
+// that its threshold is alpha times exp of it (as threshold() reads it); NaN where it never does.
+template <class T>
+T log_unit_threshold(Family family, Task task, const Target& t, const T& beta, const T& lambda) {
+  using std::log;
+  const bool probability = t.kind == Target::Kind::Probability;
+  if (is_sdt(family)) {
+    T d(t.value);
+    if (probability) {  // 2AFC: group_threshold refuses yes/no probabilities
+      const T core = (T(t.value) - T(0.5) * lambda) / (T(1.0) - lambda);
+      if (!(core > T(0.0) && core < T(1.0))) return T(NAN);
+      d = T(std::sqrt(2.0)) * quantile(core);
+    }
+    if (family == Family::SignalDetectionLinear) return d - beta > T(0.0) ? log(d - beta) : T(NAN);
+    return d > T(0.0) ? log(d) / beta : T(NAN);
+  }
+  if (task != Task::TwoInterval) return T(NAN);
+  const T f = probability ? (T(t.value) - T(0.5)) / (T(0.5) - lambda) : T(2 * core::normal_cdf(t.value / std::sqrt(2.0)) - 1);
+  if (!(f > T(0.0) && f < T(1.0))) return T(NAN);
+  return log(-log(T(1.0) - f)) / beta;
+}
+
+using Jet6 = ceres::Jet<double, 6>;
+
+// Two conditions' group likelihood with one threshold: parameters a's three shared coordinates
+// and criteria, then b's slope and lapse coordinates and criteria; b's log alpha follows from
+// a's threshold. Derivative slots: a's three, b's two, the participant's criterion.
+class EqualThresholdLikelihood final : public ceres::FirstOrderFunction {
+ public:
+  EqualThresholdLikelihood(std::vector<Model> a, std::vector<Model> b, const Target& t) : a_(std::move(a)), b_(std::move(b)), t_(t) {}
+
+  int NumParameters() const override { return b_offset() + 2 + criteria(b_); }
+
+  bool Evaluate(const double* x, double* cost, double* gradient) const override {
+    const int ib = b_offset();
+    const Jet6 au[3] = {Jet6(x[0], 0), Jet6(x[1], 1), Jet6(x[2], 2)}, bu1(x[ib], 3), bu2(x[ib + 1], 4);
+    const Jet6 log_tau = au[0] + log_unit(a_.front(), au[1], au[2]);
+    const Jet6 bu0 = log_tau - log_unit(b_.front(), bu1, bu2);
+    *cost = 0;
+    if (gradient) std::fill(gradient, gradient + NumParameters(), 0.0);
+    const auto add = [&](const Model& m, const Jet6 (&u3)[3], const double* crit, int crit_at, const int (&slot)[5]) {
+      const Jet6 u[4] = {u3[0], u3[1], u3[2], m.fourth_free ? Jet6(*crit, 5) : Jet6(0.0)};
+      Jet6 c;
+      if (!m(u, &c)) return false;
+      *cost += c.a;
+      if (gradient) {
+        for (int k = 0; k < 5; ++k) gradient[slot[k]] += c.v[k];
+        if (m.fourth_free) gradient[crit_at] += c.v[5];
+      }
+      return true;
+    };
+    const int slots[5] = {0, 1, 2, ib, ib + 1};
+    for (std::size_t i = 0; i < a_.size(); ++i)
+      if (!add(a_[i], au, x + 3 + i, 3 + static_cast<int>(i), slots)) return false;
+    const Jet6 bu[3] = {bu0, bu1, bu2};
+    for (std::size_t i = 0; i < b_.size(); ++i)
+      if (!add(b_[i], bu, x + ib + 2 + i, ib + 2 + static_cast<int>(i), slots)) return false;
+    return std::isfinite(*cost);
+  }
+
+ private:
+  static int criteria(const std::vector<Model>& m) { return m.front().fourth_free ? static_cast<int>(m.size()) : 0; }
+  int b_offset() const { return 3 + criteria(a_); }
+  Jet6 log_unit(const Model& m, const Jet6& u1, const Jet6& u2) const {
+    const Jet6 u[4] = {Jet6(0.0), u1, u2, Jet6(0.0)};
+    Jet6 alpha, beta, lambda, fourth;
+    m.natural(u, alpha, beta, lambda, fourth);
+    return log_unit_threshold(m.family, m.task, t_, beta, lambda);
+  }
+  std::vector<Model> a_, b_;
+  Target t_;
+};
+
+// Each participant's model of one condition in its group fit's family, with the fit's
+// coordinates: the three shared, then the criteria.
+struct ConditionModels {
+  std::vector<Model> models;
+  std::vector<double> x;
+  double nll = 0;  // at x
+};
+ConditionModels condition_models(const std::vector<Data>& people, FitOptions o, const GroupThreshold& g) {
+  o.family = g.fit.shared.family;
+  const LevelRange range = level_range(pooled(people), o);
+  ConditionModels out;
+  for (const Data& d : people) out.models.push_back(make_model(d, o, range));
+  double u[4] = {0, 0, 0, 0};
+  to_unconstrained(out.models.front(), o, g.fit.shared, u);
+  out.x.assign(u, u + 3);
+  if (out.models.front().fourth_free) out.x.insert(out.x.end(), g.fit.criteria.begin(), g.fit.criteria.end());
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    const double ui[4] = {u[0], u[1], u[2], out.models.front().fourth_free ? g.fit.criteria[i] : 0.0};
+    double c = 0;
+    if (!out.models[i](ui, &c)) c = NAN;
+    out.nll += c;
+  }
+  return out;
 }
 
 }  // namespace
@@ -273,10 +389,77 @@ GroupThreshold group_threshold(const std::vector<Data>& participants, FitOptions
   options.family = best->fit.shared.family;
   best->participants = static_cast<int>(participants.size());
   best->design_se = design_standard_error(participants, options, best->fit, target);
-  best->se = jackknife_standard_error(participants, options, best->fit, target);
+  best->leave_one_out = leave_one_out_thresholds(participants, options, best->fit, target);
+  best->se = jackknife_se(best->leave_one_out);
+  if (!std::isfinite(best->se)) best->leave_one_out.clear();
   const double t975 = core::student_t_quantile(0.975, best->participants - 1);
   if (std::isfinite(best->se)) best->ci = {best->threshold - t975 * best->se, best->threshold + t975 * best->se};
   return *best;
+}
+
+}  // namespace ballistic::analysis
+
+namespace ballistic::analysis {
+
+ThresholdRatio jackknife_ratio(double a, double b, const std::vector<double>& a_without, const std::vector<double>& b_without) {
+  ThresholdRatio r;
+  if (!(a > 0 && b > 0)) return r;
+  r.ratio = b / a;
+  r.log_ratio = std::log(r.ratio);
+  const std::size_t n = a_without.size();
+  r.participants = static_cast<int>(n);
+  if (n != b_without.size() || n < 3) return r;
+  std::vector<double> logs;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(a_without[i] > 0 && b_without[i] > 0)) return r;
+    logs.push_back(std::log(b_without[i] / a_without[i]));
+  }
+  r.log_se = jackknife_se(logs);
+  const double t975 = core::student_t_quantile(0.975, static_cast<int>(n) - 1);
+  r.ci = {std::exp(r.log_ratio - t975 * r.log_se), std::exp(r.log_ratio + t975 * r.log_se)};
+  return r;
+}
+
+EqualThresholdTest equal_threshold_test(const std::vector<Data>& a, const GroupThreshold& ga, const std::vector<Data>& b,
+                                        const GroupThreshold& gb, const FitOptions& options, const Target& target) {
+  EqualThresholdTest out;
+  const Family fa = ga.fit.shared.family, fb = gb.fit.shared.family;
+  if (!scale_family(fa) || !scale_family(fb)) {
+    out.message = "the test of equal thresholds needs families whose level is a scale (sdt, sdt-linear, weibull)";
+    return out;
+  }
+  if (!(ga.threshold > 0 && gb.threshold > 0)) {
+    out.message = "a condition has no group threshold";
+    return out;
+  }
+  try {
+    const ConditionModels ma = condition_models(a, options, ga), mb = condition_models(b, options, gb);
+    // From the two fits, with the shared threshold at their geometric mean.
+    std::vector<double> x = ma.x;
+    x[0] += 0.5 * (std::log(gb.threshold) - std::log(ga.threshold));
+    x.insert(x.end(), mb.x.begin() + 1, mb.x.end());
+    ceres::GradientProblem problem(new EqualThresholdLikelihood(ma.models, mb.models, target));
+    ceres::GradientProblemSolver::Summary summary;
+    ceres::Solve(solver_options(), problem, x.data(), &summary);
+    double null_nll = 0;
+    if (!summary.IsSolutionUsable() || !problem.Evaluate(x.data(), &null_nll, nullptr) || !std::isfinite(ma.nll + mb.nll)) {
+      out.message = "the fit with one threshold did not converge: " + summary.message;
+      return out;
+    }
+    double u[4] = {x[0], x[1], x[2], 0.0}, alpha, beta, lambda, fourth;
+    ma.models.front().natural(u, alpha, beta, lambda, fourth);
+    FitResult shared = ga.fit.shared;
+    shared.params.alpha = alpha;
+    shared.params.beta = beta;
+    shared.params.lambda = lambda;
+    out.common = threshold(shared, target);
+    out.lr = std::max(0.0, 2 * (null_nll - ma.nll - mb.nll));
+    out.p = chi_squared_sf(out.lr, 1);
+    out.ok = true;
+  } catch (const std::exception& e) {
+    out.message = std::string("the test of equal thresholds failed: ") + e.what();
+  }
+  return out;
 }
 
 }  // namespace ballistic::analysis

@@ -195,18 +195,19 @@ void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
   c.line(left, top, left, bottom, kBlack, 2);
   c.line(left, bottom, right, bottom, kBlack, 2);
   c.text((left + right) / 2.0, y0 + l.top * 0.6, p.title, l.title, kBlack, AX::Center, AY::Baseline);
-  if (!l.compact) {
-    c.text((left + right) / 2.0, bottom + 40, p.x_label, l.label, kBlack, AX::Center, AY::Top);
-    c.vertical_text(x0 + 22, (top + bottom) / 2.0, p.y_label, l.label, kBlack);
-  }
+  c.text((left + right) / 2.0, bottom + (l.compact ? 22 : 40), p.x_label, l.label, kBlack, AX::Center, AY::Top);
+  c.vertical_text(x0 + (l.compact ? 10 : 22), (top + bottom) / 2.0, p.y_label, l.label, kBlack);
 
   for (const Marker& m : p.markers) {
+    if (!std::isfinite(m.value)) continue;  // no estimate: nothing drawn
     if (m.kind == Marker::Kind::Vertical) c.line(X(m.value), top, X(m.value), bottom, m.colour, 1);
     if (m.kind == Marker::Kind::Horizontal) c.line(left, Y(m.value), right, Y(m.value), m.colour, 1);
     if (m.kind == Marker::Kind::Interval) {
-      c.line(X(m.low), Y(m.at), X(m.high), Y(m.at), m.colour, 3);
-      c.line(X(m.low), Y(m.at) - 7, X(m.low), Y(m.at) + 7, m.colour, 2);
-      c.line(X(m.high), Y(m.at) - 7, X(m.high), Y(m.at) + 7, m.colour, 2);
+      if (std::isfinite(m.low) && std::isfinite(m.high)) {  // signed: an interval across zero is drawn across it
+        c.line(X(m.low), Y(m.at), X(m.high), Y(m.at), m.colour, 3);
+        c.line(X(m.low), Y(m.at) - 7, X(m.low), Y(m.at) + 7, m.colour, 2);
+        c.line(X(m.high), Y(m.at) - 7, X(m.high), Y(m.at) + 7, m.colour, 2);
+      }
       c.disc(X(m.value), Y(m.at), 5, m.colour, false);
     }
   }
@@ -219,6 +220,7 @@ void draw_panel(Canvas& c, const Panel& p, int x0, int y0, int w, int h) {
       double max_area = 0;  // each series' largest point is drawn at full size
       for (double a : s.area) max_area = std::max(max_area, a);
       for (std::size_t i = 0; i < s.x.size(); ++i) {
+        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
         const double r = s.area.empty() || max_area <= 0 ? largest * 0.55 : 1.5 + (largest - 1.5) * std::sqrt(s.area[i] / max_area);
         c.disc(X(s.x[i]), Y(s.y[i]), r, s.colour, i < s.hollow.size() && s.hollow[i]);
       }
@@ -238,10 +240,21 @@ void write_png(const std::vector<Panel>& panels, const std::filesystem::path& pa
   const int panel_width = width / columns;
   if (panels.empty() || panel_width < 200 || panel_height < 150) throw std::invalid_argument("plot: nothing to draw or too small");
   const int rows = (static_cast<int>(panels.size()) + columns - 1) / columns;
-  Canvas c(width, panel_height * rows);
+  // Compact panels (small multiples) have no legends of their own: the first one's goes in a
+  // strip above them all.
+  const Layout l = layout_for(panel_width, panel_height);
+  const std::vector<LegendEntry> key = l.compact ? legend_entries(panels.front()) : std::vector<LegendEntry>{};
+  const std::vector<Placed> placed = place_legend(key, width - 2 * l.left, l.tick);
+  const int strip = placed.empty() ? 0 : 22 * (placed.back().row + 1) + 6;
+  Canvas c(width, panel_height * rows + strip);
+  for (std::size_t i = 0; i < key.size(); ++i) {
+    const double lx = l.left + placed[i].x, ly = 14 + 22 * placed[i].row;
+    c.line(lx, ly, lx + 24, ly, key[i].colour, 3);
+    c.text(lx + 32, ly, key[i].text, l.tick, kBlack, OIIO::ImageBufAlgo::TextAlignX::Left, OIIO::ImageBufAlgo::TextAlignY::Center);
+  }
   for (std::size_t i = 0; i < panels.size(); ++i) {
     const int row = static_cast<int>(i) / columns, column = static_cast<int>(i) % columns;
-    draw_panel(c, panels[i], column * panel_width, row * panel_height, panel_width, panel_height);
+    draw_panel(c, panels[i], column * panel_width, strip + row * panel_height, panel_width, panel_height);
   }
   c.write(path);
 }

@@ -1,6 +1,8 @@
 #include "ballistic/analysis/summaries.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "ballistic/core/normal.h"
@@ -179,6 +181,21 @@ ThresholdComparison compare_thresholds(const Data& a, const Data& b, const Thres
   c.participants = static_cast<int>(log_ratios.size());
   if (c.participants >= 2) c.p_paired = sign_flip_p(log_ratios, seed);
   return c;
+}
+
+std::vector<std::string> estimate_flags(double threshold, std::array<double, 2> ci, bool slope_at_bound, std::array<double, 2> tested) {
+  std::vector<std::string> out;
+  if (!std::isfinite(threshold)) return {"no estimate"};
+  const double tolerance = 1e-9 * std::max(1.0, std::abs(threshold));
+  if (std::isfinite(ci[0]) && std::isfinite(ci[1]) && (threshold < ci[0] - tolerance || threshold > ci[1] + tolerance))
+    out.push_back("outside its interval");
+  if (slope_at_bound) out.push_back("slope at its bound");
+  if (std::isfinite(tested[0]) && std::isfinite(tested[1]) && (threshold < tested[0] - tolerance || threshold > tested[1] + tolerance)) {
+    char range[96];
+    std::snprintf(range, sizeof range, "outside the levels tested (%.3g-%.3g)", tested[0], tested[1]);
+    out.push_back(range);
+  }
+  return out;
 }
 
 }  // namespace ballistic::analysis

@@ -13,6 +13,7 @@
 #include "ballistic/core/constants.h"
 #include "ballistic/core/file_read.h"
 #include "ballistic/core/names.h"
+#include "ballistic/core/normal.h"
 #include "ballistic/experiment/participant_texts.h"
 #include "ballistic/logging/log.h"
 #include "ballistic/staircase/observer.h"
@@ -428,7 +429,7 @@ void read_quest(const Reader& r, const toml::table& q, const StudyConfig& c, Con
       one_of_key("threads", qc.threads, {1, 2}),
   });
   qc.stimuli = stimuli.values;
-  qc.target_dprime = c.target_dprime;
+  qc.target_dprime = c.target_dprime.value_or(core::kPaperTargetDprime);
   for (double v : qc.stimuli) {
     if (v < 0) r.fail(*q.get("stimuli"), w + "stimuli", "levels are magnitudes (>= 0)");
     check_level(r, *q.get("stimuli"), w + "stimuli", k, v);
@@ -518,12 +519,15 @@ void read_conditions(const Reader& r, const toml::table& root, StudyConfig& c) {
 }
 
 void read_training_and_breaks(const Reader& r, const toml::table& root, StudyConfig& c) {
-  if (const toml::table* t = r.table(root, "training", ""))
+  if (const toml::table* t = r.table(root, "training", "")) {
     read_keys(r, *t, "training.", {
         boolean_key("feedback", c.training_feedback),
         integer_key("trials", c.training_trials, 0, 1000),
         number_key("error_fraction", c.training_error_fraction, 0.0, 1.0),
     });
+    if (c.task == core::Task::TwoInterval && t->get("error_fraction"))
+      r.fail(*t->get("error_fraction"), "training.error_fraction", "a 2AFC practice trial always has its error, in one of the two intervals");
+  }
   if (const toml::table* t = r.table(root, "breaks", ""))
     read_keys(r, *t, "breaks.", {integer_key("every", c.block_trials, 5, 100000), boolean_key("enabled", c.breaks)});
 }
@@ -617,11 +621,66 @@ void read_simulation_and_analysis(const Reader& r, const toml::table& root, Stud
         number_key("criterion", c.criterion, -5.0, 5.0),
         number_key("metric_noise", c.metric_noise, 0.0, 10.0),
     });
-  if (const toml::table* t = r.table(root, "analysis", ""))
+  if (const toml::table* t = r.table(root, "analysis", "")) {
+    const auto optional_number = [&](const char* key, std::optional<double>& out, double lo, double hi) {
+      return custom_key(key, [&, t, key, lo, hi](const toml::node* n, const std::string&) {
+        if (n) out = r.number(*t, key, "analysis.", NAN, lo, hi);
+      });
+    };
     read_keys(r, *t, "analysis.", {
-        number_key("target_dprime", c.target_dprime, 0.01, 5.0),
+        optional_number("target_dprime", c.target_dprime, 0.01, 5.0),
+        optional_number("target_probability", c.target_probability, 0.0, 1.0),
         integer_key("bootstrap", c.running_fit_bootstrap, 20, 100000),
     });
+    if (c.target_dprime && c.target_probability)
+      r.fail(*t->get("target_probability"), "analysis.target_probability", "give target_dprime or target_probability, not both");
+    if (c.target_probability && c.task == core::Task::YesNo)
+      r.fail(*t->get("target_probability"), "analysis.target_probability",
+             "a yes/no threshold is read at a d' (each participant's criterion sets their own P): give target_dprime");
+    if (c.target_probability && !(*c.target_probability > 0.5 && *c.target_probability < 1.0))
+      r.fail(*t->get("target_probability"), "analysis.target_probability", "a 2AFC probability of a correct answer lies in (0.5, 1)");
+  }
+}
+
+// The probability condition k's adaptive method converges on in 2AFC (its staircase's rule and
+// final steps, or QUEST+'s target); none for fixed levels.
+std::optional<double> convergence_probability(const Condition& k) {
+  if (k.quest) return k.quest->family == core::Family::SignalDetectionLinear ? std::nullopt : std::optional(k.quest->target_probability);
+  if (!k.fixed_levels.empty()) return std::nullopt;
+  return staircase::Staircase(k.staircase).target_probability();
+}
+
+// Where the study's thresholds are read (ThresholdTarget), once its conditions are read.
+void resolve_target(const Reader& r, const toml::table& root, StudyConfig& c) {
+  ThresholdTarget& t = c.target;
+  if (c.target_probability) {
+    t = {true, *c.target_probability, "[analysis] target_probability"};
+    return;
+  }
+  if (c.target_dprime || c.task == core::Task::YesNo) {
+    t = {false, c.target_dprime.value_or(core::kPaperTargetDprime),
+         c.target_dprime ? "[analysis] target_dprime" : "the paper's detection threshold (yes/no, d' = 0.25)"};
+    return;
+  }
+  std::optional<double> p;
+  const Condition* first = nullptr;
+  for (const Condition& k : c.conditions) {
+    const std::optional<double> mine = convergence_probability(k);
+    if (!mine) continue;
+    if (p && std::abs(*mine - *p) > 5e-4) {
+      const toml::node* n = root.get("condition");
+      r.fail_line(n ? n->source().begin.line : 1, "analysis.target_probability",
+                  "conditions " + first->id + " and " + k.id + " converge on different probabilities (" + std::to_string(*p) +
+                      ", " + std::to_string(*mine) + "): set [analysis] target_probability or target_dprime");
+    }
+    if (!p) { p = mine; first = &k; }
+  }
+  if (!p) {
+    t = {true, 0.75, "midway between chance and certainty (2AFC with fixed levels)"};
+    return;
+  }
+  const bool quest = first->quest.has_value();
+  t = {true, *p, quest ? "QUEST+'s target" : "the probability the staircases converge on (" + staircase::rule_name(first->staircase.rule) + ")"};
 }
 
 // toml++ up to 3.3.0 (Debian 12's) reaches undefined behaviour (an "unreachable" switch default)
@@ -722,6 +781,7 @@ StudyConfig parse_config(const std::string& text, const std::filesystem::path& p
       tables("instructions", [&] { read_instructions(r, root, c); }),
       tables("compare", [&] { read_comparisons(r, root, c); }),
   });
+  resolve_target(r, root, c);
   check_session_length(r, root, c);
   return c;
 }
@@ -743,6 +803,12 @@ int fewest_trials(const StudyConfig& c) {
     else n += fewest_controller_trials(k) * (k.two_staircases && !k.quest ? 2 : 1);
   }
   return static_cast<int>(std::min<long long>(n, std::numeric_limits<int>::max()));
+}
+
+double ThresholdTarget::dprime(core::Task task) const {
+  if (!probability) return value;
+  if (task == core::Task::YesNo) return NAN;
+  return std::sqrt(2.0) * core::normal_quantile(value);
 }
 
 const char* response_scheme_name(ResponseScheme s) { return core::name_of(kResponseNames, s).data(); }  // the table's NUL-terminated literals

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -18,8 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// One simulated study in a scratch folder: its report's condition summaries.
-std::vector<ConditionSummary> one_study(StudyConfig config, const Sources& sources, const DesignCheckOptions& o, int study) {
+// One simulated study in a scratch folder: its report's summaries.
+Report one_study(StudyConfig config, const Sources& sources, const DesignCheckOptions& o, int study) {
   config.seed = core::derive_seed(o.seed, {static_cast<std::uint64_t>(study)});
   const fs::path dir = fs::temp_directory_path() / ("ballistic-check-" + std::to_string(::getpid()) + "-" + std::to_string(study));
   fs::remove_all(dir);
@@ -42,19 +43,18 @@ std::vector<ConditionSummary> one_study(StudyConfig config, const Sources& sourc
   ro.bootstrap = o.bootstrap;
   ro.seed = config.seed;
   ro.threads = 1;
-  return summarise_study(dir, ro).conditions;
+  return summarise_study(dir, ro);
 }
 
 // One condition over every study, against the config's tolerances.
-ConditionCheck summarise(const StudyConfig& config, const std::vector<std::vector<ConditionSummary>>& studies, int participants,
-                         std::size_t k) {
+ConditionCheck summarise(const StudyConfig& config, const std::vector<Report>& studies, int participants, std::size_t k) {
   ConditionCheck c;
   c.id = config.conditions[k].id;
   c.unit = config.conditions[k].unit();
   double sum = 0, sum2 = 0, trials = 0;
   int covered = 0;
-  for (const auto& s : studies) {
-    const ConditionSummary& r = s[k];
+  for (const Report& s : studies) {
+    const ConditionSummary& r = s.conditions[k];
     c.has_truth = r.has_planted;
     c.truth = r.planted;
     trials += r.n_trials;
@@ -83,6 +83,39 @@ ConditionCheck summarise(const StudyConfig& config, const std::vector<std::vecto
   return c;
 }
 
+// A condition's planted threshold as a magnitude (NaN without one).
+double planted_magnitude(const ConditionSummary& c) { return c.has_planted ? std::abs(c.planted - c.zero) : NAN; }
+
+// Comparison j over every study: the ratio's mean and coverage of the planted one, and the power.
+ComparisonCheck summarise_comparison(const std::vector<Report>& studies, std::size_t j) {
+  ComparisonCheck c;
+  const ComparisonSummary& first = studies.front().comparisons[j];
+  c.a = first.a;
+  c.b = first.b;
+  const auto condition = [](const Report& r, const std::string& id) {
+    return *std::find_if(r.conditions.begin(), r.conditions.end(), [&](const ConditionSummary& k) { return k.id == id; });
+  };
+  c.truth = planted_magnitude(condition(studies.front(), c.b)) / planted_magnitude(condition(studies.front(), c.a));
+  c.has_truth = std::isfinite(c.truth);
+  double sum = 0;
+  int significant = 0, covered = 0;
+  for (const Report& r : studies) {
+    const ComparisonSummary& s = r.comparisons[j];
+    if (!std::isfinite(s.ratio)) continue;
+    ++c.tested;
+    sum += s.ratio;
+    significant += s.p_threshold < 0.05;
+    covered += s.ratio_ci[0] <= c.truth && c.truth <= s.ratio_ci[1];
+  }
+  const double n = static_cast<double>(studies.size());
+  if (c.tested > 0) c.mean_ratio = sum / c.tested;
+  c.power = significant / n;  // a study without a test found nothing
+  if (c.has_truth) c.ratio_coverage = covered / n;
+  return c;
+}
+
+bool tolerances_set(const StudyConfig::Tolerances& t) { return std::isfinite(t.max_bias) || std::isfinite(t.max_sd) || t.min_coverage > 0; }
+
 }  // namespace
 
 bool DesignCheck::ok() const {
@@ -94,7 +127,7 @@ bool DesignCheck::ok() const {
 DesignCheck check_design(const StudyConfig& config, const Sources& sources, const DesignCheckOptions& o) {
   if (o.studies < 2) throw std::invalid_argument("check-design: --studies must be at least 2");
   if (o.participants < 1) throw std::invalid_argument("check-design: --participants must be at least 1");
-  std::vector<std::vector<ConditionSummary>> studies(o.studies);
+  std::vector<Report> studies(o.studies);
   std::atomic<int> next{0}, done{0};
   std::mutex error_mutex;
   std::string error;
@@ -117,7 +150,9 @@ DesignCheck check_design(const StudyConfig& config, const Sources& sources, cons
   DesignCheck result;
   result.studies = o.studies;
   result.participants = o.participants;
+  result.tolerances_set = tolerances_set(config.check);
   for (std::size_t k = 0; k < config.conditions.size(); ++k) result.conditions.push_back(summarise(config, studies, o.participants, k));
+  for (std::size_t j = 0; j < studies.front().comparisons.size(); ++j) result.comparisons.push_back(summarise_comparison(studies, j));
   return result;
 }
 

@@ -29,7 +29,17 @@ nlohmann::json check_json(const DesignCheck& d) {
                           {"mean_trials", c.mean_trials},
                           {"fitted", c.fitted},
                           {"failures", c.failures}});
-  return {{"studies", d.studies}, {"participants", d.participants}, {"ok", d.ok()}, {"conditions", conditions}};
+  nlohmann::json comparisons = nlohmann::json::array();
+  for (const ComparisonCheck& c : d.comparisons)
+    comparisons.push_back({{"a", c.a},
+                           {"b", c.b},
+                           {"planted_ratio", number_or_null(c.truth)},
+                           {"mean_ratio", number_or_null(c.mean_ratio)},
+                           {"power", number_or_null(c.power)},
+                           {"ratio_coverage", number_or_null(c.ratio_coverage)},
+                           {"tested", c.tested}});
+  return {{"studies", d.studies},       {"participants", d.participants}, {"ok", d.ok()},
+          {"tolerances_set", d.tolerances_set}, {"conditions", conditions},   {"comparisons", comparisons}};
 }
 
 void print_table(const DesignCheck& d) {
@@ -37,7 +47,13 @@ void print_table(const DesignCheck& d) {
   std::printf("%-10s %10s %10s %10s %9s %9s %14s  %s\n", "condition", "planted", "mean", "bias", "sd", "coverage", "trials/person", "");
   for (const ConditionCheck& c : d.conditions)
     std::printf("%-10s %10.4g %10.4g %+10.3g %9.3g %9.2f %14.1f  %s\n", c.id.c_str(), c.has_truth ? c.truth : NAN, c.mean, c.bias, c.sd,
-                c.coverage, c.mean_trials, c.failures.empty() ? "ok" : "FAILS");
+                c.coverage, c.mean_trials, !c.failures.empty() ? "FAILS" : d.tolerances_set ? "ok" : "no tolerances set");
+  if (!d.tolerances_set) std::printf("no [check] tolerances are set, so nothing was checked: give max_bias, max_sd or min_coverage\n");
+  if (d.comparisons.empty()) return;
+  std::printf("\n%-32s %13s %10s %7s %15s\n", "comparison (b / a)", "planted ratio", "mean ratio", "power", "ratio coverage");
+  for (const ComparisonCheck& c : d.comparisons)
+    std::printf("%-32s %13.3g %10.3g %7.2f %15.2f\n", (c.b + " / " + c.a).c_str(), c.truth, c.mean_ratio, c.power, c.ratio_coverage);
+  std::printf("power: the share of studies with p (thresholds) < 0.05; ratio coverage: of 95 %% ratio intervals holding the planted ratio\n");
 }
 
 }  // namespace

@@ -151,7 +151,8 @@ void SessionEngine::plan() {
   if (index < c.training_trials) {
     t.kind = core::TrialKind::Training;
     t.condition = &c.conditions[core::uniform_below(rng_, c.conditions.size())];
-    const bool error = core::uniform_unit(rng_) < c.training_error_fraction;
+    // 2AFC: always an error, in one interval (a trial without one has no right answer to practise).
+    const bool error = core::uniform_unit(rng_) < c.training_error_fraction || c.task == core::Task::TwoInterval;
     t.level = error ? t.condition->training_level() : 0.0;
   } else if (schedule_finished()) {
     finished_ = true;
@@ -295,7 +296,7 @@ void SessionEngine::retire_converged(int block) {
     bo.samples = c.running_fit_bootstrap;
     bo.seed = core::mix_seed(c.seed + 31 * block + k);
     bo.threads = 1;
-    bo.target = analysis::Target::dprime(c.target_dprime);
+    bo.target = analysis_target(c.target);
     // No threshold yet (too little data to fit) or no interval: the staircases go on.
     const analysis::ThresholdSummary running = analysis::fitted_threshold(running_fit_data(static_cast<int>(k)), fo, bo);
     if (running.ok && running.ci[1] - running.ci[0] < cond.stop_ci_width)

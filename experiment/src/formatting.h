@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -21,6 +22,18 @@ inline std::string format(const char* fmt, auto... args) {
 
 // A number for JSON, or null when it is not finite (JSON has no NaN).
 inline nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+// The strings joined by `separator`.
+inline std::string join(const std::vector<std::string>& parts, const char* separator = ", ") {
+  std::string out;
+  for (const std::string& p : parts) out += (out.empty() ? "" : separator) + p;
+  return out;
+}
+
+// A threshold target for people: "P(correct) = 0.794" or "d' = 0.25".
+inline std::string target_text(bool probability, double value) {
+  return probability ? format("P(correct) = %.3g", value) : format("d' = %.3g", value);
+}
 
 // A fitted model's family name, or `none` when no model was fitted.
 inline std::string model_name(const std::optional<core::Family>& family, const char* none = "-") {

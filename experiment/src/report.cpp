@@ -78,21 +78,36 @@ void add_roc(const Trials& all, const Condition& k, ConditionSummary& c) {
 }
 
 struct Fitting {
+  ThresholdTarget target;  // as bootstrap.target, and why
   analysis::FitOptions fit;
   analysis::BootstrapOptions bootstrap;
   bool yes_no = true;
   std::vector<core::Family> families;  // the models a condition's pooled fit chooses among
 };
 
+// The target of the report's options, or else the config's.
+ThresholdTarget target_for(const StudyConfig& config, const ReportOptions& o) {
+  if (o.target_probability) {
+    if (config.task == core::Task::YesNo)
+      throw std::runtime_error("--target-probability: a yes/no threshold is read at a d' (each participant's criterion sets their own P)");
+    if (!(*o.target_probability > 0.5 && *o.target_probability < 1))
+      throw std::runtime_error("--target-probability: a 2AFC probability of a correct answer lies in (0.5, 1)");
+    return {true, *o.target_probability, "--target-probability"};
+  }
+  if (o.target_dprime) return {false, *o.target_dprime, "--target-dprime"};
+  return config.target;
+}
+
 Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
   Fitting f;
+  f.target = target_for(config, o);
   f.yes_no = config.task == core::Task::YesNo;
   f.fit.family = core::Family::SignalDetection;
   f.fit.task = config.task;
   f.bootstrap.samples = o.bootstrap;
   f.bootstrap.seed = o.seed;
   f.bootstrap.threads = o.threads;
-  f.bootstrap.target = analysis::Target::dprime(o.target_dprime.value_or(config.target_dprime));
+  f.bootstrap.target = analysis_target(f.target);
   // Cumulative normal and logistic are not among them: in yes/no they explain the catch trials'
   // false alarms by their own lower tail instead of a guess rate, which makes their d' nonsense.
   f.families = {core::Family::SignalDetection, core::Family::SignalDetectionLinear, core::Family::Weibull};
@@ -101,20 +116,40 @@ Fitting fitting_for(const StudyConfig& config, const ReportOptions& o) {
 
 // The pooled fit of one condition with its bootstrap interval (analysis::pooled_threshold); its
 // plot panel, if it fits.
+// The lowest positive and the highest level of the data (NaN without any).
+std::array<double, 2> tested_range(const std::vector<analysis::Data>& data) {
+  std::array<double, 2> r{INFINITY, -INFINITY};
+  for (const analysis::Data& d : data)
+    for (double x : d.level)
+      if (x > 0) r = {std::min(r[0], x), std::max(r[1], x)};
+  return std::isfinite(r[0]) ? r : std::array<double, 2>{NAN, NAN};
+}
+
+// `flags` into the condition's, each after `what`.
+void add_flags(const char* what, const std::vector<std::string>& flags, ConditionSummary& c) {
+  for (const std::string& s : flags) c.flags.push_back(std::string(what) + ": " + s);
+}
+
 std::optional<analysis::Panel> add_pooled_fit(const Trials& all, const analysis::Data& d, const Condition& k, const Fitting& f,
-                                              const NoiseTrials& noise, ConditionSummary& c) {
+                                              const NoiseTrials& noise, analysis::Colour colour, ConditionSummary& c) {
   for (const auto* t : all) c.n_trials += counts_for(*t, k);
   const analysis::ThresholdSummary pooled = analysis::pooled_threshold(d, f.fit, f.families, f.bootstrap);
   if (!pooled.message.empty()) c.notes.push_back("pooled fit: " + pooled.message);
+  bool at_bound = false;
+  try {
+    at_bound = pooled.ok && analysis::slope_at_bound(d, f.fit, pooled.fit);
+  } catch (const std::invalid_argument&) {
+  }
+  add_flags("pooled", analysis::estimate_flags(pooled.ok ? pooled.threshold : NAN, pooled.ci, at_bound, tested_range({d})), c);
   c.threshold = k.signed_value(pooled.threshold);
   if (!pooled.ok) return std::nullopt;
   c.family = pooled.fit.family;
   const double lo = k.signed_value(pooled.ci[0]), hi = k.signed_value(pooled.ci[1]);
   c.threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
   c.threshold_samples = pooled.samples;
-  const std::array<double, 2> ci = std::isfinite(pooled.ci[0]) ? pooled.ci : std::array<double, 2>{pooled.threshold, pooled.threshold};
-  analysis::Panel p = analysis::psychometric_panel(d, pooled.fit, pooled.threshold, ci, "|error| (" + c.unit + ")");
+  analysis::Panel p = analysis::psychometric_panel(d, pooled.fit, pooled.threshold, pooled.ci, level_axis_label(k));  // NaN ends: none drawn
   p.title = k.id + ": " + p.title;
+  for (analysis::Series& s : p.series) s.colour = colour;
   add_sensitivity_line(all, k, f.fit.task, noise, c);
   return p;
 }
@@ -145,6 +180,7 @@ void add_participants(const std::vector<PersonData>& people, const Condition& k,
   analysis::BootstrapOptions bo = f.bootstrap;
   bo.samples = std::max(20, bo.samples / 5);
   std::vector<double> thresholds;
+  std::vector<std::string> left_out;
   for (const PersonData& person : people) {
     ConditionSummary::Participant p;
     p.id = person.id;
@@ -156,9 +192,18 @@ void add_participants(const std::vector<PersonData>& people, const Condition& k,
       p.threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
     }
     p.note = own.message;
-    thresholds.push_back(p.threshold);
+    bool at_bound = false;
+    try {
+      at_bound = own.ok && analysis::slope_at_bound(person.data, fo, own.fit);
+    } catch (const std::invalid_argument&) {
+    }
+    p.flags = analysis::estimate_flags(own.ok ? own.threshold : NAN, own.ci, at_bound);
+    if (own.ok && !own.fit.converged) p.flags.push_back("the fit did not converge");
+    thresholds.push_back(p.flags.empty() ? p.threshold : NAN);
+    if (!p.flags.empty()) left_out.push_back(p.id + " (" + join(p.flags) + ")");
     c.participants.push_back(p);
   }
+  if (!left_out.empty()) c.notes.push_back("left out of the group mean: " + join(left_out));
   const analysis::MeanSummary m = analysis::mean_with_t_interval(thresholds);
   c.group_n = m.n;
   c.group_mean = m.mean;
@@ -166,13 +211,25 @@ void add_participants(const std::vector<PersonData>& people, const Condition& k,
   c.group_ci = m.ci;
 }
 
+// A condition's group fit as its comparisons need it: whom it was fitted to, with what.
+struct GroupParts {
+  std::vector<std::string> ids;
+  std::vector<analysis::Data> data;
+  analysis::FitOptions options;
+  std::optional<analysis::GroupThreshold> group;
+};
+
 // The group threshold: one fit of every participant's trials in this condition (a shared
 // sensitivity function, each participant's own criterion) with its jackknife interval.
-void add_group_threshold(const std::vector<PersonData>& tested, const Condition& k, const Fitting& f, ConditionSummary& c) {
-  std::vector<analysis::Data> people;
+GroupParts add_group_threshold(const std::vector<PersonData>& tested, const Condition& k, const Fitting& f, ConditionSummary& c) {
+  GroupParts parts;
+  std::vector<analysis::Data>& people = parts.data;
   for (const PersonData& person : tested)
-    if (person.tests > 0) people.push_back(person.data);
-  if (people.size() < 2) return;
+    if (person.tests > 0) {
+      people.push_back(person.data);
+      parts.ids.push_back(person.id);
+    }
+  if (people.size() < 2) return parts;
   // Yes/no: the paper's line (Table 1's form, with its intercept) and no lapses: near the
   // threshold a lapse only mimics a shift of criterion, and a free one that the trials cannot
   // pin down would widen the interval for nothing. 2AFC: the pooled fit's choice of families.
@@ -182,22 +239,27 @@ void add_group_threshold(const std::vector<PersonData>& tested, const Condition&
     families = {core::Family::SignalDetectionLinear};
     options.lambda_max = options.lambda_min = 0;
   }
+  parts.options = options;
   const analysis::GroupSummary summary = analysis::group_summary(people, options, families, f.bootstrap.target);
   if (!summary.ok) {
     c.notes.push_back("group fit: " + summary.message);
-    return;
+    add_flags("group", {"no estimate"}, c);
+    return parts;
   }
+  parts.group = summary.group;
   const analysis::GroupThreshold& g = summary.group;
+  add_flags("group", analysis::estimate_flags(g.threshold, g.ci, false, tested_range(people)), c);
   c.group_family = g.fit.shared.family;
   c.group_threshold = k.signed_value(g.threshold);
   c.group_se = g.se;
   c.group_design_se = g.design_se;
   const double lo = k.signed_value(g.ci[0]), hi = k.signed_value(g.ci[1]);
   c.group_threshold_ci = {std::min(lo, hi), std::max(lo, hi)};
+  return parts;
 }
 
 ConditionSummary summarise(const StudyTrials& trials, const analysis::Data& pooled, const StudyConfig& config, const Condition& k,
-                           const Fitting& f, std::vector<analysis::Panel>& panels) {
+                           const Fitting& f, std::vector<analysis::Panel>& panels, GroupParts& group) {
   ConditionSummary c;
   c.id = k.id;
   c.error = std::string(stimulus::variety_name(k.variety));
@@ -206,21 +268,22 @@ ConditionSummary summarise(const StudyTrials& trials, const analysis::Data& pool
   c.unit = k.unit();
   c.zero = k.signed_value(0.0);
   const NoiseTrials noise = noise_trials(trials.all, k);  // none in 2AFC
-  std::optional<analysis::Panel> panel = add_pooled_fit(trials.all, pooled, k, f, noise, c);
+  const analysis::Colour colour = condition_colour(static_cast<std::size_t>(&k - config.conditions.data()));
+  std::optional<analysis::Panel> panel = add_pooled_fit(trials.all, pooled, k, f, noise, colour, c);
   c.catch_trials = noise.trials;
   if (noise.trials > 0) c.false_alarm_rate = static_cast<double>(noise.false_alarms) / noise.trials;
   if (stimulus::traits(k.variety).two_parts() && std::isfinite(c.threshold)) {
     const double h = c.threshold * k.composite_horizontal, v = c.threshold * k.composite_vertical;
     c.composite = ConditionSummary::Composite{h, v, analysis::composite_error(h, v)};
   }
-  if (const auto p = paper_threshold(k, f.bootstrap.target.value)) { c.paper = *p; c.has_paper = true; }
+  if (const auto p = paper_threshold(k, f.target.dprime(f.fit.task))) { c.paper = *p; c.has_paper = true; }
   if (observer_of(config, k).kind == ObserverKind::Paper && c.has_paper) {  // Table 2's threshold, scaled as the simulation scales it
     c.planted = k.signed_value(planted_scale(config, k) * std::abs(c.paper - c.zero));
     c.has_planted = true;
   }
   const std::vector<PersonData> people = per_participant(trials, k, f.fit.task);  // once, for both
   add_participants(people, k, f, c);
-  add_group_threshold(people, k, f, c);
+  group = add_group_threshold(people, k, f, c);
   if (config.rating() && f.yes_no) add_roc(trials.all, k, c);
   if (panel) {
     add_group_marker(*panel, k, c);
@@ -251,24 +314,75 @@ std::vector<std::pair<std::size_t, std::size_t>> comparison_pairs(const StudyCon
   return out;
 }
 
-// A condition's participants' thresholds as magnitudes, by id.
+// A condition's participants' thresholds as magnitudes, by id (NaN where flagged).
 std::map<std::string, double> magnitudes_by_participant(const Condition& k, const ConditionSummary& c) {
   std::map<std::string, double> out;
-  for (const auto& p : c.participants) out[p.id] = magnitude(k, p.threshold);
+  for (const auto& p : c.participants) out[p.id] = p.flags.empty() ? magnitude(k, p.threshold) : NAN;
   return out;
 }
 
-// One pair compared (analysis::compare_thresholds): the thresholds' ratio with its interval,
-// the likelihood-ratio test of one shared function, and the paired test across participants;
-// its panel into `panels`.
+// Why each participant of either condition is left out of the paired test: "ID: A's estimate: flags".
+std::vector<std::string> paired_left_out(const ConditionSummary& ca, const ConditionSummary& cb) {
+  std::map<std::string, std::vector<std::string>> why;
+  for (const ConditionSummary* c : {&ca, &cb})
+    for (const auto& p : c->participants) {
+      why[p.id];
+      if (!p.flags.empty()) why[p.id].push_back(c->id + ": " + join(p.flags));
+    }
+  for (const ConditionSummary* c : {&ca, &cb})
+    for (auto& [id, reasons] : why)
+      if (std::none_of(c->participants.begin(), c->participants.end(), [&](const auto& p) { return p.id == id; }))
+        reasons.push_back("not tested in " + c->id);
+  std::vector<std::string> out;
+  for (const auto& [id, reasons] : why)
+    if (!reasons.empty()) out.push_back(id + ": " + join(reasons, "; "));
+  return out;
+}
+
+// The group thresholds' ratio b / a with its jackknife interval over the participants of
+// either (analysis::jackknife_ratio), and the likelihood-ratio test of equal thresholds.
+void add_group_comparison(const GroupParts& a, const GroupParts& b, const Fitting& f, ComparisonSummary& s) {
+  if (!a.group || !b.group) {
+    s.note = "a condition has no group threshold";
+    return;
+  }
+  std::map<std::string, std::pair<double, double>> without;  // participant: (a, b) without them
+  for (const std::string& id : a.ids) without[id] = {a.group->threshold, b.group->threshold};
+  for (const std::string& id : b.ids) without[id] = {a.group->threshold, b.group->threshold};
+  const auto fill = [&](const GroupParts& g, bool first) {
+    for (std::size_t i = 0; i < g.ids.size() && g.group->leave_one_out.size() == g.ids.size(); ++i)
+      (first ? without[g.ids[i]].first : without[g.ids[i]].second) = g.group->leave_one_out[i];
+  };
+  fill(a, true);
+  fill(b, false);
+  std::vector<double> a_without, b_without;
+  if (!a.group->leave_one_out.empty() && !b.group->leave_one_out.empty())
+    for (const auto& [id, pair] : without) {
+      a_without.push_back(pair.first);
+      b_without.push_back(pair.second);
+    }
+  const analysis::ThresholdRatio r = analysis::jackknife_ratio(a.group->threshold, b.group->threshold, a_without, b_without);
+  s.ratio = r.ratio;
+  s.ratio_ci = r.ci;
+  s.log_ratio = r.log_ratio;
+  s.log_ratio_se = r.log_se;
+  const analysis::EqualThresholdTest t = analysis::equal_threshold_test(a.data, *a.group, b.data, *b.group, a.options, f.bootstrap.target);
+  s.p_threshold = t.p;
+  if (!t.ok) s.note = t.message;
+}
+
+// One pair compared: the group thresholds' ratio and the test of equal thresholds
+// (add_group_comparison), the likelihood-ratio test of one shared function and the paired test
+// across participants (analysis::compare_thresholds); its panel into `panels`.
 ComparisonSummary compare_pair(const analysis::Data& da, const analysis::Data& db, const Condition& ka, const Condition& kb,
-                               const ConditionSummary& ca, const ConditionSummary& cb, const Fitting& f, const ReportOptions& o,
+                               const ConditionSummary& ca, const ConditionSummary& cb, const GroupParts& ga, const GroupParts& gb,
+                               const Fitting& f, const ReportOptions& o, analysis::Colour colour_a, analysis::Colour colour_b,
                                std::vector<analysis::Panel>& panels) {
   ComparisonSummary s;
   s.a = ka.id;
   s.b = kb.id;
-  s.threshold_a = ca.threshold;
-  s.threshold_b = cb.threshold;
+  s.threshold_a = ca.group_threshold;
+  s.threshold_b = cb.group_threshold;
   analysis::ThresholdSummary ta, tb;
   ta.threshold = magnitude(ka, ca.threshold);
   ta.samples = ca.threshold_samples;
@@ -282,16 +396,16 @@ ComparisonSummary compare_pair(const analysis::Data& da, const analysis::Data& d
   if (ca.family) fo.family = *ca.family;
   const analysis::ThresholdComparison c = analysis::compare_thresholds(
       da, db, ta, tb, magnitudes_by_participant(ka, ca), magnitudes_by_participant(kb, cb), fo, co, o.seed);
-  s.ratio = c.ratio;
-  s.ratio_ci = c.ratio_ci;
   s.participants = c.participants;
   s.participants_left_out = c.left_out;
+  s.left_out_why = paired_left_out(ca, cb);
   s.p_paired = c.p_paired;
   s.note = c.message;
+  add_group_comparison(ga, gb, f, s);
   if (c.tested) {
     s.p_lr = c.lr.p_monte_carlo;
     s.p_lr_asymptotic = c.lr.p_asymptotic;
-    panels.push_back(comparison_panel(da, db, c.lr, ca, cb, ka, kb, s));
+    panels.push_back(comparison_panel(da, db, c.lr, ca, cb, ka, kb, s, colour_a, colour_b));
   }
   return s;
 }
@@ -304,13 +418,15 @@ constexpr std::size_t kTrackSessions = 24;
 void summarise_all(const StudyTrials& trials, const StudyConfig& config, const Fitting& f, const ReportOptions& o, Report& result,
                    std::vector<analysis::Panel>& fit_panels, std::vector<analysis::Panel>& comparison_panels) {
   std::vector<analysis::Data> pooled;
-  for (const Condition& k : config.conditions) {
-    pooled.push_back(fit_data(trials.all, k, config.task));
-    result.conditions.push_back(summarise(trials, pooled.back(), config, k, f, fit_panels));
+  std::vector<GroupParts> groups(config.conditions.size());
+  for (std::size_t i = 0; i < config.conditions.size(); ++i) {
+    pooled.push_back(fit_data(trials.all, config.conditions[i], config.task));
+    result.conditions.push_back(summarise(trials, pooled.back(), config, config.conditions[i], f, fit_panels, groups[i]));
   }
   for (const auto& [i, j] : comparison_pairs(config))
     result.comparisons.push_back(compare_pair(pooled[i], pooled[j], config.conditions[i], config.conditions[j], result.conditions[i],
-                                              result.conditions[j], f, o, comparison_panels));
+                                              result.conditions[j], groups[i], groups[j], f, o, condition_colour(i), condition_colour(j),
+                                              comparison_panels));
 }
 
 }  // namespace
@@ -359,7 +475,8 @@ void write_report_files(const std::vector<Session>& sessions, const fs::path& ou
   plot(tracks, "staircases.png", 300 * track_columns, 170, track_columns);
 
   ReportFacts facts;
-  facts.target_dprime = f.bootstrap.target.value;
+  facts.target = f.target;
+  facts.monte_carlo_samples = o.bootstrap;
   for (const auto& [id, mine] : trials.by_participant) facts.participants.push_back(id);
   facts.sessions = static_cast<int>(sessions.size());
   facts.track_sessions = static_cast<int>(std::min(sessions.size(), kTrackSessions));

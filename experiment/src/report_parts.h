@@ -44,14 +44,20 @@ std::vector<SessionSummary> session_summaries(const std::vector<Session>& sessio
 // A signed value (Table 2's terms) as the condition's level, a magnitude.
 inline double magnitude(const Condition& k, double signed_value) { return std::abs(signed_value - k.signed_value(0.0)); }
 
+// Condition i's colour in every plot (none is red or green, the estimates' colours).
+analysis::Colour condition_colour(std::size_t i);
+// The axis label of condition k's levels: "|error| (m/s)", or for gravity the distance of the
+// constant from -9.8 (the tables give the constant itself).
+std::string level_axis_label(const Condition& k);
+
 // Plots.
 analysis::Panel roc_panel(const ConditionSummary& c);  // the condition's rating ROCs: each band's points and binormal curve
 // The group threshold and its interval on the condition's fit panel, in green below the pooled one.
 void add_group_marker(analysis::Panel& p, const Condition& k, const ConditionSummary& c);
-// Both conditions' fitted functions over their data in one panel (a in blue, b in green).
+// Both conditions' fitted functions over their data in one panel, each in its colour.
 analysis::Panel comparison_panel(const analysis::Data& da, const analysis::Data& db, const analysis::ComparisonResult& r,
                                  const ConditionSummary& ca, const ConditionSummary& cb, const Condition& ka, const Condition& kb,
-                                 const ComparisonSummary& s);
+                                 const ComparisonSummary& s, analysis::Colour colour_a, analysis::Colour colour_b);
 // One session's staircases as compact panels (one per staircase of the config), replayed so
 // that the reversals are the staircase's own, with each condition's group threshold in green.
 std::vector<analysis::Panel> track_panels(const StudyConfig& config, const std::string& participant,
@@ -59,7 +65,8 @@ std::vector<analysis::Panel> track_panels(const StudyConfig& config, const std::
 
 // What the report says of the study beside its summaries and its config.
 struct ReportFacts {
-  double target_dprime = 0;
+  ThresholdTarget target;  // where every threshold was read, and why
+  int monte_carlo_samples = 0;  // of the comparisons' whole-function tests
   std::vector<std::string> participants;  // ids, in order
   int sessions = 0;
   int track_sessions = 0;                 // sessions whose staircases staircases.png shows
@@ -81,7 +88,7 @@ std::string false_alarm_table(const std::vector<ConditionSummary>& rows);
 std::string composite_table(const std::vector<ConditionSummary>& rows);
 std::string participants_table(const std::vector<ConditionSummary>& rows, const std::vector<std::string>& people);
 std::string roc_table(const std::vector<ConditionSummary>& rows);
-std::string comparisons_table(const std::vector<ComparisonSummary>& rows);
+std::string comparisons_table(const std::vector<ComparisonSummary>& rows, int monte_carlo_samples);  // p (functions)'s samples
 std::string sessions_table(const std::vector<SessionSummary>& sessions);
 std::string left_out_section(const std::vector<LeftOut>& left_out);
 std::string notes_section(const std::vector<ConditionSummary>& rows);  // why estimates are missing

@@ -8,6 +8,17 @@
 
 namespace ballistic::experiment {
 
+analysis::Colour condition_colour(std::size_t i) {
+  static constexpr analysis::Colour kPalette[] = {{0.12f, 0.35f, 0.75f}, {0.9f, 0.55f, 0.05f}, {0.5f, 0.25f, 0.65f},
+                                                  {0.05f, 0.6f, 0.65f}, {0.55f, 0.35f, 0.2f}, {0.85f, 0.35f, 0.6f}};
+  return kPalette[i % std::size(kPalette)];
+}
+
+std::string level_axis_label(const Condition& k) {
+  if (k.variety == stimulus::ErrorVariety::Gravity) return "|G' - (-9.8)| (m/s^2; the tables give G')";
+  return "|error| (" + std::string(k.unit()) + ")";
+}
+
 // The condition's rating ROCs in one panel: each band's points and its fitted binormal curve.
 analysis::Panel roc_panel(const ConditionSummary& c) {
   analysis::Panel p;
@@ -33,6 +44,12 @@ analysis::Panel roc_panel(const ConditionSummary& c) {
     p.series.push_back(std::move(points));
     p.series.push_back(std::move(curve));
   }
+  analysis::Series chance;  // where ratings tell errors from none no better than chance
+  chance.colour = analysis::kGrey;
+  chance.label = "chance";
+  chance.x = {0.0, 1.0};
+  chance.y = {0.0, 1.0};
+  p.series.push_back(std::move(chance));
   p.y_from_zero = true;
   return p;
 }
@@ -45,9 +62,10 @@ void add_group_marker(analysis::Panel& p, const Condition& k, const ConditionSum
   m.kind = analysis::Marker::Kind::Interval;
   m.colour = analysis::kGreen;
   m.value = magnitude(k, c.group_threshold);
-  const double lo = magnitude(k, c.group_threshold_ci[0]), hi = magnitude(k, c.group_threshold_ci[1]);
-  m.low = std::isfinite(lo) ? std::min(lo, hi) : m.value;
-  m.high = std::isfinite(hi) ? std::max(lo, hi) : m.value;
+  const double lo = k.level_of(c.group_threshold_ci[0]), hi = k.level_of(c.group_threshold_ci[1]);
+  m.low = std::min(lo, hi);  // NaN ends: no interval drawn
+  m.high = std::max(lo, hi);
+  if (!std::isfinite(lo) || !std::isfinite(hi)) m.low = m.high = NAN;
   m.at = p.markers.front().at - 0.05;
   m.label = format("group threshold %.3g [%.3g, %.3g]", m.value, m.low, m.high);
   p.markers.front().label = "pooled " + p.markers.front().label;
@@ -57,21 +75,21 @@ void add_group_marker(analysis::Panel& p, const Condition& k, const ConditionSum
 // Both conditions' fitted functions over their data in one panel (a in blue, b in green).
 analysis::Panel comparison_panel(const analysis::Data& da, const analysis::Data& db, const analysis::ComparisonResult& r,
                                  const ConditionSummary& ca, const ConditionSummary& cb, const Condition& ka, const Condition& kb,
-                                 const ComparisonSummary& s) {
+                                 const ComparisonSummary& s, analysis::Colour colour_a, analysis::Colour colour_b) {
   const auto panel = [](const analysis::Data& d, const analysis::FitResult& fit, const ConditionSummary& c, const Condition& k) {
-    const double lo = magnitude(k, c.threshold_ci[0]), hi = magnitude(k, c.threshold_ci[1]);
-    return analysis::psychometric_panel(d, fit, magnitude(k, c.threshold), {std::min(lo, hi), std::max(lo, hi)}, "|error| (" + c.unit + ")");
+    const double lo = k.level_of(c.threshold_ci[0]), hi = k.level_of(c.threshold_ci[1]);
+    return analysis::psychometric_panel(d, fit, magnitude(k, c.threshold), {std::min(lo, hi), std::max(lo, hi)}, level_axis_label(k));
   };
   analysis::Panel p = panel(da, r.a, ca, ka);
-  for (auto& series : p.series) series.label = ka.id + " " + series.label;
-  for (auto& m : p.markers) m.label = ka.id + " " + m.label;
+  for (auto& series : p.series) { series.label = ka.id + " " + series.label; series.colour = colour_a; }
+  for (auto& m : p.markers) { m.label = ka.id + " " + m.label; m.colour = colour_a; }
   analysis::Panel q = panel(db, r.b, cb, kb);
-  for (auto& series : q.series) { series.label = kb.id + " " + series.label; series.colour = analysis::kGreen; }
-  for (auto& m : q.markers) { m.label = kb.id + " " + m.label; m.colour = analysis::kGreen; }
+  for (auto& series : q.series) { series.label = kb.id + " " + series.label; series.colour = colour_b; }
+  for (auto& m : q.markers) { m.label = kb.id + " " + m.label; m.colour = colour_b; }
   p.series.insert(p.series.end(), q.series.begin(), q.series.end());
   p.markers.insert(p.markers.end(), q.markers.begin(), q.markers.end());
   char title[160];
-  std::snprintf(title, sizeof title, "%s vs %s: threshold ratio %.2f, p (LR) = %.3g", ka.id.c_str(), kb.id.c_str(), s.ratio, s.p_lr);
+  std::snprintf(title, sizeof title, "%s vs %s: threshold ratio %.2f, p (thresholds) = %.3g", ka.id.c_str(), kb.id.c_str(), s.ratio, s.p_threshold);
   p.title = title;
   return p;
 }
@@ -99,7 +117,8 @@ std::vector<analysis::Panel> track_panels(const StudyConfig& config, const std::
         reversals = staircase::Staircase::replay(*config, history).reversal_trials();
     } catch (const std::invalid_argument&) {
     }
-    analysis::Panel p = analysis::staircase_panel(levels, positive, reversals, "level (" + std::string(k.unit()) + ")");
+    analysis::Panel p = analysis::staircase_panel(levels, positive, reversals, level_axis_label(k));
+    p.series[1].colour = condition_colour(slots[stair].condition);
     const bool several = std::count_if(slots.begin(), slots.end(), [&](const StaircaseSlot& o) { return o.condition == slots[stair].condition; }) > 1;
     p.title = k.id + (several ? " #" + std::to_string(stair) : std::string()) + "  " + participant;
     const auto row = std::find_if(rows.begin(), rows.end(), [&](const ConditionSummary& c) { return c.id == k.id; });
@@ -108,6 +127,7 @@ std::vector<analysis::Panel> track_panels(const StudyConfig& config, const std::
       m.kind = analysis::Marker::Kind::Horizontal;
       m.value = magnitude(k, row->group_threshold);
       m.colour = analysis::kGreen;
+      m.label = "group threshold";
       p.markers.push_back(m);
     }
     panels.push_back(std::move(p));

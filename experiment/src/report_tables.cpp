@@ -13,23 +13,58 @@ using nlohmann::json;
 json comparison_json(const ComparisonSummary& s) {
   return {{"a", s.a}, {"b", s.b}, {"threshold_a", number_or_null(s.threshold_a)}, {"threshold_b", number_or_null(s.threshold_b)},
           {"ratio", number_or_null(s.ratio)}, {"ratio_ci", {number_or_null(s.ratio_ci[0]), number_or_null(s.ratio_ci[1])}},
+          {"log_ratio", number_or_null(s.log_ratio)}, {"log_ratio_se", number_or_null(s.log_ratio_se)},
+          {"p_threshold", number_or_null(s.p_threshold)},
           {"p_lr", number_or_null(s.p_lr)}, {"p_lr_asymptotic", number_or_null(s.p_lr_asymptotic)},
           {"p_paired", number_or_null(s.p_paired)}, {"participants", s.participants},
-          {"participants_left_out", s.participants_left_out}, {"note", s.note}};
+          {"participants_left_out", s.participants_left_out}, {"paired_left_out", s.left_out_why}, {"note", s.note}};
 }
 
-std::string comparisons_table(const std::vector<ComparisonSummary>& rows) {
+// A p-value for people: "< 0.001" below that, and "< FLOOR" at a Monte Carlo test's floor (the
+// smallest p its samples can give).
+std::string p_text(double p, double floor = 0) {
+  if (!std::isfinite(p)) return "-";
+  if (floor > 0 && p <= floor * (1 + 1e-9)) return "< " + format("%.2g", floor);
+  if (p < 0.001) return "< 0.001";
+  return format("%.2g", p);
+}
+
+// The comparison's answer in one sentence a reader can quote.
+std::string comparison_sentence(const ComparisonSummary& s) {
+  if (!std::isfinite(s.ratio)) return "No ratio of " + s.b + "'s threshold to " + s.a + "'s: " + (s.note.empty() ? "none could be estimated" : s.note) + ".";
+  std::string out = "The threshold in " + s.b + " was " + format("%.2f", s.ratio) + " times that in " + s.a;
+  if (std::isfinite(s.ratio_ci[0])) out += " [" + format("%.2f", s.ratio_ci[0]) + ", " + format("%.2f", s.ratio_ci[1]) + "]";
+  if (std::isfinite(s.p_threshold)) {
+    const std::string p = p_text(s.p_threshold);
+    out += ", p " + (p[0] == '<' ? p : "= " + p);
+  }
+  return out + ".";
+}
+
+std::string comparisons_table(const std::vector<ComparisonSummary>& rows, int monte_carlo_samples) {
   if (rows.empty()) return "";
-  std::string md = "\n## Comparisons\n\nThe ratio is b's threshold over a's (as magnitudes), its interval from the two bootstraps. "
-                   "p (LR): the likelihood-ratio test of one psychometric function for both conditions against one each, on "
-                   "every trial (Monte Carlo). p (paired): the sign-flip test of the participants' log threshold ratios.\n\n"
-                   "| a | b | threshold a | threshold b | ratio | 95 % interval | p (LR) | p (paired) | participants |\n"
-                   "|---|---|---|---|---|---|---|---|---|\n";
+  std::string md = "\n## Comparisons\n\n";
+  for (const ComparisonSummary& s : rows) md += comparison_sentence(s) + "\n\n";
+  md += "Thresholds are the group thresholds; the ratio is b's over a's (as magnitudes) with its 95 % jackknife interval over "
+        "participants, also as a natural log with its standard error. p (thresholds): the likelihood-ratio test of equal "
+        "thresholds, each condition's slope, lapse rate and criteria free (chi-squared, 1 df); it answers the question the "
+        "ratio does. p (functions): the likelihood-ratio test of one whole psychometric function for both against one each, on "
+        "every trial (Monte Carlo). p (paired): the sign-flip test of the participants' log threshold ratios, over those with a "
+        "threshold in both conditions.\n\n"
+        "| a | b | threshold a | threshold b | ratio | 95 % interval | log ratio (s.e.) | p (thresholds) | p (functions) | "
+        "p (paired) | participants paired |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const double floor = monte_carlo_samples > 0 ? 1.0 / (1.0 + monte_carlo_samples) : 0.0;
   for (const ComparisonSummary& s : rows)
     md += "| " + s.a + " | " + s.b + " | " + format("%.3f", s.threshold_a) + " | " + format("%.3f", s.threshold_b) + " | " +
           format("%.2f", s.ratio) + " | [" + format("%.2f", s.ratio_ci[0]) + ", " + format("%.2f", s.ratio_ci[1]) + "] | " +
-          format("%.3g", s.p_lr) + " | " + format("%.3g", s.p_paired) + " | " + std::to_string(s.participants) + " |\n";
-  return md;
+          format("%.3f (%.3f)", s.log_ratio, s.log_ratio_se) + " | " + p_text(s.p_threshold) + " | " + p_text(s.p_lr, floor) + " | " +
+          p_text(s.p_paired) + " | " + std::to_string(s.participants) +
+          (s.participants_left_out > 0 ? " (" + std::to_string(s.participants_left_out) + " left out: no threshold in both)" : "") +
+          " |\n";
+  for (const ComparisonSummary& s : rows)
+    for (const std::string& why : s.left_out_why) md += "\n- left out of " + s.a + " vs " + s.b + "'s paired test: " + why;
+  return md + (md.back() == '\n' ? "" : "\n");
 }
 
 json roc_json(const ConditionSummary& c) {
@@ -58,7 +93,7 @@ json condition_json(const ConditionSummary& c) {
   for (const auto& p : c.participants)
     pj.push_back({{"participant", p.id}, {"threshold", number_or_null(p.threshold)},
                   {"threshold_ci", {number_or_null(p.threshold_ci[0]), number_or_null(p.threshold_ci[1])}}, {"n_trials", p.n_trials},
-                  {"note", p.note}});
+                  {"note", p.note}, {"flags", p.flags}});
   return {{"id", c.id},
           {"error", c.error},
           {"direction", c.direction},
@@ -82,12 +117,14 @@ json condition_json(const ConditionSummary& c) {
           {"false_alarm_rate", number_or_null(c.false_alarm_rate)},
           {"paper", c.has_paper ? json(c.paper) : json(nullptr)},
           {"planted", c.has_planted ? json(c.planted) : json(nullptr)},
+          {"zero", c.zero},
           {"sensitivity_line", {{"intercept", c.line_intercept}, {"slope", c.line_slope}}},
           {"composite", c.composite ? json{{"horizontal", c.composite->horizontal}, {"vertical", c.composite->vertical},
                                            {"eq8", c.composite->eq8}}
                                     : json(nullptr)},
           {"per_participant", pj},
           {"roc", roc_json(c)},
+          {"flags", c.flags},
           {"notes", c.notes}};
 }
 
@@ -219,6 +256,9 @@ std::string left_out_section(const std::vector<LeftOut>& left_out) {
 std::string notes_section(const std::vector<ConditionSummary>& rows) {
   std::string md;
   for (const ConditionSummary& c : rows) {
+    for (const std::string& n : c.flags) md += "- **flagged** " + c.id + ", " + n + "\n";
+    for (const auto& p : c.participants)
+      for (const std::string& n : p.flags) md += "- **flagged** " + c.id + ", " + p.id + ": " + n + "\n";
     for (const std::string& n : c.notes) md += "- " + c.id + ": " + n + "\n";
     for (const auto& p : c.participants)
       if (!p.note.empty()) md += "- " + c.id + ", " + p.id + ": " + p.note + "\n";
@@ -235,7 +275,8 @@ json report_json(const Report& report, const ReportFacts& facts, const StudyConf
     left.push_back({{"session", l.session}, {"problem", l.problem}, {"records_used", l.used}, {"left_out", l.dropped}});
   return {{"study", config.name},
           {"task", core::task_name(config.task)},
-          {"target_dprime", facts.target_dprime},
+          {facts.target.probability ? "target_probability" : "target_dprime", facts.target.value},
+          {"target_reason", facts.target.why},
           {"participants", facts.participants.size()},
           {"sessions", facts.sessions},
           {"conditions", conditions},
@@ -247,11 +288,12 @@ json report_json(const Report& report, const ReportFacts& facts, const StudyConf
 std::string report_markdown(const Report& report, const ReportFacts& facts, const StudyConfig& config) {
   const std::vector<ConditionSummary>& rows = report.conditions;
   std::ostringstream md;
-  md << "# " << config.name << ": thresholds at d' = " << facts.target_dprime << "\n\n";
+  md << "# " << config.name << ": thresholds at " << target_text(facts.target.probability, facts.target.value) << "\n\n";
   md << facts.participants.size() << " participants, " << facts.sessions << " sessions, task "
-     << (config.task == core::Task::YesNo ? "yes/no" : "2AFC") << ".\n\n";
+     << (config.task == core::Task::YesNo ? "yes/no" : "2AFC") << ". Thresholds are read at " << target_text(facts.target.probability, facts.target.value)
+     << ": " << facts.target.why << ".\n\n";
   md << thresholds_table(rows) << recovery_table(rows) << sensitivity_table(rows, config) << false_alarm_table(rows)
-     << composite_table(rows) << participants_table(rows, facts.participants) << roc_table(rows) << comparisons_table(report.comparisons)
+     << composite_table(rows) << participants_table(rows, facts.participants) << roc_table(rows) << comparisons_table(report.comparisons, facts.monte_carlo_samples)
      << (facts.plots.comparisons ? "\n![comparisons](comparisons.png)\n" : "") << sessions_table(report.sessions)
      << left_out_section(report.left_out) << notes_section(rows);
   md << "\n## Plots\n\n";

@@ -142,8 +142,12 @@ void add_report_command(CLI::App& app) {
   auto a = std::make_shared<Args>();
   cmd->add_option("DIR", a->dir, "Folder of session logs (simulate's or run's --out)")->required();
   cmd->add_option("--out", a->out, "Report folder")->required()->check(non_empty());
-  cmd->add_option("--target-dprime", a->options.target_dprime, "Threshold at this d' (default: the study config's [analysis] target_dprime, 0.25 unless set)")
-      ->check(CLI::Range(0.01, 5.0));
+  auto* dprime = cmd->add_option("--target-dprime", a->options.target_dprime,
+                                 "Thresholds at this d' (default: the study config's target; without one, where its design converges)")
+                     ->check(CLI::Range(0.01, 5.0));
+  cmd->add_option("--target-probability", a->options.target_probability, "2AFC: thresholds at this probability of a correct answer")
+      ->check(CLI::Range(0.5, 1.0).description("in (0.5, 1)"))
+      ->excludes(dprime);
   cmd->add_option("--bootstrap", a->options.bootstrap, "Bootstrap samples")->capture_default_str()->check(CLI::Range(20, 100000));
   cmd->add_flag("--force", a->options.force, "Use the records that verify of a damaged session (the report lists what it left out)");
   cmd->add_flag("--include-incomplete", a->options.include_incomplete, "Use running (crashed) and aborted sessions too");
@@ -164,8 +168,15 @@ void add_report_command(CLI::App& app) {
                   c.unit.c_str(), c.threshold_ci[0], c.threshold_ci[1], model.c_str(), c.n_trials, paper);
     }
     for (const ComparisonSummary& s : report.comparisons)
-      std::printf("%s vs %s: threshold ratio %.2f [%.2f, %.2f], p (LR) = %.3g, p (paired, %d participants) = %.3g\n", s.a.c_str(),
-                  s.b.c_str(), s.ratio, s.ratio_ci[0], s.ratio_ci[1], s.p_lr, s.participants, s.p_paired);
+      std::printf("%s vs %s: threshold ratio %.2f [%.2f, %.2f], p (thresholds) = %.3g, p (functions) = %.3g, p (paired, %d participants) = %.3g\n",
+                  s.a.c_str(), s.b.c_str(), s.ratio, s.ratio_ci[0], s.ratio_ci[1], s.p_threshold, s.p_lr, s.participants, s.p_paired);
+    for (const auto& c : rows) {
+      for (const std::string& flag : c.flags) std::printf("flagged: %s, %s\n", c.id.c_str(), flag.c_str());
+      for (const auto& p : c.participants)
+        for (const std::string& flag : p.flags) std::printf("flagged: %s, %s: %s\n", c.id.c_str(), p.id.c_str(), flag.c_str());
+    }
+    for (const ComparisonSummary& s : report.comparisons)
+      for (const std::string& why : s.left_out_why) std::printf("left out of %s vs %s's paired test: %s\n", s.a.c_str(), s.b.c_str(), why.c_str());
     std::printf("\n%-12s %-12s %-9s %7s %9s %5s %5s %12s %8s\n", "participant", "session", "state", "trials", "put back", "late", "fast",
                 "anticipated", "reshown");
     for (const SessionSummary& s : report.sessions)

@@ -121,11 +121,12 @@ template <Named E>
 std::string csv_value(E e) { return name_of(e); }
 std::string csv_value(bool b) { return b ? "1" : "0"; }
 std::string csv_value(int i) { return std::to_string(i); }
+// The shortest text that reads back as the same double (0.35, not 0.34999999999999998).
 std::string csv_value(double d) {
-  std::ostringstream out;
-  out.precision(17);
-  out << d;
-  return out.str();
+  if (!std::isfinite(d)) return std::isnan(d) ? "nan" : d > 0 ? "inf" : "-inf";
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, d);
+  return std::string(buf, r.ptr);
 }
 // Key presses as KEY@TIME;KEY@TIME (time in s).
 std::string csv_value(const std::vector<KeyEvent>& keys) {

@@ -68,11 +68,24 @@ struct Fit {
   analysis::Data data;
   analysis::FitOptions options;
   std::optional<analysis::BootstrapResult> bootstrap;
+  analysis::BootstrapOptions bootstrap_options;  // as the bootstrap ran
 
+  static analysis::Target target(std::optional<double> p, std::optional<double> dprime, const char* who) {
+    if (p && dprime) throw std::invalid_argument(std::string(who) + ": give p or dprime, not both");
+    return p ? analysis::Target::probability(*p) : analysis::Target::dprime(dprime.value_or(core::kPaperTargetDprime));
+  }
   double threshold(std::optional<double> p, std::optional<double> dprime) const {
-    if (p && dprime) throw std::invalid_argument("threshold: give p or dprime, not both");
-    if (p) return analysis::threshold(result, analysis::Target::probability(*p));
-    return analysis::threshold(result, analysis::Target::dprime(dprime.value_or(core::kPaperTargetDprime)));
+    return analysis::threshold(result, target(p, dprime, "threshold"));
+  }
+  // The bootstrap's interval at the asked target (neither: the fit's own): the same samples
+  // (same seed) refitted and read there.
+  py::object threshold_ci(std::optional<double> p, std::optional<double> dprime) const {
+    if (!bootstrap) return py::none();
+    if (!p && !dprime) return py::make_tuple(bootstrap->threshold_ci[0], bootstrap->threshold_ci[1]);
+    analysis::BootstrapOptions b = bootstrap_options;
+    b.target = target(p, dprime, "threshold_ci");
+    const analysis::BootstrapResult r = analysis::bootstrap(data, options, result, b);
+    return py::make_tuple(r.threshold_ci[0], r.threshold_ci[1]);
   }
 };
 
@@ -87,9 +100,9 @@ Fit fit(const std::vector<double>& levels, const std::vector<double>& k, const s
     analysis::BootstrapOptions b;
     b.samples = bootstrap;
     b.seed = seed;
-    if (p && dprime) throw std::invalid_argument("fit: give p or dprime, not both");
-    b.target = p ? analysis::Target::probability(*p) : analysis::Target::dprime(dprime.value_or(core::kPaperTargetDprime));
+    b.target = Fit::target(p, dprime, "fit");
     f.bootstrap = analysis::bootstrap(f.data, f.options, f.result, b);
+    f.bootstrap_options = b;
   }
   return f;
 }
@@ -249,13 +262,9 @@ void bind_fits(py::module_& m) {
       .def_property_readonly("converged", [](const Fit& f) { return f.result.converged; })
       .def("threshold", &Fit::threshold, py::arg("p") = py::none(), py::arg("dprime") = py::none(),
            "The level where P(positive) = p, or where d' = dprime (default: the paper's 0.25).")
-      .def_property_readonly(
-          "threshold_ci",
-          [](const Fit& f) -> py::object {
-            if (!f.bootstrap) return py::none();
-            return py::make_tuple(f.bootstrap->threshold_ci[0], f.bootstrap->threshold_ci[1]);
-          },
-          "The bootstrap's 95 % interval of the threshold (None without a bootstrap).");
+      .def("threshold_ci", &Fit::threshold_ci, py::arg("p") = py::none(), py::arg("dprime") = py::none(),
+           "The bootstrap's 95 % interval of the threshold at probability p or d' = dprime, as threshold() reads it\n"
+           "(neither: at fit()'s own target); None without a bootstrap.");
 
   static const std::string fit_doc = "Fits a psychometric function to k positive responses of n at each level.\n"
                                      "task: '2afc' or 'yesno'; family: " + core::family_names() + "; bootstrap: parametric\n"

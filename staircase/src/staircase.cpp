@@ -146,7 +146,10 @@ void Staircase::update(bool positive) {
     initial_phase_ = false;
   }
   last_direction_ = direction;
-  double next = from_internal(to_internal(level_) + direction * step_size(direction));
+  // On the grid the steps make: the internal value rounded to 1e-12, so that a level reached by
+  // different paths is one number (0.5 - 0.1 - 0.05 is 0.35, not 0.35000000000000003).
+  const double internal = std::round((to_internal(level_) + direction * step_size(direction)) * 1e12) / 1e12;
+  double next = from_internal(internal);
   level_ = std::clamp(next, config_.min_level, config_.max_level);
 }
 
@@ -206,7 +209,8 @@ double Staircase::target_probability() const {
 Staircase Staircase::replay(StaircaseConfig config, const std::vector<Trial>& history) {
   Staircase s(std::move(config));
   for (std::size_t i = 0; i < history.size(); ++i) {
-    if (history[i].level != s.level())
+    // Logs written before levels were put on the grid differ from it in the last digits.
+    if (std::abs(history[i].level - s.level()) > 1e-9 * std::max(1.0, std::abs(s.level())))
       throw std::invalid_argument("replay: trial " + std::to_string(i) + " was at level " + std::to_string(history[i].level) +
                                   ", the staircase would present " + std::to_string(s.level()));
     s.update(history[i].positive);

@@ -9,6 +9,7 @@
 
 #include "ballistic/analysis/fit.h"
 #include "ballistic/analysis/group.h"
+#include "ballistic/analysis/summaries.h"
 #include "ballistic/core/normal.h"
 #include "ballistic/core/random.h"
 #include "support.h"
@@ -144,4 +145,76 @@ TEST(Group, RefusesWhatItCannotFit) {
   weibull.family = Family::Weibull;
   EXPECT_THROW(fit_group(people, weibull), std::invalid_argument);  // d' would depend on each guess rate
   EXPECT_THROW(group_threshold(people, yes_no_line(), {Family::SignalDetectionLinear}, Target::probability(0.5)), std::invalid_argument);
+}
+
+// The ratio's jackknife, against its closed form: pseudo-values of log(b/a) without each unit.
+TEST(GroupRatio, JackknifeIntervalIsTheClosedFormAndHoldsTheRatio) {
+  const std::vector<double> a_without = {1.0, 1.1, 0.9, 1.05}, b_without = {1.5, 1.6, 1.45, 1.5};
+  const ThresholdRatio r = jackknife_ratio(1.0, 1.5, a_without, b_without);
+  std::vector<double> logs;
+  double mean = 0;
+  for (std::size_t i = 0; i < 4; ++i) mean += (logs.emplace_back(std::log(b_without[i] / a_without[i]))) / 4;
+  double ss = 0;
+  for (double v : logs) ss += (v - mean) * (v - mean);
+  const double se = std::sqrt(ss * 3 / 4);
+  EXPECT_DOUBLE_EQ(r.ratio, 1.5);
+  EXPECT_NEAR(r.log_se, se, 1e-12);
+  const double t = 3.182446305284263;  // t(0.975, 3)
+  EXPECT_NEAR(r.ci[0], 1.5 * std::exp(-t * se), 1e-9);
+  EXPECT_NEAR(r.ci[1], 1.5 * std::exp(t * se), 1e-9);
+  EXPECT_TRUE(std::isnan(jackknife_ratio(1.0, 1.5, {1.0, 1.0}, {1.5, 1.5}).log_se));  // too few
+  EXPECT_TRUE(std::isnan(jackknife_ratio(-1.0, 1.5, a_without, b_without).ratio));
+}
+
+// The test of equal thresholds: on groups whose thresholds are equal (different slopes) its p
+// is about uniform, so p < 0.05 in about 5 % of 200 pairs of groups (binomial 99 % upper
+// bound: 19); with the second group's thresholds 1.5 times the first's it finds them in most.
+TEST(GroupRatio, EqualThresholdTestHoldsItsLevelAndFindsADifference) {
+  BALLISTIC_HEAVY_TEST();
+  std::mt19937_64 rng(17);
+  const auto group = [&](double slope, double scale) {
+    std::vector<Data> people;
+    for (int i = 0; i < 6; ++i) {
+      const double c = 0.5 + 0.2 * normal_quantile(std::clamp(uniform_unit(rng), 1e-9, 1 - 1e-9));
+      const Person who{0.0, slope / scale, c};
+      people.push_back(trials(who, 0.25 * scale / slope + 0.3 * scale, 120, 50, rng));
+    }
+    return people;
+  };
+  const Target target = Target::dprime(1.0);
+  const auto p_of = [&](const std::vector<Data>& a, const std::vector<Data>& b) {
+    const GroupThreshold ga = group_threshold(a, yes_no_line(), {Family::SignalDetectionLinear}, target);
+    const GroupThreshold gb = group_threshold(b, yes_no_line(), {Family::SignalDetectionLinear}, target);
+    const EqualThresholdTest t = equal_threshold_test(a, ga, b, gb, yes_no_line(), target);
+    EXPECT_TRUE(t.ok) << t.message;
+    if (t.ok) EXPECT_GE(t.common, std::min(ga.threshold, gb.threshold) * 0.9);
+    return t.p;
+  };
+  int false_alarms = 0, found = 0;
+  for (int i = 0; i < 200; ++i) false_alarms += p_of(group(2.5, 1.0), group(2.5, 1.0)) < 0.05;
+  for (int i = 0; i < 40; ++i) found += p_of(group(2.5, 1.0), group(2.5, 1.5)) < 0.05;
+  EXPECT_LE(false_alarms, 19);
+  EXPECT_GE(found, 30);
+}
+
+// Flags: a NaN is "no estimate" alone; an estimate outside its interval, a slope at its bound
+// and a threshold outside the levels tested are each said.
+TEST(GroupRatio, EstimateFlagsSayWhatIsWrong) {
+  EXPECT_EQ(estimate_flags(NAN, {0.1, 0.2}, true), std::vector<std::string>{"no estimate"});
+  EXPECT_TRUE(estimate_flags(0.15, {0.1, 0.2}, false, {0.05, 0.9}).empty());
+  EXPECT_EQ(estimate_flags(0.042, {0.189, 0.794}, false), std::vector<std::string>{"outside its interval"});
+  EXPECT_EQ(estimate_flags(0.3, {NAN, NAN}, true), std::vector<std::string>{"slope at its bound"});
+  EXPECT_EQ(estimate_flags(1.2, {1.0, 1.4}, false, {0.1, 0.9}), std::vector<std::string>{"outside the levels tested (0.1-0.9)"});
+}
+
+// A fit to responses that are all right at every level has nothing to set its slope: it lies
+// at its bound, and one to data that rise gradually does not.
+TEST(GroupRatio, SlopeAtBoundIsFound) {
+  FitOptions o;
+  o.task = Task::TwoInterval;
+  o.family = Family::Weibull;
+  const Data steep = Data::grouped({0.1, 0.2, 0.3, 0.4}, {10, 20, 20, 20}, {20, 20, 20, 20});
+  EXPECT_TRUE(slope_at_bound(steep, o, fit(steep, o)));
+  const Data gradual = Data::grouped({0.1, 0.2, 0.3, 0.4, 0.5}, {11, 13, 15, 17, 19}, {20, 20, 20, 20, 20});
+  EXPECT_FALSE(slope_at_bound(gradual, o, fit(gradual, o)));
 }

@@ -177,8 +177,9 @@ TEST(Study, SimulatedStudy1RecoversThePlantedThresholds) {
   EXPECT_NE(md.find("mean ± s.e. (n)"), std::string::npos);
   EXPECT_NE(md.find("Against the planted thresholds"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "report" / "fits.png"));
-  // Every participant's staircases as small multiples: a 170 px row per session, a 300 px column
-  // per staircase (the PNG's IHDR holds width and height, big-endian, at bytes 16 and 20).
+  // Every participant's staircases as small multiples: a 170 px row per session below a 28 px
+  // strip for the legend (one row of entries), a 300 px column per staircase (the PNG's IHDR
+  // holds width and height, big-endian, at bytes 16 and 20).
   const std::string png = read_file(dir / "report" / "staircases.png");
   ASSERT_GT(png.size(), 24u);
   const auto be32 = [&](std::size_t at) {
@@ -186,7 +187,7 @@ TEST(Study, SimulatedStudy1RecoversThePlantedThresholds) {
            (static_cast<unsigned char>(png[at + 2]) << 8) | static_cast<unsigned char>(png[at + 3]);
   };
   EXPECT_EQ(be32(16), 4u * 300u);
-  EXPECT_EQ(be32(20), 12u * 170u);
+  EXPECT_EQ(be32(20), 28u + 12u * 170u);
   EXPECT_TRUE(fs::exists(dir / "report" / "trials.csv"));
 }
 

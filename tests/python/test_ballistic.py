@@ -115,8 +115,16 @@ def test_fit_equals_the_programs_fit(tmp_path):
     for mine, theirs in ((f.alpha, cli["alpha"]), (f.beta, cli["beta"]), (f.lambda_, cli["lambda"]),
                          (f.gamma, cli["gamma"]), (f.deviance, cli["deviance"]), (f.threshold(p=0.75), cli["threshold"])):
         assert mine == pytest.approx(theirs, rel=1e-9, abs=1e-12)
-    assert f.threshold_ci == pytest.approx(tuple(cli["threshold_ci"]), rel=1e-9)
-    assert ballistic.fit(levels, k, n).threshold_ci is None
+    assert f.threshold_ci() == pytest.approx(tuple(cli["threshold_ci"]), rel=1e-9)
+    assert f.threshold_ci(p=0.75) == pytest.approx(tuple(cli["threshold_ci"]), rel=1e-9)
+    # At another target, the interval is the one the CLI gives there, not the fit's own.
+    at_90 = json.loads(subprocess.run([os.environ["BALLISTIC_EXE"], "fit", str(data), "--task", "2afc", "--family", "cumnorm",
+                                       "--target", "0.9", "--bootstrap", "200", "--seed", "3", "--json"],
+                                      check=True, capture_output=True, text=True).stdout)
+    assert f.threshold(p=0.9) == pytest.approx(at_90["threshold"], rel=1e-9)
+    assert f.threshold_ci(p=0.9) == pytest.approx(tuple(at_90["threshold_ci"]), rel=1e-9)
+    assert f.threshold_ci(p=0.9)[0] > f.threshold_ci()[0]  # a higher target lies at higher levels
+    assert ballistic.fit(levels, k, n).threshold_ci() is None
     with pytest.raises(ValueError, match="row 2"):
         ballistic.fit([0.1, 0.2], [3, 40], [30, 30])
 

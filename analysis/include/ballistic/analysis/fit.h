@@ -61,6 +61,10 @@ struct FitResult {
 // solver does not converge. Never returns NaN parameters.
 FitResult fit(const Data& data, const FitOptions& options = {});
 
+// Whether a fit's slope (beta) lies at an edge of the range fits search (within 1e-3 of it in the
+// fit's coordinates): the data did not pin it down, and the threshold may be an artefact.
+bool slope_at_bound(const Data& data, const FitOptions& options, const FitResult& r);
+
 struct Target;
 // The converged fit of highest likelihood among `families` (each fitted with `options`
 // otherwise; the result's family says which). Every family here has the same free parameters

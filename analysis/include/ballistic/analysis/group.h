@@ -45,6 +45,7 @@ struct GroupThreshold {
   // participants or when a leave-one-out fit fails.
   double se = NAN;
   std::array<double, 2> ci{NAN, NAN};
+  std::vector<double> leave_one_out;  // the n thresholds without participant i, in input order (empty when se is NaN)
   // The standard error the design promised: the delta method on the expected (Fisher)
   // information of the trials as placed, at the fitted parameters, were the model true (NaN
   // when that information is singular).
@@ -57,5 +58,32 @@ struct GroupThreshold {
 // fit_group).
 GroupThreshold group_threshold(const std::vector<Data>& participants, FitOptions options, const std::vector<core::Family>& families,
                                const Target& target);
+
+// The ratio b / a of two group thresholds (magnitudes) with its jackknife interval over
+// participants: `a_without[i]` and `b_without[i]` are the thresholds without participant i (a
+// participant in one condition only has the other's full estimate there). The interval is
+// exp(log ratio +- t(0.975, n - 1) se), so it holds the ratio; NaN when anything is missing.
+struct ThresholdRatio {
+  double ratio = NAN;
+  double log_ratio = NAN, log_se = NAN;  // natural log
+  std::array<double, 2> ci{NAN, NAN};
+  int participants = 0;
+};
+ThresholdRatio jackknife_ratio(double a, double b, const std::vector<double>& a_without, const std::vector<double>& b_without);
+
+// The likelihood-ratio test that two conditions' group thresholds at `target` are equal, with
+// each condition's slope, lapse rate and (yes/no) participants' criteria free, each in the
+// family its group fit chose: twice the log-likelihood of the two fits over that of the best
+// pair whose thresholds are one, against chi-squared(1). For families whose level is a scale
+// (sdt, sdt-linear, weibull); ok = false with a message otherwise or when the fit fails.
+struct EqualThresholdTest {
+  bool ok = false;
+  double lr = NAN;      // >= 0
+  double p = NAN;       // chi-squared(1) survival at lr
+  double common = NAN;  // the shared threshold under the null
+  std::string message;
+};
+EqualThresholdTest equal_threshold_test(const std::vector<Data>& a, const GroupThreshold& ga, const std::vector<Data>& b,
+                                        const GroupThreshold& gb, const FitOptions& options, const Target& target);
 
 }  // namespace ballistic::analysis

@@ -87,6 +87,12 @@ struct RocBand {
 // none with fewer.
 std::vector<RocBand> rating_roc_bands(std::vector<RatedTrial> tests, const RatingData& noise);
 
+// What makes a threshold estimate untrustworthy, in words for a report's flags: "no estimate"
+// (NaN), "outside its interval", "slope at its bound", "outside the levels tested (LO-HI)". Each
+// argument that does not apply may be NaN (an interval, the tested range) or false.
+std::vector<std::string> estimate_flags(double threshold, std::array<double, 2> ci, bool slope_at_bound,
+                                        std::array<double, 2> tested = {NAN, NAN});
+
 // Two conditions' thresholds compared, b over a (as magnitudes).
 struct ThresholdComparison {
   double ratio = NAN;

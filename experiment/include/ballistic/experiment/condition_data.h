@@ -23,4 +23,9 @@ bool is_noise_for(const logging::TrialRecord& r, const Condition& k);
 // and, in yes/no, its noise trials at level 0 (empty data when there are none).
 analysis::Data fit_data(const TrialRefs& trials, const Condition& k, core::Task task);
 
+// The study's threshold target as the fits take it.
+inline analysis::Target analysis_target(const ThresholdTarget& t) {
+  return t.probability ? analysis::Target::probability(t.value) : analysis::Target::dprime(t.value);
+}
+
 }  // namespace ballistic::experiment

@@ -55,6 +55,19 @@ struct SimulatedObserver {
 // stderr when it cannot present the content rate, Refuse stops there, Off skips the check.
 enum class TimingPolicy { Warn, Refuse, Off };
 
+// Where a study's thresholds are read: a probability of a correct answer (2AFC; lapses
+// included), or a sensitivity d' (lapses left out; yes/no's is free of each participant's
+// criterion). Unless the config sets one, the design implies it: in 2AFC the probability its
+// staircases converge on (1-up-3-down with equal steps: 0.794) or QUEST+'s target, 0.75 with
+// fixed levels only; in yes/no the paper's d' = 0.25.
+struct ThresholdTarget {
+  bool probability = false;  // false: `value` is a d'
+  double value = core::kPaperTargetDprime;
+  std::string why;           // for the report: "the 1-up-3-down staircases' convergence point", say
+  // The d' of the target in `task` (2AFC: sqrt 2 Phi^-1(p)); a yes/no probability has none (NaN).
+  double dprime(core::Task task) const;
+};
+
 struct Condition {
   std::string id;
   stimulus::ErrorVariety variety = stimulus::ErrorVariety::Horizontal;
@@ -91,6 +104,9 @@ struct Condition {
   stimulus::ErrorSpec error_at(double level) const;
   // The level in Table 2's terms: signed m/s, or the effective constant in m/s^2.
   double signed_value(double level) const;
+  // Its inverse, keeping the sign: a value on the other side of no error (an interval's end,
+  // say) gives a negative level.
+  double level_of(double signed_value) const { return (signed_value - this->signed_value(0.0)) * sign; }
   const char* unit() const { return stimulus::traits(variety).unit.data(); }  // the table's literal, NUL-terminated
   // The paper's Table 1 condition it matches, or none (composite errors).
   std::optional<core::PaperCondition> paper_condition() const;
@@ -155,8 +171,10 @@ struct StudyConfig {
   double criterion_spread = 0.0;   // ... each participant's drawn around it with this standard deviation
   double sphere_threshold_scale = 1.0;  // the paper observer's thresholds in sphere conditions, times the human's
   double metric_noise = 0.3;       // metric observer's internal noise
-  // analysis
-  double target_dprime = core::kPaperTargetDprime;
+  // analysis: [analysis] target_probability (2AFC only) or target_dprime, at most one set;
+  // `target` is where every threshold is read, as load_config resolves it (ThresholdTarget).
+  std::optional<double> target_probability, target_dprime;
+  ThresholdTarget target;
   int running_fit_bootstrap = 200;
   // check-design: what each condition's group threshold must achieve over simulated studies, in
   // Table 2's units (m/s, m/s^2); an unset one is not checked.

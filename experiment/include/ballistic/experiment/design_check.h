@@ -34,9 +34,22 @@ struct ConditionCheck {
   std::vector<std::string> failures;  // "bias 0.031 exceeds max_bias 0.02", ...
 };
 
+// One comparison of the report (ComparisonSummary) over every study.
+struct ComparisonCheck {
+  std::string a, b;
+  bool has_truth = false;   // both conditions plant a threshold
+  double truth = NAN;       // the planted ratio b / a (magnitudes)
+  double mean_ratio = NAN;  // over the studies that gave one
+  double power = NAN;       // share of the studies with p (thresholds) < 0.05
+  double ratio_coverage = NAN;  // share whose 95 % ratio interval holds the planted ratio
+  int tested = 0;           // studies that gave a ratio
+};
+
 struct DesignCheck {
   int studies = 0, participants = 0;
+  bool tolerances_set = false;  // the config has a [check] tolerance: without one, nothing can fail
   std::vector<ConditionCheck> conditions;
+  std::vector<ComparisonCheck> comparisons;
   bool ok() const;  // no failures
 };
 

@@ -20,8 +20,9 @@
 namespace ballistic::experiment {
 
 struct ReportOptions {
-  // The d' of every threshold; none (the default): the study config's [analysis] target_dprime.
-  std::optional<double> target_dprime;
+  // Where every threshold is read, a d' or (2AFC) a probability of a correct answer, at most one
+  // set; neither (the default): the study config's target (StudyConfig::target).
+  std::optional<double> target_dprime, target_probability;
   int bootstrap = 500;
   std::uint64_t seed = 1;
   int threads = 2;  // of the bootstrap
@@ -72,6 +73,9 @@ struct ConditionSummary {
     std::array<double, 2> threshold_ci{NAN, NAN};
     int n_trials = 0;
     std::string note;  // why the threshold or its interval is missing, or the fit did not converge
+    // What makes the estimate untrustworthy (analysis::estimate_flags); a flagged participant is
+    // left out of the group mean and the paired test.
+    std::vector<std::string> flags;
   };
   std::vector<Participant> participants;
   double group_mean = NAN, group_sem = NAN;
@@ -93,6 +97,8 @@ struct ConditionSummary {
   // With ratings: the binormal rating ROC (analysis::rating_roc_bands) of each third of the test
   // trials by level against the mode's catch trials, beside the band's yes/no d'.
   std::vector<analysis::RocBand> roc;
+  // The pooled and group thresholds' flags (analysis::estimate_flags), as "pooled: ..." and "group: ...".
+  std::vector<std::string> flags;
   // Why an estimate above is missing or incomplete ("pooled fit: ...", "group fit: ..."), in the
   // words of the analysis that gave no answer.
   std::vector<std::string> notes;
@@ -103,15 +109,22 @@ struct ConditionSummary {
 struct ComparisonSummary {
   std::string a, b;                          // condition ids
   double threshold_a = NAN, threshold_b = NAN;  // Table 2's terms, as their ConditionSummary
-  double ratio = NAN;                        // b's threshold over a's, as magnitudes (levels)
-  std::array<double, 2> ratio_ci{NAN, NAN};  // 95 %, from the two bootstraps sample by sample
-  // Likelihood-ratio test of one psychometric function (SDT line) for both against one each, on
-  // every trial: Monte Carlo p (ReportOptions::bootstrap samples under the shared fit) and the
-  // chi-squared approximation.
+  // The primary answer: b's group threshold over a's (as magnitudes, levels) with its 95 %
+  // jackknife interval over participants, which holds it, and its natural log with that s.e.
+  double ratio = NAN;
+  std::array<double, 2> ratio_ci{NAN, NAN};
+  double log_ratio = NAN, log_ratio_se = NAN;
+  // ... and its test: the likelihood-ratio test of equal group thresholds, each condition's
+  // slope, lapse and criteria free (analysis::equal_threshold_test, chi-squared(1)).
+  double p_threshold = NAN;
+  // Likelihood-ratio test of one whole psychometric function for both against one each, on
+  // every trial pooled: Monte Carlo p (ReportOptions::bootstrap samples under the shared fit)
+  // and the chi-squared approximation. It can find functions different whose thresholds are not.
   double p_lr = NAN, p_lr_asymptotic = NAN;
   double p_paired = NAN;                     // sign-flip test of the participants' log threshold ratios
   int participants = 0;                      // ... those with both thresholds
   int participants_left_out = 0;             // ... and those without (b's participants lacking either)
+  std::vector<std::string> left_out_why;     // "ID: why", for each participant left out of the paired test
   std::string note;                          // why there is no likelihood-ratio test, when there is none
 };
 
