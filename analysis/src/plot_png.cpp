@@ -75,8 +75,9 @@ class Canvas {
     OIIO::ImageBufAlgo::render_text(buf_, int(x), int(y), s, size, kFont, col, ax, ay);  // no font: no text
   }
   void vertical_text(double x, double y, const std::string& s, int size, Colour c) {
+    if (s.empty()) return;  // (an empty text's box is inverted: its width overflows)
     const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(s, size, kFont);
-    if (!box.defined()) return;
+    if (!box.defined() || box.xend <= box.xbegin || box.yend <= box.ybegin) return;
     OIIO::ImageBuf label(OIIO::ImageSpec(box.width() + 4, box.height() + 4, 3, OIIO::TypeDesc::FLOAT));
     const float white[3] = {1, 1, 1};
     OIIO::ImageBufAlgo::fill(label, white);
@@ -123,6 +124,7 @@ std::vector<LegendEntry> legend_entries(const Panel& p) {
 }
 
 double text_width(const std::string& s, int size) {
+  if (s.empty()) return 0;
   const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(s, size, kFont);
   return box.defined() ? box.width() : 0.6 * size * static_cast<double>(s.size());
 }

@@ -287,6 +287,7 @@ ConditionSummary summarise(const StudyTrials& trials, const analysis::Data& pool
   if (config.rating() && f.yes_no) add_roc(trials.all, k, c);
   if (panel) {
     add_group_marker(*panel, k, c);
+    in_table_terms(k, *panel);
     panels.push_back(std::move(*panel));
   }
   return c;

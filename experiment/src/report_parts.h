@@ -49,6 +49,9 @@ analysis::Colour condition_colour(std::size_t i);
 // The axis label of condition k's levels: "|error| (m/s)", or for gravity the distance of the
 // constant from -9.8 (the tables give the constant itself).
 std::string level_axis_label(const Condition& k);
+// A panel drawn over condition k's levels put in Table 2's terms where they differ (gravity:
+// the constant G', as the tables give it), so that a plot and a table show one number.
+void in_table_terms(const Condition& k, analysis::Panel& p);
 
 // Plots.
 analysis::Panel roc_panel(const ConditionSummary& c);  // the condition's rating ROCs: each band's points and binormal curve

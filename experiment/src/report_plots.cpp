@@ -15,8 +15,25 @@ analysis::Colour condition_colour(std::size_t i) {
 }
 
 std::string level_axis_label(const Condition& k) {
-  if (k.variety == stimulus::ErrorVariety::Gravity) return "|G' - (-9.8)| (m/s^2; the tables give G')";
+  if (k.variety == stimulus::ErrorVariety::Gravity) return "|G' - (-9.8)| (m/s^2)";
   return "|error| (" + std::string(k.unit()) + ")";
+}
+
+void in_table_terms(const Condition& k, analysis::Panel& p) {
+  if (k.variety != stimulus::ErrorVariety::Gravity) return;
+  p.x_label = "G', the flight's gravitational constant (m/s^2)";
+  for (analysis::Series& s : p.series)
+    for (double& x : s.x) x = k.signed_value(x);
+  for (analysis::Marker& m : p.markers) {
+    if (m.kind == analysis::Marker::Kind::Horizontal) continue;
+    m.value = k.signed_value(m.value);
+    const double lo = k.signed_value(m.low), hi = k.signed_value(m.high);
+    m.low = std::min(lo, hi);
+    m.high = std::max(lo, hi);
+    const std::size_t at = m.label.find("threshold ");  // "[pooled |group ]threshold V [L, H]": the numbers again, as G'
+    if (m.kind == analysis::Marker::Kind::Interval && at != std::string::npos)
+      m.label = m.label.substr(0, at) + format("threshold %.3g [%.3g, %.3g]", m.value, m.low, m.high);
+  }
 }
 
 // The condition's rating ROCs in one panel: each band's points and its fitted binormal curve.
@@ -80,10 +97,13 @@ analysis::Panel comparison_panel(const analysis::Data& da, const analysis::Data&
     const double lo = k.level_of(c.threshold_ci[0]), hi = k.level_of(c.threshold_ci[1]);
     return analysis::psychometric_panel(d, fit, magnitude(k, c.threshold), {std::min(lo, hi), std::max(lo, hi)}, level_axis_label(k));
   };
+  const bool gravity = ka.variety == stimulus::ErrorVariety::Gravity && kb.variety == stimulus::ErrorVariety::Gravity;
   analysis::Panel p = panel(da, r.a, ca, ka);
+  if (gravity) in_table_terms(ka, p);
   for (auto& series : p.series) { series.label = ka.id + " " + series.label; series.colour = colour_a; }
   for (auto& m : p.markers) { m.label = ka.id + " " + m.label; m.colour = colour_a; }
   analysis::Panel q = panel(db, r.b, cb, kb);
+  if (gravity) in_table_terms(kb, q);
   for (auto& series : q.series) { series.label = kb.id + " " + series.label; series.colour = colour_b; }
   for (auto& m : q.markers) { m.label = kb.id + " " + m.label; m.colour = colour_b; }
   p.series.insert(p.series.end(), q.series.begin(), q.series.end());
