@@ -18,6 +18,7 @@ ballistic_add_module(experiment
     src/study_commands.cpp
     src/design_commands.cpp
     src/design_check.cpp
+    src/design_shards.cpp
     src/condition_data.cpp
     src/config.cpp
     src/engine.cpp

@@ -53,7 +53,7 @@ ballistic_test_suite(display_tests LIBS ballistic::display PkgConfig::EPOXY SOUR
 target_include_directories(display_tests PRIVATE ${PROJECT_SOURCE_DIR}/display/src)
 ballistic_test_suite(cli_tests LIBS nlohmann_json::nlohmann_json SOURCES cli/cli_test.cpp PROGRAM GL)
 ballistic_test_suite(session_tests LIBS ballistic::experiment SOURCES experiment/session_test.cpp)
-ballistic_test_suite(study_tests LIBS nlohmann_json::nlohmann_json SOURCES experiment/study_test.cpp experiment/nothing_silent_test.cpp experiment/comparison_test.cpp PROGRAM GL SERIAL)
+ballistic_test_suite(study_tests LIBS nlohmann_json::nlohmann_json SOURCES experiment/study_test.cpp experiment/nothing_silent_test.cpp experiment/comparison_test.cpp experiment/design_shards_test.cpp PROGRAM GL SERIAL)
 
 # The module layout of DESIGN.md: who may include whom, umbrella headers, function lengths.
 foreach(check dependencies umbrellas functions)

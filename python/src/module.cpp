@@ -1,6 +1,7 @@
 // The Python module `ballistic`: the library's staircases, QUEST+, simulated observers and
 // fits, for labs that drive experiments from Python. Names and arguments follow the program's;
 // errors raise ValueError or RuntimeError with the library's messages.
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <random>
@@ -17,6 +18,9 @@
 #include "ballistic/analysis/metric.h"
 #include "ballistic/core/atomic_file.h"
 #include "ballistic/core/random.h"
+#include "ballistic/experiment/config.h"
+#include "ballistic/experiment/design_check.h"
+#include "ballistic/experiment/session.h"
 #include "ballistic/staircase/observer.h"
 #include "ballistic/staircase/quest_plus.h"
 #include "ballistic/staircase/staircase.h"
@@ -344,6 +348,42 @@ void bind_motions(py::module_& m) {
 
 }  // namespace
 
+// check-design's work in pieces, for joblib or Dask: one study's result (what a shard writes)
+// and the check's figures from many.
+void bind_design(py::module_& m) {
+  const py::object loads = py::module_::import("json").attr("loads");
+  m.def(
+      "simulate_study",
+      [loads](const std::filesystem::path& config_path, std::optional<std::uint64_t> seed, int participants, int index, int bootstrap) {
+        const experiment::StudyConfig c = experiment::load_config(config_path);
+        experiment::DesignCheckOptions o;
+        o.seed = seed.value_or(c.seed);
+        o.participants = participants;
+        o.bootstrap = bootstrap;
+        std::string line;
+        {
+          py::gil_scoped_release unlocked;
+          line = experiment::study_result_json(experiment::simulate_study(c, experiment::load_sources(c), o, index));
+        }
+        return loads(line);
+      },
+      py::arg("config_path"), py::arg("seed") = py::none(), py::arg("participants") = 12, py::arg("index") = 0, py::arg("bootstrap") = 200,
+      "Study `index` of `ballistic check-design CONFIG --seed SEED` (default: the config's seed), simulated and reported:\n"
+      "a dict of each condition's group threshold and interval and each comparison's ratio and p (a shard's line).");
+  m.def(
+      "summarise_studies",
+      [loads](const std::filesystem::path& config_path, const py::list& studies, int participants) {
+        const experiment::StudyConfig c = experiment::load_config(config_path);
+        const py::object dumps = py::module_::import("json").attr("dumps");
+        std::vector<experiment::StudyResult> results;
+        for (const py::handle& s : studies) results.push_back(experiment::parse_study_result(py::str(dumps(s))));
+        std::sort(results.begin(), results.end(), [](const auto& a, const auto& b) { return a.index < b.index; });
+        return loads(experiment::design_check_json(experiment::summarise_studies(c, results, participants)));
+      },
+      py::arg("config_path"), py::arg("studies"), py::arg("participants") = 12,
+      "check-design's figures (its --json, as a dict) from simulate_study's results, in any order.");
+}
+
 PYBIND11_MODULE(ballistic, m) {
   m.doc() =
       "ballistic: adaptive perception experiments on errors in animated human motion (Reitsma & Pollard 2003).\n\n"
@@ -354,5 +394,6 @@ PYBIND11_MODULE(ballistic, m) {
   bind_fits(m);
   bind_quest(m);
   bind_motions(m);
+  bind_design(m);
   m.attr("__version__") = BALLISTIC_VERSION;
 }

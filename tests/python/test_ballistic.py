@@ -230,3 +230,45 @@ def test_the_examples_run_and_the_csv_analysis_matches_the_report(tmp_path):
         # The report gives Table 2's terms: signed m/s, or the effective constant -9.8 -+ level in m/s^2.
         level = abs(c["threshold"] + 9.8) if c["unit"] == "m/s^2" else abs(c["threshold"])
         assert mine[c["id"]] == pytest.approx(level, abs=6e-4), c["id"]
+
+
+def test_trials_csv_groups_a_staircase_study_into_its_true_levels(tmp_path):
+    """human-vs-sphere.toml's staircases start at 0.5 and step by 0.1, 0.05 and 0.025: every level
+    is a multiple of 0.025, and Python's csv module, grouping by the text, finds one group per level."""
+    import csv
+    import collections
+    config = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "human-vs-sphere.toml")
+    exe = os.environ["BALLISTIC_EXE"]
+    subprocess.run([exe, "simulate", config, "--participants", "2", "--seed", "3", "--out", str(tmp_path / "logs")],
+                   check=True, capture_output=True)
+    subprocess.run([exe, "report", str(tmp_path / "logs"), "--out", str(tmp_path / "report"), "--bootstrap", "20"],
+                   check=True, capture_output=True)
+    with open(tmp_path / "report" / "trials.csv", newline="") as f:
+        tests = [row for row in csv.DictReader(f) if row["kind"] == "test"]
+    assert len(tests) > 100
+    groups = collections.Counter(row["level"] for row in tests)
+    grid = {round(float(text) * 40) for text in groups}
+    assert len(groups) == len(grid)  # one text per true level
+    for text in groups:
+        assert float(text) == round(float(text) * 40) / 40, text
+        assert len(text) <= 5, text  # written as the grid makes it: 0.35, not 0.3499999999999999
+
+
+def test_check_design_on_a_dask_cluster_equals_check_design(tmp_path):
+    """examples/python/check_design_dask.py on a LocalCluster of 2 workers gives check-design's
+    figures for the same 40 studies, number for number."""
+    root = os.path.join(os.path.dirname(__file__), "..", "..")
+    config = os.path.join(root, "examples", "study1-acceleration.toml")
+    size = ["--studies", "40", "--participants", "2", "--bootstrap", "20"]
+    # With 2 participants a study can give no threshold, which fails study 1's tolerances: exit 1,
+    # with the figures printed all the same.
+    run = subprocess.run([os.environ["BALLISTIC_EXE"], "check-design", config, *size, "--json"], capture_output=True, text=True)
+    cli = json.loads(run.stdout)
+    assert run.returncode == (0 if cli["ok"] else 1), run.stderr
+    dask = json.loads(subprocess.run(["/usr/bin/python3", os.path.join(root, "examples", "python", "check_design_dask.py"),
+                                      config, *size, "--workers", "2"], check=True, capture_output=True, text=True,
+                                     cwd=tmp_path).stdout)
+    assert dask == cli
+    assert len(dask["conditions"]) == 4
+    one = ballistic.simulate_study(config, None, 2, index=3, bootstrap=20)
+    assert one["study"] == 3 and len(one["conditions"]) == 4

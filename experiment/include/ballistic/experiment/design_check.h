@@ -4,7 +4,10 @@
 // threshold, and the trials each participant needed, against the config's [check] tolerances.
 #pragma once
 
+#include <array>
+#include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -20,7 +23,28 @@ struct DesignCheckOptions {
   std::uint64_t seed = 1;     // study s is simulated with seed derive_seed(seed, {s})
   int threads = 2;            // studies run side by side
   int bootstrap = 200;        // samples per group interval
+  // Of the studies, only those whose index is shard mod shards (a job array's task, say).
+  int shard = 0, shards = 1;
   std::function<void(int done)> on_study;  // after each study, from any thread
+};
+
+// What one simulated study gave, all that the check's figures are made of (a shard's line).
+struct StudyResult {
+  int index = 0;  // 0-based; its seed is derive_seed(seed, {index})
+  struct Condition {
+    double group_threshold = NAN;           // Table 2's terms, as ConditionSummary's
+    std::array<double, 2> group_ci{NAN, NAN};
+    bool has_planted = false;
+    double planted = 0, zero = 0;
+    int n_trials = 0;
+  };
+  struct Comparison {
+    std::string a, b;
+    double ratio = NAN, p_threshold = NAN;
+    std::array<double, 2> ratio_ci{NAN, NAN};
+  };
+  std::vector<Condition> conditions;
+  std::vector<Comparison> comparisons;
 };
 
 struct ConditionCheck {
@@ -53,8 +77,42 @@ struct DesignCheck {
   bool ok() const;  // no failures
 };
 
-// Simulates the studies under a scratch folder in the system's temporary directory (removed
-// after each study). Throws std::runtime_error for a study that cannot run.
+// Simulates study `index` of the check (its seed derive_seed(options.seed, {index})) under a
+// scratch folder, removed after it.
+StudyResult simulate_study(const StudyConfig& config, const Sources& sources, const DesignCheckOptions& options, int index);
+
+// Simulates the studies of options.shard (all of them by default) under scratch folders in the
+// system's temporary directory (each removed after its study), in index order. Throws
+// std::runtime_error for a study that cannot run.
+std::vector<StudyResult> simulate_studies(const StudyConfig& config, const Sources& sources, const DesignCheckOptions& options);
+
+// The check's figures from every study's result (in index order, as one run gives them, so that
+// merged shards give the same figures to the last digit).
+DesignCheck summarise_studies(const StudyConfig& config, const std::vector<StudyResult>& studies, int participants);
+
+// simulate_studies then summarise_studies.
 DesignCheck check_design(const StudyConfig& config, const Sources& sources, const DesignCheckOptions& options);
+
+// One study's result as one line of JSON (a shard's line; Python's simulate_study gives it as a
+// dict), and read back (throws std::invalid_argument saying what is malformed).
+std::string study_result_json(const StudyResult& s);
+StudyResult parse_study_result(const std::string& line);
+
+// The check as check-design --json prints it (indented by 2).
+std::string design_check_json(const DesignCheck& d);
+
+// A shard as JSON lines: a header (the config's text and hash, seed, studies, participants,
+// bootstrap, shard and shards), then one line per study.
+std::string shard_lines(const StudyConfig& config, const DesignCheckOptions& options, const std::vector<StudyResult>& studies);
+
+// Shards read back and put together: their config, options and every study in index order.
+// Throws std::runtime_error naming the file for a malformed shard, shards of different
+// configs, seeds, counts or bootstraps, a shard given twice or one missing.
+struct MergedShards {
+  StudyConfig config;
+  DesignCheckOptions options;
+  std::vector<StudyResult> studies;
+};
+MergedShards merge_shards(const std::vector<std::filesystem::path>& files);
 
 }  // namespace ballistic::experiment
