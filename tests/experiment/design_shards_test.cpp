@@ -55,3 +55,28 @@ TEST(DesignShards, FourShardsMergedAreTheUnshardedCheck) {
   std::ofstream(dir / "junk.jsonl") << "{\"a\": 1}\n";
   refused(" " + quoted(dir / "junk.jsonl"), "junk.jsonl:1: not a check-design shard");
 }
+
+// A grid of participant counts: one check per count, in the JSON's grid and as a table each,
+// and power and precision against the counts as a PNG.
+TEST(DesignShards, AGridChecksEachParticipantCount) {
+  const fs::path dir = scratch("grid");
+  const Outcome j = run("check-design " + quoted(kConfig) + " --studies 2 --participants 2,3 --bootstrap 20 --json");
+  ASSERT_EQ(j.status, 0) << j.err;
+  const std::string out = j.out;
+  EXPECT_NE(out.find("\"grid\": ["), std::string::npos) << out;
+  EXPECT_NE(out.find("\"participants\": 2"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"participants\": 3"), std::string::npos) << out;
+  // Each point is the single check of its count.
+  const Outcome three = run("check-design " + quoted(kConfig) + " --studies 2 --participants 3 --bootstrap 20 --json");
+  ASSERT_EQ(three.status, 0) << three.err;
+  EXPECT_NE(out.find(three.out.substr(0, three.out.size() - 1)), std::string::npos);
+  const Outcome plot = run("check-design " + quoted(kConfig) + " --studies 2 --participants 2,3 --bootstrap 20 --plot " + quoted(dir / "grid.png"));
+  ASSERT_EQ(plot.status, 0) << plot.err;
+  EXPECT_NE(plot.out.find("2 studies of 2 participants"), std::string::npos) << plot.out;
+  EXPECT_NE(plot.out.find("2 studies of 3 participants"), std::string::npos) << plot.out;
+  EXPECT_GT(fs::file_size(dir / "grid.png"), 1000u);
+  const Outcome bad = run("check-design " + quoted(kConfig) + " --participants 2,x");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("--participants 2,x: 'x' is not a count"), std::string::npos) << bad.err;
+  EXPECT_EQ(run("check-design " + quoted(kConfig) + " --participants 2,3 --shard 0/2").status, 1);
+}
