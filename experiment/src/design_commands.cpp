@@ -185,7 +185,10 @@ void add_design_commands(CLI::App& app) {
     const std::vector<StudyResult> studies = simulate_studies(c, load_sources(c), o);
     if (tty) std::fprintf(stderr, "\n");
     if (!a->shard.empty()) {
-      std::fputs(shard_lines(c, o, studies).c_str(), stdout);
+      // A shard that cannot be written whole (a full disk under a redirect) exits 1; merge refuses
+      // the part it may have left.
+      if (std::fputs(shard_lines(c, o, studies).c_str(), stdout) < 0 || std::fflush(stdout) != 0)
+        throw CommandError("check-design --shard: its lines cannot be written to stdout");
       return;
     }
     finish(a->config, summarise_studies(c, studies, o.participants), a->json);

@@ -52,6 +52,17 @@ TEST(DesignShards, FourShardsMergedAreTheUnshardedCheck) {
   text.replace(text.find("seed = 7"), 8, "seed = 8");
   std::ofstream(other) << text;
   refused(" " + s0 + " " + s1 + " " + s2 + " " + quoted(shard(other, dir, 3, "other")), "config_hash");
+  // A shard written to a full disk fails; the part it left is refused.
+  const Outcome full = run("check-design " + quoted(kConfig) + kSize + " --shard 0/4 > /dev/full");
+  EXPECT_EQ(full.status, 1);
+  EXPECT_NE(full.err.find("cannot be written"), std::string::npos) << full.err;
+  std::string part;
+  {
+    std::ifstream whole_shard(dir / "shard-3.jsonl");
+    part.assign(std::istreambuf_iterator<char>(whole_shard), {});
+  }
+  std::ofstream(dir / "part.jsonl") << part.substr(0, part.size() - 40);
+  refused(" " + s0 + " " + s1 + " " + s2 + " " + quoted(dir / "part.jsonl"), "part.jsonl:");
   std::ofstream(dir / "junk.jsonl") << "{\"a\": 1}\n";
   refused(" " + quoted(dir / "junk.jsonl"), "junk.jsonl:1: not a check-design shard");
 }
