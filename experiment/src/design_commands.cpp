@@ -38,10 +38,10 @@ void print_table(const DesignCheck& d) {
 void finish(const std::string& config, const DesignCheck& d, bool as_json) {
   if (as_json) std::printf("%s\n", design_check_json(d).c_str());
   else print_table(d);
-  std::string failures;
+  std::vector<std::string> failures;
   for (const ConditionCheck& k : d.conditions)
-    for (const std::string& f : k.failures) failures += (failures.empty() ? "" : "; ") + k.id + ": " + f;
-  if (!failures.empty()) throw CommandError(config + ": the design misses its [check] tolerances: " + failures);
+    for (const std::string& f : k.failures) failures.push_back(k.id + ": " + f);
+  if (!failures.empty()) throw CommandError(config + ": the design misses its [check] tolerances: " + join(failures, "; "));
 }
 
 // "6,12,24" (or one count) into participant counts, each at least 1.

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -347,21 +348,21 @@ void add_group_comparison(const GroupParts& a, const GroupParts& b, const Fittin
     s.note = "a condition has no group threshold";
     return;
   }
-  std::map<std::string, std::pair<double, double>> without;  // participant: (a, b) without them
-  for (const std::string& id : a.ids) without[id] = {a.group->threshold, b.group->threshold};
-  for (const std::string& id : b.ids) without[id] = {a.group->threshold, b.group->threshold};
-  const auto fill = [&](const GroupParts& g, bool first) {
-    for (std::size_t i = 0; i < g.ids.size() && g.group->leave_one_out.size() == g.ids.size(); ++i)
-      (first ? without[g.ids[i]].first : without[g.ids[i]].second) = g.group->leave_one_out[i];
-  };
-  fill(a, true);
-  fill(b, false);
+  // Each participant of either: (a, b) without them; one tested in a single condition leaves
+  // the other's estimate whole. leave_one_out is empty (no jackknife) or one per id.
+  std::map<std::string, std::array<double, 2>> without;
   std::vector<double> a_without, b_without;
-  if (!a.group->leave_one_out.empty() && !b.group->leave_one_out.empty())
+  if (!a.group->leave_one_out.empty() && !b.group->leave_one_out.empty()) {
+    const GroupParts* sides[2] = {&a, &b};
+    for (int side = 0; side < 2; ++side)
+      for (std::size_t i = 0; i < sides[side]->ids.size(); ++i)
+        without.try_emplace(sides[side]->ids[i], std::array{a.group->threshold, b.group->threshold}).first->second[side] =
+            sides[side]->group->leave_one_out[i];
     for (const auto& [id, pair] : without) {
-      a_without.push_back(pair.first);
-      b_without.push_back(pair.second);
+      a_without.push_back(pair[0]);
+      b_without.push_back(pair[1]);
     }
+  }
   const analysis::ThresholdRatio r = analysis::jackknife_ratio(a.group->threshold, b.group->threshold, a_without, b_without);
   s.ratio = r.ratio;
   s.ratio_ci = r.ci;
