@@ -18,7 +18,17 @@ namespace ballistic::analysis {
 namespace {
 
 namespace OIIO = OIIO_NAMESPACE;
-constexpr const char* kFont = "DejaVuSans";
+// The plots' font: DejaVu Sans, found once. Given only a name, the image library searches its
+// font folders (every file under /usr/share/fonts) at each text it draws, which cost study 1's
+// report 0.23 s of its 1.78 s. Without the file, the name (and its search) stays.
+const std::string& font() {
+  static const std::string path = [] {
+    const std::vector<std::string> dirs = {"/usr/share/fonts/truetype/dejavu", "/usr/share/fonts", "/usr/local/share/fonts"};
+    const std::string found = OIIO::Filesystem::searchpath_find("DejaVuSans.ttf", dirs, false, true);
+    return found.empty() ? std::string("DejaVuSans") : found;
+  }();
+  return path;
+}
 
 struct Range { double lo, hi; };
 
@@ -41,7 +51,9 @@ std::string label(double v) {
 
 class Canvas {
  public:
-  Canvas(int w, int h) : buf_(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT)) {
+  // 8 bits a channel, as the PNG is: a float canvas cost study 1's report 0.13 s in clearing
+  // and converting, for the same pixels.
+  Canvas(int w, int h) : buf_(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)) {
     const float white[3] = {1, 1, 1};
     OIIO::ImageBufAlgo::fill(buf_, white);
   }
@@ -72,17 +84,17 @@ class Canvas {
   void text(double x, double y, const std::string& s, int size, Colour c, OIIO::ImageBufAlgo::TextAlignX ax,
             OIIO::ImageBufAlgo::TextAlignY ay) {
     const float col[3] = {c.r, c.g, c.b};
-    OIIO::ImageBufAlgo::render_text(buf_, int(x), int(y), s, size, kFont, col, ax, ay);  // no font: no text
+    OIIO::ImageBufAlgo::render_text(buf_, int(x), int(y), s, size, font(), col, ax, ay);  // no font: no text
   }
   void vertical_text(double x, double y, const std::string& s, int size, Colour c) {
     if (s.empty()) return;  // (an empty text's box is inverted: its width overflows)
-    const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(s, size, kFont);
+    const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(s, size, font());
     if (!box.defined() || box.xend <= box.xbegin || box.yend <= box.ybegin) return;
-    OIIO::ImageBuf label(OIIO::ImageSpec(box.width() + 4, box.height() + 4, 3, OIIO::TypeDesc::FLOAT));
+    OIIO::ImageBuf label(OIIO::ImageSpec(box.width() + 4, box.height() + 4, 3, OIIO::TypeDesc::UINT8));
     const float white[3] = {1, 1, 1};
     OIIO::ImageBufAlgo::fill(label, white);
     const float col[3] = {c.r, c.g, c.b};
-    OIIO::ImageBufAlgo::render_text(label, 2 - box.xbegin, 2 - box.ybegin, s, size, kFont, col);
+    OIIO::ImageBufAlgo::render_text(label, 2 - box.xbegin, 2 - box.ybegin, s, size, font(), col);
     OIIO::ImageBuf turned = OIIO::ImageBufAlgo::rotate270(label);
     const int w = turned.spec().width, h = turned.spec().height;
     OIIO::ImageBufAlgo::paste(buf_, int(x) - w / 2, int(y) - h / 2, 0, 0, turned);
@@ -125,7 +137,7 @@ std::vector<LegendEntry> legend_entries(const Panel& p) {
 
 double text_width(const std::string& s, int size) {
   if (s.empty()) return 0;
-  const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(s, size, kFont);
+  const OIIO::ROI box = OIIO::ImageBufAlgo::text_size(s, size, font());
   return box.defined() ? box.width() : 0.6 * size * static_cast<double>(s.size());
 }
 

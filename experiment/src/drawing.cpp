@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <future>
 #include <string>
 #include <system_error>
 
@@ -48,11 +49,16 @@ const Drawing* load() {
   throw CommandError("drawing needs " + std::string(kLibrary) + " (looked in " + tried + ")" + (why.empty() ? "" : ": " + why));
 }
 
+// The one load, begun by whichever of preload_drawing() and drawing() comes first.
+const std::shared_future<const Drawing*>& loading() {
+  static const std::shared_future<const Drawing*> loaded = std::async(std::launch::async, load).share();
+  return loaded;
+}
+
 }  // namespace
 
-const Drawing& drawing() {
-  static const Drawing* const loaded = load();
-  return *loaded;
-}
+void preload_drawing() { (void)loading(); }
+
+const Drawing& drawing() { return *loading().get(); }
 
 }  // namespace ballistic::experiment

@@ -49,8 +49,12 @@ struct Drawing {
 
 inline constexpr int kDrawingAbi = 4;
 
-// The drawing library, loaded on the first call. Throws CommandError naming where it looked
-// and why it could not be loaded.
+// The drawing library, loaded on the first call (or by preload_drawing). Throws CommandError
+// naming where it looked and why it could not be loaded.
 const Drawing& drawing();
+
+// Begins loading the drawing library on a thread of its own and returns at once, so that a
+// command that will draw (report: 0.2 s of loading) does its other work meanwhile.
+void preload_drawing();
 
 }  // namespace ballistic::experiment

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <future>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -466,6 +467,10 @@ void write_report_files(const std::vector<Session>& sessions, const fs::path& ou
   std::vector<analysis::Panel> roc_panels;
   for (const ConditionSummary& c : rows)
     if (!c.roc.empty()) roc_panels.push_back(roc_panel(c));
+  // The largest figure, the staircases, is drawn on a thread of its own while the others are.
+  std::future<void> staircases = std::async(std::launch::async, [&] {
+    if (!tracks.empty()) drawing().write_plot(tracks, out / "staircases.png", 300 * track_columns, 170, track_columns);
+  });
   const auto plot = [&](const std::vector<analysis::Panel>& panels, const char* name, int width, int height, int columns) {
     if (panels.empty()) return;
     drawing().write_plot(panels, out / name, width, height, columns);
@@ -474,7 +479,8 @@ void write_report_files(const std::vector<Session>& sessions, const fs::path& ou
   plot(fit_panels, "fits.png", 900, 460, 1);
   plot(comparison_panels, "comparisons.png", 900, 480, 1);
   plot(roc_panels, "roc.png", 900, 460, 1);
-  plot(tracks, "staircases.png", 300 * track_columns, 170, track_columns);
+  staircases.get();
+  if (!tracks.empty()) result.files.push_back("staircases.png");
 
   ReportFacts facts;
   facts.target = f.target;
@@ -509,6 +515,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   for (const char* name : {"report.md", "report.json"})
     if (!o.overwrite && fs::exists(out / name, ec))
       throw std::runtime_error((out / name).string() + ": a report is there already; --overwrite replaces it, or give another --out");
+  preload_drawing();  // loads while the sessions are read and fitted
   const std::vector<Session> sessions = read_sessions(dir, o, result.left_out);
   const bool made = !fs::exists(out, ec);
   fs::create_directories(out, ec);
