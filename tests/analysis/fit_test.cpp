@@ -99,12 +99,38 @@ TEST(Fit, ThresholdsInvertTheFunction) {
   EXPECT_THROW(threshold(r, Target::probability(0.3)), std::domain_error);
 }
 
-// Done-when 2: honest intervals on simulated data sets.
+// Honest intervals on simulated data sets, judged by the binomial: a coverage count of N data
+// sets has a Monte Carlo s.e. of sqrt(N c (1 - c)), about 9 at N = 1000 and c = 0.92, so a floor
+// set at one seed's count says nothing. Each test states the interval's nominal level and the
+// coverage the method reaches (percentile intervals fall short of nominal at 203 trials),
+// measured on 5000 other data sets (seeds 1-5000, the tests' own start at 100000), and asserts
+// the count is at least that rate's binomial 1 % lower quantile and at most nominal's 99.9 %
+// quantile.
 namespace {
-void coverage(Task task, Family family, Parameters truth, double fourth, Target target, double true_threshold) {
-  std::mt19937_64 rng(2024);
-  const int sets = 200;
-  int covered = 0;
+
+// The smallest k with P(Binomial(n, p) <= k) >= q.
+int binomial_quantile(int n, double p, double q) {
+  double cdf = 0;
+  for (int k = 0; k <= n; ++k) {
+    cdf += std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) + k * std::log(p) + (n - k) * std::log1p(-p));
+    if (cdf >= q) return k;
+  }
+  return n;
+}
+
+// The rates measured by coverage(..., 5000, 1) with the tests' designs (fit by L-BFGS, 1000-sample
+// percentile bootstraps): 2AFC 4491 / 5000, yes/no 4659 / 5000 (s.e. 0.004 each).
+constexpr double kTwoIntervalRate = 4491.0 / 5000, kYesNoRate = 4659.0 / 5000;
+
+struct Coverage {
+  int covered = 0, sets = 0;
+  double median_ratio = 0;  // median fitted threshold / true threshold
+};
+
+Coverage coverage(Task task, Family family, Parameters truth, double fourth, Target target, double true_threshold, int sets,
+                  std::uint64_t first_seed) {
+  Coverage c;
+  c.sets = sets;
   std::vector<double> fitted;
   FitOptions o;
   o.family = family;
@@ -112,35 +138,55 @@ void coverage(Task task, Family family, Parameters truth, double fourth, Target 
   BootstrapOptions b;
   b.samples = 1000;
   b.target = target;
+  b.level = 0.95;
   for (int s = 0; s < sets; ++s) {
+    std::mt19937_64 rng(derive_seed(first_seed + s, {1}));
     const Data d = simulated(family, task, truth, fourth, 200 / 7 + 1, rng);  // 203 trials, 7 levels
     const FitResult r = fit(d, o);
-    b.seed = 1000 + s;
+    b.seed = first_seed + s;
     const BootstrapResult br = bootstrap(d, o, r, b);
-    covered += br.threshold_ci[0] <= true_threshold && true_threshold <= br.threshold_ci[1];
+    c.covered += br.threshold_ci[0] <= true_threshold && true_threshold <= br.threshold_ci[1];
     fitted.push_back(br.threshold);
   }
   std::sort(fitted.begin(), fitted.end());
-  const double median = fitted[sets / 2];
-  std::printf("coverage %d / %d, median threshold %.4f vs true %.4f\n", covered, sets, median, true_threshold);
-  EXPECT_GE(covered, 176);  // 88 %
-  EXPECT_LE(covered, 198);  // 99 %
-  EXPECT_NEAR(median / true_threshold, 1.0, 0.03);
+  c.median_ratio = fitted[sets / 2] / true_threshold;
+  return c;
 }
+
+void expect_coverage(const Coverage& c, double measured_rate) {
+  const int floor = binomial_quantile(c.sets, measured_rate, 0.01), ceiling = binomial_quantile(c.sets, 0.95, 0.999);
+  std::printf("coverage %d / %d (floor %d from a measured %.4f; ceiling %d), median threshold / true %.4f\n", c.covered, c.sets,
+              floor, measured_rate, ceiling, c.median_ratio);
+  EXPECT_GE(c.covered, floor);
+  EXPECT_LE(c.covered, ceiling);
+  EXPECT_NEAR(c.median_ratio, 1.0, 0.03);
+}
+
 }  // namespace
+
+TEST(BinomialQuantile, MatchesClosedForms) {
+  // Binomial(10, 0.5): P(X <= 1) = 11 / 1024 = 0.0107, P(X <= 0) = 1 / 1024.
+  EXPECT_EQ(binomial_quantile(10, 0.5, 0.01), 1);
+  EXPECT_EQ(binomial_quantile(10, 0.5, 0.0009), 0);
+  EXPECT_EQ(binomial_quantile(10, 0.5, 0.5), 5);
+  // The normal approximation at n = 1000, p = 0.9: 900 - 2.326 * 9.49 = 877.9.
+  EXPECT_NEAR(binomial_quantile(1000, 0.9, 0.01), 878, 1);
+}
 
 TEST(Bootstrap, TwoIntervalCoverage) {
   BALLISTIC_HEAVY_TEST();
   const Parameters truth{0.25, 0.1, 0.0, 0.5};
   // 75 % correct: (0.75 - 0.5) / 0.5 = Phi((x - alpha) / beta) = 0.5, so x = alpha.
-  coverage(Task::TwoInterval, Family::CumulativeNormal, truth, 0.5, Target::probability(0.75), 0.25);
+  expect_coverage(coverage(Task::TwoInterval, Family::CumulativeNormal, truth, 0.5, Target::probability(0.75), 0.25, 1000, 100000),
+                  kTwoIntervalRate);
 }
 
 TEST(Bootstrap, YesNoCoverageWithFreeGuessRate) {
   BALLISTIC_HEAVY_TEST();
   const Parameters truth{0.25, 0.1, 0.0, 0.1};
   // 55 % yes: F = (0.55 - 0.1) / 0.9 = 0.5 at x = alpha.
-  coverage(Task::YesNo, Family::CumulativeNormal, truth, 0.1, Target::probability(0.55), 0.25);
+  expect_coverage(coverage(Task::YesNo, Family::CumulativeNormal, truth, 0.1, Target::probability(0.55), 0.25, 1000, 100000),
+                  kYesNoRate);
 }
 
 TEST(Bootstrap, IsReproducibleAndThreadIndependent) {
