@@ -8,6 +8,7 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 ballistic_add_module(analysis
   SOURCES
     src/fit.cpp
+    src/quasi_newton.cpp
     src/group.cpp
     src/data_tsv.cpp
     src/bootstrap.cpp

@@ -8,24 +8,37 @@
 #include <vector>
 
 #include "ballistic/core/random.h"
+#include "quasi_newton.h"
+#include "reference_fits.h"
 
 namespace ballistic::analysis {
 namespace {
 
 // Binomial(n, p) by counting Bernoulli draws (n is a trial count; fractional n rounds).
-double binomial(std::mt19937_64& rng, double n, double p) {
+template <class Rng>
+double binomial(Rng& rng, double n, double p) {
   const long count = std::lround(n);
   long k = 0;
   for (long i = 0; i < count; ++i) k += core::uniform_unit(rng) < p;
   return static_cast<double>(k);
 }
 
-Data simulate(const Data& like, const FitResult& model, std::mt19937_64& rng) {
-  Data d = like;
-  for (std::size_t i = 0; i < d.level.size(); ++i) {
-    d.n[i] = std::round(d.n[i]);
-    d.k[i] = binomial(rng, d.n[i], model.probability(d.level[i]));
+// A data set like `like` (its counts rounded) drawn from `model`, into `out` (whose storage is
+// reused: no allocation once it has the size).
+template <class Rng>
+void simulate_into(const Data& like, const FitResult& model, Rng& rng, Data& out) {
+  out.level = like.level;
+  out.n.resize(like.n.size());
+  out.k.resize(like.k.size());
+  for (std::size_t i = 0; i < like.level.size(); ++i) {
+    out.n[i] = std::round(like.n[i]);
+    out.k[i] = binomial(rng, out.n[i], model.probability(like.level[i]));
   }
+}
+
+Data simulate(const Data& like, const FitResult& model, std::mt19937_64& rng) {
+  Data d;
+  simulate_into(like, model, rng, d);
   return d;
 }
 
@@ -37,6 +50,20 @@ void parallel_for(int n, int threads, F&& f) {
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&, t] {
       for (int i = t; i < n; i += threads) f(i);
+    });
+  for (auto& th : pool) th.join();
+}
+
+// Runs body(i, state) for i in [0, n) on `threads` threads, each with its own copy of `state`
+// (a refitter and a sample buffer, say), made once per thread.
+template <class State, class F>
+void parallel_for_with(int n, int threads, const State& state, F&& body) {
+  threads = std::max(1, std::min(threads, n));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      State mine = state;
+      for (int i = t; i < n; i += threads) body(i, mine);
     });
   for (auto& th : pool) th.join();
 }
@@ -59,27 +86,20 @@ Interval percentile_interval(std::vector<double> values, double level) {
   return {quantile_of_sorted(values, lo), quantile_of_sorted(values, 1 - lo)};
 }
 
-BootstrapResult bootstrap(const Data& data, const FitOptions& options, const FitResult& fitted, const BootstrapOptions& b) {
-  if (b.samples < 10) throw std::invalid_argument("bootstrap: need at least 10 samples");
-  if (!(b.level > 0 && b.level < 1)) throw std::invalid_argument("bootstrap: interval level must lie in (0, 1)");
+namespace {
+
+struct Sample {
+  bool ok = false;
+  double threshold = 0, alpha = 0, beta = 0, lambda = 0, deviance = 0;
+};
+
+// The bootstrap's summary of its samples' refits.
+BootstrapResult summarise_samples(const std::vector<Sample>& samples, const FitResult& fitted, const BootstrapOptions& b) {
   BootstrapResult out;
   out.samples = b.samples;
   out.threshold = threshold(fitted, b.target);
-  struct Sample { bool ok = false; double threshold, alpha, beta, lambda, deviance; };
-  std::vector<Sample> samples(b.samples);
-  parallel_for(b.samples, b.threads, [&](int i) {
-    std::mt19937_64 rng(core::derive_seed(b.seed, {static_cast<std::uint64_t>(i) + 1}));
-    const Data d = simulate(data, fitted, rng);
-    Sample& s = samples[i];
-    try {
-      const FitResult r = refit(d, options, fitted);
-      if (!r.converged) return;
-      s = {true, threshold(r, b.target), r.params.alpha, r.params.beta, r.params.lambda, r.deviance};
-    } catch (const std::exception&) {
-      // a degenerate sample (e.g. every response the same) that never reaches the target
-    }
-  });
   std::vector<double> th, al, be, la;
+  for (std::vector<double>* v : {&th, &al, &be, &la}) v->reserve(samples.size());
   int exceed = 0;
   out.threshold_samples.reserve(samples.size());
   for (const Sample& s : samples) {
@@ -100,6 +120,66 @@ BootstrapResult bootstrap(const Data& data, const FitOptions& options, const Fit
   out.deviance_p = (1.0 + exceed) / (1.0 + out.used);
   return out;
 }
+
+void check(const BootstrapOptions& b) {
+  if (b.samples < 10) throw std::invalid_argument("bootstrap: need at least 10 samples");
+  if (!(b.level > 0 && b.level < 1)) throw std::invalid_argument("bootstrap: interval level must lie in (0, 1)");
+}
+
+// Sample i's data set, from its own generator: the same on any number of threads.
+void draw_sample(const Data& data, const FitResult& fitted, const BootstrapOptions& b, int i, Data& out) {
+  core::SplitMix64 rng(core::derive_seed(b.seed, {static_cast<std::uint64_t>(i) + 1}));
+  simulate_into(data, fitted, rng, out);
+}
+
+// What one refit leaves, or nothing for a degenerate sample (every response the same, say)
+// whose fit fails or never reaches the target.
+Sample sample_of(const FitResult& r, const Target& target) {
+  if (!r.converged) return {};
+  try {
+    return {true, threshold(r, target), r.params.alpha, r.params.beta, r.params.lambda, r.deviance};
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+}  // namespace
+
+BootstrapResult bootstrap(const Data& data, const FitOptions& options, const FitResult& fitted, const BootstrapOptions& b) {
+  check(b);
+  struct PerThread {
+    detail::Refitter refitter;
+    Data sample;
+  };
+  const PerThread prepared{detail::Refitter(data, options, fitted), data};
+  std::vector<Sample> samples(b.samples);
+  parallel_for_with(b.samples, b.threads, prepared, [&](int i, PerThread& mine) {
+    draw_sample(data, fitted, b, i, mine.sample);
+    try {
+      samples[i] = sample_of(mine.refitter.refit(mine.sample), b.target);
+    } catch (const std::exception&) {  // left as a failed sample; nothing may escape a thread
+    }
+  });
+  return summarise_samples(samples, fitted, b);
+}
+
+namespace detail {
+
+BootstrapResult line_search_bootstrap(const Data& data, const FitOptions& options, const FitResult& fitted, const BootstrapOptions& b) {
+  check(b);
+  std::vector<Sample> samples(b.samples);
+  parallel_for(b.samples, b.threads, [&](int i) {
+    Data d;
+    draw_sample(data, fitted, b, i, d);
+    try {
+      samples[i] = sample_of(line_search_refit(d, options, fitted), b.target);
+    } catch (const std::exception&) {
+    }
+  });
+  return summarise_samples(samples, fitted, b);
+}
+
+}  // namespace detail
 
 double sign_flip_p(const std::vector<double>& d, std::uint64_t seed) {
   std::vector<double> x;

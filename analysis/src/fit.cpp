@@ -1,6 +1,7 @@
 #include "ballistic/analysis/fit.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -14,6 +15,7 @@
 
 #include "ballistic/core/normal.h"
 #include "likelihood_model.h"
+#include "quasi_newton.h"
 
 namespace ballistic::analysis {
 
@@ -152,9 +154,12 @@ namespace {
 using namespace detail;
 
 // The coarse grid of starting points: threshold parameters across the levels, and exponents,
-// widths or intercepts typical of the family (unconstrained coordinates).
+// widths or intercepts typical of the family (unconstrained coordinates). Fixed-size: a refit
+// that searches it allocates nothing.
 struct StartGrid {
-  std::vector<double> alphas, betas;
+  std::array<double, 7> alphas{};
+  std::array<double, 4> betas{};
+  int beta_count = 0;
   double fourth = 0;  // the guess rate or criterion from the response rate at the lowest level
 };
 
@@ -163,12 +168,12 @@ StartGrid start_grid(const Data& data, const FitOptions& o, const Model& m, cons
   const double lo = range.lo, hi = range.hi;
   for (int i = 0; i < 7; ++i) {
     const double t = (i + 0.5) / 7.0;
-    g.alphas.push_back(range.positive_only ? std::log(lo) + t * (std::log(hi) - std::log(lo)) : lo + t * (hi - lo));
+    g.alphas[i] = range.positive_only ? std::log(lo) + t * (std::log(hi) - std::log(lo)) : lo + t * (hi - lo);
   }
   const core::FamilyTraits& t = core::traits(o.family);
   for (double b : t.beta_starts()) {
     const double beta = t.width ? b * (hi - lo) : b;
-    g.betas.push_back(t.positive_beta ? std::log(beta) : beta);
+    g.betas[g.beta_count++] = t.positive_beta ? std::log(beta) : beta;
   }
   const double low_rate = std::clamp((data.k.front() + 0.5) / (data.n.front() + 1.0), 0.02, o.gamma_max - 0.02);
   if (m.fourth_free) g.fourth = m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max);
@@ -186,12 +191,12 @@ void starting_point(const Model& m, const FitOptions& o, const StartGrid& g, con
   double best = std::numeric_limits<double>::infinity();
   double best_u[2] = {g.alphas[3], g.betas[1]};
   for (double a : g.alphas)
-    for (double b : g.betas) {
+    for (int j = 0; j < g.beta_count; ++j) {
       u[0] = a;
-      u[1] = b;
+      u[1] = g.betas[j];
       double c = 0;
       m(u, &c);
-      if (c < best) { best = c; best_u[0] = a; best_u[1] = b; }
+      if (c < best) { best = c; best_u[0] = a; best_u[1] = g.betas[j]; }
     }
   u[0] = best_u[0];
   u[1] = best_u[1];
@@ -324,8 +329,28 @@ FitResult fit_best(const Data& data, FitOptions options, const std::vector<core:
 }
 
 FitResult refit(const Data& data, const FitOptions& o, const FitResult& start, bool standard_errors) {
-  return fit_impl(data, o, &start, standard_errors);
+  FitOptions options = o;
+  options.family = start.family;
+  FitResult r = detail::Refitter(data, options, start).refit(data);
+  if (standard_errors && r.converged) {
+    const Model m = make_model(data, options, level_range(data, options));
+    const double theta[4] = {r.params.alpha, r.params.beta, r.params.lambda, m.sdt_yes_no() ? r.criterion : r.params.gamma};
+    add_standard_errors(m, options, theta, r);
+  }
+  return r;
 }
+
+namespace detail {
+
+void grid_start(const Data& data, const FitOptions& o, const Model& m, double u[4]) {
+  starting_point(m, o, start_grid(data, o, m, level_range(data, o)), nullptr, u);
+}
+
+FitResult line_search_refit(const Data& data, const FitOptions& o, const FitResult& start) {
+  return fit_impl(data, o, &start, false);
+}
+
+}  // namespace detail
 
 double threshold(const FitResult& r, const Target& t) {
   const Parameters& p = r.params;

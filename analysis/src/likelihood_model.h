@@ -102,6 +102,10 @@ Model make_model(const Data& data, const FitOptions& o, const LevelRange& range)
 // alone when lambda or the fourth parameter is fixed).
 void to_unconstrained(const Model& m, const FitOptions& o, const FitResult& fit, double u[4]);
 
+// The start a fit of `data` searches from: the best cell of a coarse grid of threshold and
+// slope (lapse mid-range, fourth from the lowest level's rate), in u. Allocates nothing.
+void grid_start(const Data& data, const FitOptions& o, const Model& m, double u[4]);
+
 // The binomial log-likelihood (coefficients included) and the deviance against the saturated
 // model of `data` under r's parameters, into r.loglik and r.deviance.
 void add_likelihood(const Data& data, FitResult& r);

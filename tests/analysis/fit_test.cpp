@@ -10,6 +10,7 @@
 #include "ballistic/analysis/fit.h"
 #include "ballistic/core/random.h"
 #include "ballistic/core/normal.h"
+#include "reference_fits.h"
 #include "support.h"
 
 using namespace ballistic::analysis;
@@ -127,8 +128,10 @@ struct Coverage {
   double median_ratio = 0;  // median fitted threshold / true threshold
 };
 
+using BootstrapFunction = BootstrapResult (*)(const Data&, const FitOptions&, const FitResult&, const BootstrapOptions&);
+
 Coverage coverage(Task task, Family family, Parameters truth, double fourth, Target target, double true_threshold, int sets,
-                  std::uint64_t first_seed) {
+                  std::uint64_t first_seed, BootstrapFunction run = bootstrap, std::vector<int>* covered_sets = nullptr) {
   Coverage c;
   c.sets = sets;
   std::vector<double> fitted;
@@ -144,8 +147,10 @@ Coverage coverage(Task task, Family family, Parameters truth, double fourth, Tar
     const Data d = simulated(family, task, truth, fourth, 200 / 7 + 1, rng);  // 203 trials, 7 levels
     const FitResult r = fit(d, o);
     b.seed = first_seed + s;
-    const BootstrapResult br = bootstrap(d, o, r, b);
-    c.covered += br.threshold_ci[0] <= true_threshold && true_threshold <= br.threshold_ci[1];
+    const BootstrapResult br = run(d, o, r, b);
+    const bool in = br.threshold_ci[0] <= true_threshold && true_threshold <= br.threshold_ci[1];
+    c.covered += in;
+    if (covered_sets) covered_sets->push_back(in);
     fitted.push_back(br.threshold);
   }
   std::sort(fitted.begin(), fitted.end());
@@ -187,6 +192,32 @@ TEST(Bootstrap, YesNoCoverageWithFreeGuessRate) {
   // 55 % yes: F = (0.55 - 0.1) / 0.9 = 0.5 at x = alpha.
   expect_coverage(coverage(Task::YesNo, Family::CumulativeNormal, truth, 0.1, Target::probability(0.55), 0.25, 1000, 100000),
                   kYesNoRate);
+}
+
+// The fast refits against the line-search refits they replaced, on the same 1000 data sets and
+// the same bootstrap samples: the two coverages agree within 2 Monte Carlo s.e. of a count.
+namespace {
+void expect_paired_coverage(Task task, Parameters truth, double fourth, Target target) {
+  std::vector<int> fast_in, old_in;
+  const Coverage fast = coverage(task, Family::CumulativeNormal, truth, fourth, target, 0.25, 1000, 200000, bootstrap, &fast_in);
+  const Coverage old = coverage(task, Family::CumulativeNormal, truth, fourth, target, 0.25, 1000, 200000,
+                                ballistic::analysis::detail::line_search_bootstrap, &old_in);
+  int only_fast = 0, only_old = 0;
+  for (std::size_t i = 0; i < fast_in.size(); ++i) {
+    only_fast += fast_in[i] && !old_in[i];
+    only_old += old_in[i] && !fast_in[i];
+  }
+  const double c = old.covered / 1000.0, se = std::sqrt(1000 * c * (1 - c));
+  std::printf("fast %d, line search %d of 1000 (s.e. %.1f); covered by one only: fast %d, line search %d\n", fast.covered, old.covered, se,
+              only_fast, only_old);
+  EXPECT_LE(std::abs(fast.covered - old.covered), 2 * se);
+}
+}  // namespace
+
+TEST(Bootstrap, FastRefitsCoverAsTheLineSearchDid) {
+  BALLISTIC_HEAVY_TEST();
+  expect_paired_coverage(Task::TwoInterval, {0.25, 0.1, 0.0, 0.5}, 0.5, Target::probability(0.75));
+  expect_paired_coverage(Task::YesNo, {0.25, 0.1, 0.0, 0.1}, 0.1, Target::probability(0.55));
 }
 
 TEST(Bootstrap, IsReproducibleAndThreadIndependent) {

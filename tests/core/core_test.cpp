@@ -85,6 +85,26 @@ TEST(Random, SeedsAreSplitmix64AndStreamsDiffer) {
   EXPECT_EQ(seen.size(), 1000u);
 }
 
+TEST(Random, SplitMix64IsTheReferenceGenerator) {
+  // Vigna's splitmix64.c from state 0: e220a8397b1dcdaf, 6e789e6aa1b965f4, 06c45d188009454f.
+  SplitMix64 g(0);
+  EXPECT_EQ(g(), 0xe220a8397b1dcdafULL);
+  EXPECT_EQ(g(), 0x6e789e6aa1b965f4ULL);
+  EXPECT_EQ(g(), 0x06c45d188009454fULL);
+  SplitMix64 h(11);
+  const int n = 100000;
+  double sum = 0, squares = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = uniform_unit(h);
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    sum += u;
+    squares += u * u;
+  }
+  EXPECT_NEAR(sum / n, 0.5, 4 * std::sqrt(1.0 / 12 / n));
+  EXPECT_NEAR(squares / n, 1.0 / 3, 4 * std::sqrt(4.0 / 45 / n));  // Var(U^2) = 1/5 - 1/9
+}
+
 TEST(Random, DrawsAreUniformInTheirRange) {
   std::mt19937_64 rng(3);
   std::vector<int> counts(7, 0);

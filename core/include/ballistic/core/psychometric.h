@@ -9,7 +9,6 @@
 #include <span>
 #include <string>
 #include <string_view>
-#include <type_traits>
 #include <vector>
 
 namespace ballistic::core {
@@ -78,12 +77,21 @@ std::array<T, 2> sigmoid_and_complement(Family family, const T& alpha, const T& 
   using std::pow;
   switch (family) {
     case Family::CumulativeNormal: {
+      // The smaller of the two by its own erfc, the larger as 1 minus it (above 0.5: no
+      // cancellation), so one erfc a level.
       const T z = (T(x) - alpha) / beta;
-      return {standard_normal_cdf(z), standard_normal_cdf(-z)};
+      if (z < T(0.0)) {
+        const T f = standard_normal_cdf(z);
+        return {f, T(1.0) - f};
+      }
+      const T q = standard_normal_cdf(-z);
+      return {T(1.0) - q, q};
     }
     case Family::Logistic: {
       const T z = (T(x) - alpha) / beta;
-      return {T(1.0) / (T(1.0) + exp(-z)), T(1.0) / (T(1.0) + exp(z))};
+      const T e = exp(z < T(0.0) ? z : -z), near = T(1.0) / (T(1.0) + e), far = e * near;  // one exp, no overflow
+      if (z < T(0.0)) return {far, near};
+      return {near, far};
     }
     case Family::Gumbel: {
       const T e = exp((T(x) - alpha) / beta);

@@ -19,4 +19,22 @@ std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n);
 // A uniform double in [0, 1), from the top 53 bits of one draw.
 double uniform_unit(std::mt19937_64& rng);
 
+// SplitMix64 (Steele, Lea and Flood 2014), a UniformRandomBitGenerator whose state is one word:
+// for many short streams (a bootstrap's samples), where seeding a Mersenne Twister (312 words)
+// costs more than the draws. next() = mix_seed of a state stepped by the golden gamma.
+struct SplitMix64 {
+  using result_type = std::uint64_t;
+  std::uint64_t state;
+  explicit SplitMix64(std::uint64_t seed) : state(seed) {}
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~result_type{0}; }
+  result_type operator()() {
+    std::uint64_t x = (state += 0x9e3779b97f4a7c15ULL);
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  }
+};
+inline double uniform_unit(SplitMix64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
 }  // namespace ballistic::core
