@@ -97,6 +97,13 @@ Eigen::Matrix4d hessian(const Model& m, const Eigen::Vector4d& u) {
   return 0.5 * (h + h.transpose());
 }
 
+Eigen::Matrix4d positive_inverse(const Eigen::Matrix4d& curvature) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eigen(curvature);
+  const double largest = std::max(eigen.eigenvalues().cwiseAbs().maxCoeff(), 1e-12);
+  const Eigen::Vector4d floored_inverse = eigen.eigenvalues().cwiseMax(1e-6 * largest).cwiseInverse();
+  return eigen.eigenvectors() * floored_inverse.asDiagonal() * eigen.eigenvectors().transpose();
+}
+
 QuasiNewtonSummary minimise_from_curvature(const Model& m, const Eigen::Matrix4d& inverse_curvature, Eigen::Vector4d& u,
                                            const QuasiNewtonOptions& o) {
   QuasiNewtonSummary s;
@@ -179,12 +186,7 @@ Refitter::Refitter(const Data& data, const FitOptions& options, const FitResult&
   double u[4] = {0, 0, 0, 0};
   to_unconstrained(m, options_, fitted, u);
   start_ = to_search(m, u);
-  // A curvature that is not positive definite (a flat direction, or a bound's) is floored at a
-  // millionth of the largest, so the first steps stay descent steps.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eigen(hessian(m, start_));
-  const double largest = std::max(eigen.eigenvalues().cwiseAbs().maxCoeff(), 1e-12);
-  const Eigen::Vector4d floored_inverse = eigen.eigenvalues().cwiseMax(1e-6 * largest).cwiseInverse();
-  inverse_curvature_ = eigen.eigenvectors() * floored_inverse.asDiagonal() * eigen.eigenvectors().transpose();
+  inverse_curvature_ = positive_inverse(hessian(m, start_));
 }
 
 FitResult Refitter::refit(const Data& sample) const {

@@ -30,6 +30,11 @@ double value_and_gradient(const Model& m, const Eigen::Vector4d& u, Eigen::Vecto
 // coordinates the model holds fixed have identity rows). Eight gradients.
 Eigen::Matrix4d hessian(const Model& m, const Eigen::Vector4d& u);
 
+// The inverse of a symmetric matrix whose eigenvalues are floored at a millionth of the largest
+// magnitude: a curvature that is not positive definite (a flat direction, a bound's) still gives
+// descent steps.
+Eigen::Matrix4d positive_inverse(const Eigen::Matrix4d& curvature);
+
 struct QuasiNewtonOptions {
   int max_iterations = 100;
   double function_tolerance = 1e-12;  // relative change of the negative log-likelihood
