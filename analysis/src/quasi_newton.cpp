@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <ceres/jet.h>
 
@@ -48,45 +47,24 @@ void natural_of_search(const Model& m, const Eigen::Vector4d& w, double natural[
   (void)natural_at(m, w.data(), natural[0], natural[1], natural[2], natural[3]);
 }
 
-namespace {
-
-// value_and_gradient with Jets of the N free coordinates only (fixed ones are constants): a
-// 2AFC fit has 3, and each derivative carried costs.
-template <int N>
-double value_and_gradient_of_free(const Model& m, const Eigen::Vector4d& w, Eigen::Vector4d& gradient) {
-  using J = ceres::Jet<double, N>;
-  const bool free[4] = {true, true, m.lambda_free, m.fourth_free};
-  J x[4];
-  int slot[4], next = 0;
-  for (int i = 0; i < 4; ++i) {
-    slot[i] = free[i] ? next++ : -1;
-    x[i] = free[i] ? J(w[i], slot[i]) : J(w[i]);
-  }
-  J a, b, l, f;
+double value_and_gradient(const Model& m, const Eigen::Vector4d& w, Eigen::Vector4d& gradient) {
+  using Jet = ceres::Jet<double, 4>;
+  const Jet x[4] = {Jet(w[0], 0), Jet(w[1], 1), Jet(w[2], 2), Jet(w[3], 3)};
+  Jet a, b, l, f;
   if (!natural_at(m, x, a, b, l, f)) return std::numeric_limits<double>::infinity();
-  const J cost = m.nll_natural(a, b, l, f);
+  const Jet cost = m.nll_natural(a, b, l, f);
   if (!Model::finite(cost)) return std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 4; ++i) gradient[i] = free[i] ? cost.v[slot[i]] : 0.0;
+  gradient = cost.v.cwiseProduct(free_mask(m));
   return cost.a;
 }
 
-}  // namespace
-
-double value_and_gradient(const Model& m, const Eigen::Vector4d& w, Eigen::Vector4d& gradient) {
-  switch (2 + int(m.lambda_free) + int(m.fourth_free)) {
-    case 2: return value_and_gradient_of_free<2>(m, w, gradient);
-    case 3: return value_and_gradient_of_free<3>(m, w, gradient);
-    default: return value_and_gradient_of_free<4>(m, w, gradient);
-  }
-}
-
-Eigen::Matrix4d hessian(const Model& m, const Eigen::Vector4d& u) {
+Eigen::Matrix4d hessian(const Model& m, const Eigen::Vector4d& w) {
   const Eigen::Vector4d mask = free_mask(m);
   Eigen::Matrix4d h = Eigen::Matrix4d::Identity();
   for (int i = 0; i < 4; ++i) {
     if (mask[i] == 0) continue;
-    const double step = 1e-5 * std::max(1.0, std::abs(u[i]));
-    Eigen::Vector4d up = u, down = u, g_up, g_down;
+    const double step = 1e-5 * std::max(1.0, std::abs(w[i]));
+    Eigen::Vector4d up = w, down = w, g_up, g_down;
     up[i] += step;
     down[i] -= step;
     if (!std::isfinite(value_and_gradient(m, up, g_up)) || !std::isfinite(value_and_gradient(m, down, g_down))) continue;
@@ -104,13 +82,12 @@ Eigen::Matrix4d positive_inverse(const Eigen::Matrix4d& curvature) {
   return eigen.eigenvectors() * floored_inverse.asDiagonal() * eigen.eigenvectors().transpose();
 }
 
-QuasiNewtonSummary minimise_from_curvature(const Model& m, const Eigen::Matrix4d& inverse_curvature, Eigen::Vector4d& u,
+QuasiNewtonSummary minimise_from_curvature(const Model& m, const Eigen::Matrix4d& inverse_curvature, Eigen::Vector4d& w,
                                            const QuasiNewtonOptions& o) {
   QuasiNewtonSummary s;
   Eigen::Matrix4d inverse = inverse_curvature;
-  Eigen::Vector4d g, g_new, u_new;
-  double f = value_and_gradient(m, u, g);
-  s.evaluations = 1;
+  Eigen::Vector4d g, g_new, w_new;
+  double f = value_and_gradient(m, w, g);
   s.cost = f;
   if (!std::isfinite(f)) return s;
   for (s.iterations = 0; s.iterations < o.max_iterations; ++s.iterations) {
@@ -131,17 +108,16 @@ QuasiNewtonSummary minimise_from_curvature(const Model& m, const Eigen::Matrix4d
     }
     double t = 1, f_new = 0;
     for (int halvings = 0;; ++halvings) {
-      u_new = u + t * direction;
-      f_new = value_and_gradient(m, u_new, g_new);
-      ++s.evaluations;
+      w_new = w + t * direction;
+      f_new = value_and_gradient(m, w_new, g_new);
       if (f_new <= f + 1e-4 * t * slope) break;
-      if (halvings == 40) return s;  // no decrease along a descent direction: rounding
+      if (halvings == 40) return s;  // no decrease along a descent direction: rounding (not converged)
       // The minimum of the quadratic through f, the slope and f_new, kept within [0.1, 0.5] t
       // (halving when f_new is not finite: outside the box).
       const double excess = f_new - f - slope * t;
       t = std::isfinite(excess) && excess > 0 ? std::clamp(-slope * t * t / (2 * excess), 0.1 * t, 0.5 * t) : 0.5 * t;
     }
-    const Eigen::Vector4d step = u_new - u, change = g_new - g;
+    const Eigen::Vector4d step = w_new - w, change = g_new - g;
     const double curvature_along = step.dot(change);
     if (curvature_along > 1e-300) {  // BFGS update of the inverse Hessian
       const double rho = 1 / curvature_along;
@@ -149,7 +125,7 @@ QuasiNewtonSummary minimise_from_curvature(const Model& m, const Eigen::Matrix4d
       inverse = left * inverse * left.transpose() + rho * step * step.transpose();
     }
     const double drop = f - f_new;
-    u = u_new;
+    w = w_new;
     g = g_new;
     f = f_new;
     s.cost = f;

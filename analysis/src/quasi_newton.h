@@ -2,7 +2,7 @@
 // curvature of the original fit instead of from the identity. Internal to the analysis library.
 //
 // Why not Ceres' solvers: its line-search L-BFGS (GradientProblemSolver) spends most of a
-// 50 us refit in its own set-up and in the 20-odd iterations an identity start needs; its
+// 45 us refit in its own set-up and in the 20-odd iterations an identity start needs; its
 // TinySolver is Gauss-Newton, whose curvature of a binomial likelihood is off by a factor of 3.6
 // along one direction at the benchmark's optimum, so it converges linearly (37 iterations). A
 // bootstrap sample's optimum lies about one standard error from the original one, where the
@@ -22,13 +22,14 @@ namespace ballistic::analysis::detail {
 Eigen::Vector4d to_search(const Model& m, const double u[4]);
 void natural_of_search(const Model& m, const Eigen::Vector4d& w, double natural[4]);
 
-// The negative log-likelihood of `m` at w (search coordinates) and its gradient; infinity
-// outside the model's box or where the model is not finite.
-double value_and_gradient(const Model& m, const Eigen::Vector4d& u, Eigen::Vector4d& gradient);
+// The negative log-likelihood of `m` at w (search coordinates) and its gradient (0 for the
+// coordinates the model holds fixed); infinity outside the model's box or where the model is
+// not finite.
+double value_and_gradient(const Model& m, const Eigen::Vector4d& w, Eigen::Vector4d& gradient);
 
-// The Hessian of the negative log-likelihood at u by central differences of the gradient (the
+// The Hessian of the negative log-likelihood at w by central differences of the gradient (the
 // coordinates the model holds fixed have identity rows). Eight gradients.
-Eigen::Matrix4d hessian(const Model& m, const Eigen::Vector4d& u);
+Eigen::Matrix4d hessian(const Model& m, const Eigen::Vector4d& w);
 
 // The inverse of a symmetric matrix whose eigenvalues are floored at a millionth of the largest
 // magnitude: a curvature that is not positive definite (a flat direction, a bound's) still gives
@@ -43,7 +44,7 @@ struct QuasiNewtonOptions {
 
 struct QuasiNewtonSummary {
   bool converged = false;  // by a tolerance, not by the iteration limit or a failed search
-  int iterations = 0, evaluations = 0;
+  int iterations = 0;
   double cost = 0;         // the negative log-likelihood at the end
 };
 
@@ -52,10 +53,6 @@ struct QuasiNewtonSummary {
 // Backtracking (Armijo) line search; allocates nothing.
 QuasiNewtonSummary minimise_from_curvature(const Model& m, const Eigen::Matrix4d& inverse_curvature, Eigen::Vector4d& w,
                                            const QuasiNewtonOptions& options = {});
-
-}  // namespace ballistic::analysis::detail
-
-namespace ballistic::analysis::detail {
 
 // Refits of data sets with the levels and counts of one fitted data set (a parametric
 // bootstrap's samples): each starts at the fit, with its exact curvature, found once here.

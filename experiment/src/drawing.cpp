@@ -49,7 +49,7 @@ const Drawing* load() {
   throw CommandError("drawing needs " + std::string(kLibrary) + " (looked in " + tried + ")" + (why.empty() ? "" : ": " + why));
 }
 
-// The one load, begun by whichever of preload_drawing() and drawing() comes first.
+// The one load, begun by whichever of a DrawingPreload and drawing() comes first.
 const std::shared_future<const Drawing*>& loading() {
   static const std::shared_future<const Drawing*> loaded = std::async(std::launch::async, load).share();
   return loaded;
@@ -57,7 +57,9 @@ const std::shared_future<const Drawing*>& loading() {
 
 }  // namespace
 
-void preload_drawing() { (void)loading(); }
+DrawingPreload::DrawingPreload() { (void)loading(); }
+
+DrawingPreload::~DrawingPreload() { loading().wait(); }
 
 const Drawing& drawing() { return *loading().get(); }
 

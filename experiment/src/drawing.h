@@ -49,12 +49,20 @@ struct Drawing {
 
 inline constexpr int kDrawingAbi = 4;
 
-// The drawing library, loaded on the first call (or by preload_drawing). Throws CommandError
+// The drawing library, loaded on the first call (or by a DrawingPreload). Throws CommandError
 // naming where it looked and why it could not be loaded.
 const Drawing& drawing();
 
-// Begins loading the drawing library on a thread of its own and returns at once, so that a
-// command that will draw (report: 0.2 s of loading) does its other work meanwhile.
-void preload_drawing();
+// Begins loading the drawing library on a thread of its own, so that a command that will draw
+// (report: 0.2 s of loading) does its other work meanwhile. The destructor waits until the load
+// is over, whatever its outcome: a load still running when the program exits would race the
+// exit handlers (the libraries' static constructors against their destructors).
+class DrawingPreload {
+ public:
+  DrawingPreload();
+  ~DrawingPreload();
+  DrawingPreload(const DrawingPreload&) = delete;
+  DrawingPreload& operator=(const DrawingPreload&) = delete;
+};
 
 }  // namespace ballistic::experiment

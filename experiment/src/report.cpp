@@ -515,7 +515,7 @@ Report write_report(const fs::path& dir, const fs::path& out, const ReportOption
   for (const char* name : {"report.md", "report.json"})
     if (!o.overwrite && fs::exists(out / name, ec))
       throw std::runtime_error((out / name).string() + ": a report is there already; --overwrite replaces it, or give another --out");
-  preload_drawing();  // loads while the sessions are read and fitted
+  const DrawingPreload drawing_loads;  // while the sessions are read and fitted
   const std::vector<Session> sessions = read_sessions(dir, o, result.left_out);
   const bool made = !fs::exists(out, ec);
   fs::create_directories(out, ec);
