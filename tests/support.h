@@ -66,4 +66,10 @@ inline std::vector<std::filesystem::path> cmu_clips() {
   return clips;
 }
 
+// A file's whole contents ("" when it cannot be read).
+inline std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 }  // namespace ballistic::testing

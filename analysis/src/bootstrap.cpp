@@ -42,20 +42,8 @@ Data simulate(const Data& like, const FitResult& model, std::mt19937_64& rng) {
   return d;
 }
 
-// Runs f(i) for i in [0, n) on `threads` threads; f writes only its own slot.
-template <class F>
-void parallel_for(int n, int threads, F&& f) {
-  threads = std::max(1, std::min(threads, n));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      for (int i = t; i < n; i += threads) f(i);
-    });
-  for (auto& th : pool) th.join();
-}
-
 // Runs body(i, state) for i in [0, n) on `threads` threads, each with its own copy of `state`
-// (a refitter and a sample buffer, say), made once per thread.
+// (a refitter and a sample buffer, say), made once per thread; body writes only its own slot.
 template <class State, class F>
 void parallel_for_with(int n, int threads, const State& state, F&& body) {
   threads = std::max(1, std::min(threads, n));
@@ -66,6 +54,13 @@ void parallel_for_with(int n, int threads, const State& state, F&& body) {
       for (int i = t; i < n; i += threads) body(i, mine);
     });
   for (auto& th : pool) th.join();
+}
+
+// parallel_for_with without per-thread state.
+template <class F>
+void parallel_for(int n, int threads, F&& f) {
+  struct None {};
+  parallel_for_with(n, threads, None{}, [&](int i, None&) { f(i); });
 }
 
 // The q point of sorted values, interpolated between order statistics.

@@ -135,6 +135,18 @@ ceres::GradientProblemSolver::Options solver_options() {
   return options;
 }
 
+void set_parameters(const Model& m, const double natural[4], FitResult& r) {
+  r.params.alpha = natural[0];
+  r.params.beta = natural[1];
+  r.params.lambda = natural[2];
+  if (m.sdt_yes_no()) {
+    r.criterion = natural[3];
+    r.params.gamma = normal_cdf(-natural[3]);
+  } else {
+    r.params.gamma = m.task == Task::YesNo ? natural[3] : 0.5;
+  }
+}
+
 void add_likelihood(const Data& data, FitResult& r) {
   r.loglik = 0;
   r.deviance = 0;
@@ -291,11 +303,8 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
     r.message = "the solver did not converge: " + summary.message;
     if (!finite) m.natural(grid_best, a, b, l, f);  // report the start rather than NaN
   }
-  r.params.alpha = a;
-  r.params.beta = b;
-  r.params.lambda = l;
-  if (m.sdt_yes_no()) { r.criterion = f; r.params.gamma = normal_cdf(-f); }
-  else r.params.gamma = o.task == Task::YesNo ? f : 0.5;
+  const double natural[4] = {a, b, l, f};
+  set_parameters(m, natural, r);
   add_likelihood(data, r);
   r.se = {0, 0, 0, 0};
   if (standard_errors) {
@@ -342,8 +351,8 @@ FitResult refit(const Data& data, const FitOptions& o, const FitResult& start, b
 
 namespace detail {
 
-void grid_start(const Data& data, const FitOptions& o, const Model& m, double u[4]) {
-  starting_point(m, o, start_grid(data, o, m, level_range(data, o)), nullptr, u);
+void grid_start(const Data& data, const FitOptions& o, const Model& m, const LevelRange& range, double u[4]) {
+  starting_point(m, o, start_grid(data, o, m, range), nullptr, u);
 }
 
 FitResult line_search_refit(const Data& data, const FitOptions& o, const FitResult& start) {

@@ -407,7 +407,6 @@ ThresholdRatio jackknife_ratio(double a, double b, const std::vector<double>& a_
   r.ratio = b / a;
   r.log_ratio = std::log(r.ratio);
   const std::size_t n = a_without.size();
-  r.participants = static_cast<int>(n);
   if (n != b_without.size() || n < 3) return r;
   std::vector<double> logs;
   for (std::size_t i = 0; i < n; ++i) {

@@ -103,8 +103,14 @@ Model make_model(const Data& data, const FitOptions& o, const LevelRange& range)
 void to_unconstrained(const Model& m, const FitOptions& o, const FitResult& fit, double u[4]);
 
 // The start a fit of `data` searches from: the best cell of a coarse grid of threshold and
-// slope (lapse mid-range, fourth from the lowest level's rate), in u. Allocates nothing.
-void grid_start(const Data& data, const FitOptions& o, const Model& m, double u[4]);
+// slope over `range` (lapse mid-range, fourth from the lowest level's rate), in u. Allocates
+// nothing.
+void grid_start(const Data& data, const FitOptions& o, const Model& m, const LevelRange& range, double u[4]);
+
+// r's parameters from the model's natural ones (alpha, beta, lambda, fourth): the fourth is the
+// guess rate in yes/no, the criterion c in signal-detection yes/no (gamma = Phi(-c)); 2AFC's
+// guess rate is 0.5.
+void set_parameters(const Model& m, const double natural[4], FitResult& r);
 
 // The binomial log-likelihood (coefficients included) and the deviance against the saturated
 // model of `data` under r's parameters, into r.loglik and r.deviance.

@@ -7,7 +7,6 @@
 #include <Eigen/Eigenvalues>
 #include <ceres/jet.h>
 
-#include "ballistic/core/normal.h"
 
 namespace ballistic::analysis::detail {
 namespace {
@@ -70,9 +69,7 @@ Eigen::Matrix4d hessian(const Model& m, const Eigen::Vector4d& w) {
     if (!std::isfinite(value_and_gradient(m, up, g_up)) || !std::isfinite(value_and_gradient(m, down, g_down))) continue;
     h.col(i) = (g_up - g_down) / (2 * step);
   }
-  for (int i = 0; i < 4; ++i)
-    if (mask[i] == 0) h.row(i).setZero(), h.col(i).setZero(), h(i, i) = 1;
-  return 0.5 * (h + h.transpose());
+  return 0.5 * (h + h.transpose());  // fixed rows are 0 already: the gradient leaves them out
 }
 
 Eigen::Matrix4d positive_inverse(const Eigen::Matrix4d& curvature) {
@@ -156,9 +153,10 @@ bool rises_within_two_gaps(const Data& data, const FitResult& fitted) {
 }  // namespace
 
 Refitter::Refitter(const Data& data, const FitOptions& options, const FitResult& fitted)
-    : options_(options), family_(fitted.family), steep_(rises_within_two_gaps(data, fitted)) {
+    : options_(options), steep_(rises_within_two_gaps(data, fitted)) {
   options_.family = fitted.family;
-  const Model m = make_model(data, options_, level_range(data, options_));
+  range_ = level_range(data, options_);
+  const Model m = make_model(data, options_, range_);
   double u[4] = {0, 0, 0, 0};
   to_unconstrained(m, options_, fitted, u);
   start_ = to_search(m, u);
@@ -166,12 +164,12 @@ Refitter::Refitter(const Data& data, const FitOptions& options, const FitResult&
 }
 
 FitResult Refitter::refit(const Data& sample) const {
-  const Model m = make_model(sample, options_, level_range(sample, options_));
+  const Model m = make_model(sample, options_, range_);  // the sample's levels are the data's
   Eigen::Vector4d w = start_;
   QuasiNewtonSummary summary = minimise_from_curvature(m, inverse_curvature_, w);
   if (steep_) {  // a second search, from the sample's own grid start as a fit of it would begin
     double u[4] = {0, 0, 0, 0};
-    grid_start(sample, options_, m, u);
+    grid_start(sample, options_, m, range_, u);
     Eigen::Vector4d other = to_search(m, u);
     const QuasiNewtonSummary other_summary = minimise_from_curvature(m, inverse_curvature_, other);
     if (other_summary.converged && (!summary.converged || other_summary.cost < summary.cost)) {
@@ -180,15 +178,13 @@ FitResult Refitter::refit(const Data& sample) const {
     }
   }
   FitResult r;
-  r.family = family_;
+  r.family = options_.family;
   r.task = options_.task;
   double natural[4];
   natural_of_search(m, w, natural);
   r.converged = summary.converged && std::isfinite(natural[0]) && std::isfinite(natural[1]);
   if (!r.converged) r.message = "the refit did not converge";
-  r.params = {natural[0], natural[1], natural[2], 0.5};
-  if (m.sdt_yes_no()) { r.criterion = natural[3]; r.params.gamma = core::normal_cdf(-natural[3]); }
-  else if (options_.task == Task::YesNo) r.params.gamma = natural[3];
+  set_parameters(m, natural, r);
   add_likelihood(sample, r);
   r.se = {0, 0, 0, 0};
   return r;

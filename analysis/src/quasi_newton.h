@@ -66,8 +66,8 @@ class Refitter {
   FitResult refit(const Data& sample) const;
 
  private:
-  FitOptions options_;
-  Family family_;
+  FitOptions options_;  // with the fit's family
+  LevelRange range_;
   // A function that rises within two gaps between levels has a likelihood with a minimum for each
   // gap its step may sit in, and the one nearest the original fit is not always a sample's
   // lowest: each refit then searches from the sample's grid start too (measured on 1000 data

@@ -5,13 +5,6 @@
 
 namespace ballistic::core {
 
-std::uint64_t mix_seed(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 std::uint64_t derive_seed(std::uint64_t seed, std::initializer_list<std::uint64_t> stream) {
   std::uint64_t h = seed;
   for (std::uint64_t coordinate : stream) h = mix_seed(h ^ mix_seed(coordinate));
@@ -25,7 +18,5 @@ std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n) {
   do x = rng(); while (x >= limit);
   return x % n;
 }
-
-double uniform_unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 }  // namespace ballistic::core

@@ -18,6 +18,7 @@
 #include "cli_checks.h"
 #include "ballistic/stimulus/bvh.h"
 #include "drawing.h"
+#include "formatting.h"
 
 namespace ballistic::experiment {
 namespace {
@@ -41,8 +42,6 @@ analysis::Data read_data(const fs::path& path) {
     throw CommandError(e.what());
   }
 }
-
-json interval(const std::array<double, 2>& i) { return json::array({i[0], i[1]}); }
 
 struct FitArgs {
   std::string file, task, plot;
@@ -74,9 +73,9 @@ json fit_json(const analysis::FitResult& r, const analysis::BootstrapOptions& b,
           {"se", {{"alpha", r.se.alpha}, {"beta", r.se.beta}, {"lambda", r.se.lambda}, {"gamma", r.se.gamma}}},
           {"target", {{"kind", b.target.kind == analysis::Target::Kind::Dprime ? "dprime" : "probability"}, {"value", b.target.value}}},
           {"threshold", br.threshold},
-          {"threshold_ci", interval(br.threshold_ci)},
-          {"alpha_ci", interval(br.alpha_ci)},
-          {"beta_ci", interval(br.beta_ci)},
+          {"threshold_ci", interval_or_null(br.threshold_ci)},
+          {"alpha_ci", interval_or_null(br.alpha_ci)},
+          {"beta_ci", interval_or_null(br.beta_ci)},
           {"loglik", r.loglik},
           {"deviance", r.deviance},
           {"deviance_p", br.deviance_p},

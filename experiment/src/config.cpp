@@ -634,11 +634,12 @@ void read_simulation_and_analysis(const Reader& r, const toml::table& root, Stud
     });
     if (c.target_dprime && c.target_probability)
       r.fail(*t->get("target_probability"), "analysis.target_probability", "give target_dprime or target_probability, not both");
-    if (c.target_probability && c.task == core::Task::YesNo)
-      r.fail(*t->get("target_probability"), "analysis.target_probability",
-             "a yes/no threshold is read at a d' (each participant's criterion sets their own P): give target_dprime");
-    if (c.target_probability && !(*c.target_probability > 0.5 && *c.target_probability < 1.0))
-      r.fail(*t->get("target_probability"), "analysis.target_probability", "a 2AFC probability of a correct answer lies in (0.5, 1)");
+    if (c.target_probability) {
+      const std::string why = target_probability_problem(c.task, *c.target_probability);
+      if (!why.empty())
+        r.fail(*t->get("target_probability"), "analysis.target_probability",
+               why + (c.task == core::Task::YesNo ? ": give target_dprime" : ""));
+    }
   }
 }
 
@@ -803,6 +804,12 @@ int fewest_trials(const StudyConfig& c) {
     else n += fewest_controller_trials(k) * (k.two_staircases && !k.quest ? 2 : 1);
   }
   return static_cast<int>(std::min<long long>(n, std::numeric_limits<int>::max()));
+}
+
+std::string target_probability_problem(core::Task task, double p) {
+  if (task == core::Task::YesNo) return "a yes/no threshold is read at a d' (each participant's criterion sets their own P)";
+  if (!(p > 0.5 && p < 1.0)) return "a 2AFC probability of a correct answer lies in (0.5, 1)";
+  return "";
 }
 
 double ThresholdTarget::dprime(core::Task task) const {

@@ -18,17 +18,16 @@ using nlohmann::json;
 constexpr const char* kShardKey = "ballistic_check_design_shard";  // its value: the format's version
 constexpr std::size_t kMaxShardBytes = std::size_t{256} << 20;
 
-json pair_json(const std::array<double, 2>& v) { return {number_or_null(v[0]), number_or_null(v[1])}; }
 double number(const json& j) { return j.is_null() ? NAN : j.get<double>(); }
 std::array<double, 2> pair(const json& j) { return {number(j.at(0)), number(j.at(1))}; }
 
 json study_json(const StudyResult& s) {
   json conditions = json::array(), comparisons = json::array();
   for (const StudyResult::Condition& c : s.conditions)
-    conditions.push_back({{"group_threshold", number_or_null(c.group_threshold)}, {"group_ci", pair_json(c.group_ci)},
+    conditions.push_back({{"group_threshold", number_or_null(c.group_threshold)}, {"group_ci", interval_or_null(c.group_ci)},
                           {"planted", c.has_planted ? json(c.planted) : json(nullptr)}, {"zero", c.zero}, {"n_trials", c.n_trials}});
   for (const StudyResult::Comparison& c : s.comparisons)
-    comparisons.push_back({{"a", c.a}, {"b", c.b}, {"ratio", number_or_null(c.ratio)}, {"ratio_ci", pair_json(c.ratio_ci)},
+    comparisons.push_back({{"a", c.a}, {"b", c.b}, {"ratio", number_or_null(c.ratio)}, {"ratio_ci", interval_or_null(c.ratio_ci)},
                            {"p_threshold", number_or_null(c.p_threshold)}});
   return {{"study", s.index}, {"conditions", conditions}, {"comparisons", comparisons}};
 }

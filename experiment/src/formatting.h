@@ -1,6 +1,7 @@
 // Small helpers the experiment module's reports and checks share (private to the module).
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -22,6 +23,8 @@ inline std::string format(const char* fmt, auto... args) {
 
 // A number for JSON, or null when it is not finite (JSON has no NaN).
 inline nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+// An interval [low, high] as a JSON pair, each end null where it is not finite.
+inline nlohmann::json interval_or_null(const std::array<double, 2>& x) { return {number_or_null(x[0]), number_or_null(x[1])}; }
 
 // The strings joined by `separator`.
 inline std::string join(const std::vector<std::string>& parts, const char* separator = ", ") {

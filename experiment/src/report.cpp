@@ -90,10 +90,8 @@ struct Fitting {
 // The target of the report's options, or else the config's.
 ThresholdTarget target_for(const StudyConfig& config, const ReportOptions& o) {
   if (o.target_probability) {
-    if (config.task == core::Task::YesNo)
-      throw std::runtime_error("--target-probability: a yes/no threshold is read at a d' (each participant's criterion sets their own P)");
-    if (!(*o.target_probability > 0.5 && *o.target_probability < 1))
-      throw std::runtime_error("--target-probability: a 2AFC probability of a correct answer lies in (0.5, 1)");
+    const std::string why = target_probability_problem(config.task, *o.target_probability);
+    if (!why.empty()) throw std::runtime_error("--target-probability: " + why);
     return {true, *o.target_probability, "--target-probability"};
   }
   if (o.target_dprime) return {false, *o.target_dprime, "--target-dprime"};

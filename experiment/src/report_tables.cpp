@@ -12,7 +12,7 @@ using nlohmann::json;
 
 json comparison_json(const ComparisonSummary& s) {
   return {{"a", s.a}, {"b", s.b}, {"threshold_a", number_or_null(s.threshold_a)}, {"threshold_b", number_or_null(s.threshold_b)},
-          {"ratio", number_or_null(s.ratio)}, {"ratio_ci", {number_or_null(s.ratio_ci[0]), number_or_null(s.ratio_ci[1])}},
+          {"ratio", number_or_null(s.ratio)}, {"ratio_ci", interval_or_null(s.ratio_ci)},
           {"log_ratio", number_or_null(s.log_ratio)}, {"log_ratio_se", number_or_null(s.log_ratio_se)},
           {"p_threshold", number_or_null(s.p_threshold)},
           {"p_lr", number_or_null(s.p_lr)}, {"p_lr_asymptotic", number_or_null(s.p_lr_asymptotic)},
@@ -92,7 +92,7 @@ json condition_json(const ConditionSummary& c) {
   json pj = json::array();
   for (const auto& p : c.participants)
     pj.push_back({{"participant", p.id}, {"threshold", number_or_null(p.threshold)},
-                  {"threshold_ci", {number_or_null(p.threshold_ci[0]), number_or_null(p.threshold_ci[1])}}, {"n_trials", p.n_trials},
+                  {"threshold_ci", interval_or_null(p.threshold_ci)}, {"n_trials", p.n_trials},
                   {"note", p.note}, {"flags", p.flags}});
   return {{"id", c.id},
           {"error", c.error},
@@ -100,15 +100,15 @@ json condition_json(const ConditionSummary& c) {
           {"render", c.render},
           {"unit", c.unit},
           {"threshold", number_or_null(c.threshold)},
-          {"threshold_ci", json::array({number_or_null(c.threshold_ci[0]), number_or_null(c.threshold_ci[1])})},
+          {"threshold_ci", interval_or_null(c.threshold_ci)},
           {"pooled", number_or_null(c.threshold)},
           {"family", model_name(c.family, "")},
           {"group_mean", number_or_null(c.group_mean)},
           {"group_sem", number_or_null(c.group_sem)},
-          {"group_ci", {number_or_null(c.group_ci[0]), number_or_null(c.group_ci[1])}},
+          {"group_ci", interval_or_null(c.group_ci)},
           {"group_n", c.group_n},
           {"group_threshold", number_or_null(c.group_threshold)},
-          {"group_threshold_ci", {number_or_null(c.group_threshold_ci[0]), number_or_null(c.group_threshold_ci[1])}},
+          {"group_threshold_ci", interval_or_null(c.group_threshold_ci)},
           {"group_se", number_or_null(c.group_se)},
           {"group_design_se", number_or_null(c.group_design_se)},
           {"group_family", model_name(c.group_family, "")},

@@ -85,9 +85,10 @@ struct Fit {
   // (same seed) refitted and read there.
   py::object threshold_ci(std::optional<double> p, std::optional<double> dprime) const {
     if (!bootstrap) return py::none();
-    if (!p && !dprime) return py::make_tuple(bootstrap->threshold_ci[0], bootstrap->threshold_ci[1]);
     analysis::BootstrapOptions b = bootstrap_options;
-    b.target = target(p, dprime, "threshold_ci");
+    if (p || dprime) b.target = target(p, dprime, "threshold_ci");
+    if (b.target.kind == bootstrap_options.target.kind && b.target.value == bootstrap_options.target.value)
+      return py::make_tuple(bootstrap->threshold_ci[0], bootstrap->threshold_ci[1]);  // the bootstrap's own: no new one
     const analysis::BootstrapResult r = analysis::bootstrap(data, options, result, b);
     return py::make_tuple(r.threshold_ci[0], r.threshold_ci[1]);
   }

@@ -187,7 +187,9 @@ TEST(GroupRatio, EqualThresholdTestHoldsItsLevelAndFindsADifference) {
     const GroupThreshold gb = group_threshold(b, yes_no_line(), {Family::SignalDetectionLinear}, target);
     const EqualThresholdTest t = equal_threshold_test(a, ga, b, gb, yes_no_line(), target);
     EXPECT_TRUE(t.ok) << t.message;
-    if (t.ok) EXPECT_GE(t.common, std::min(ga.threshold, gb.threshold) * 0.9);
+    if (t.ok) {
+      EXPECT_GE(t.common, std::min(ga.threshold, gb.threshold) * 0.9);
+    }
     return t.p;
   };
   int false_alarms = 0, found = 0;

@@ -20,10 +20,7 @@ namespace {
 const fs::path kExamples = fs::path(BALLISTIC_SOURCE_DIR) / "examples";
 const fs::path kConfigs = test_data_dir() / "configs";
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using ballistic::testing::read_file;
 
 json read_json(const fs::path& p) { return json::parse(read_file(p)); }
 

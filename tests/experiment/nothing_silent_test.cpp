@@ -25,10 +25,7 @@ const fs::path kConfigs = test_data_dir() / "configs";
 // Above the trials.csv of one participant of good.toml (29 KB), below its fits.png (37 KB).
 constexpr rlim_t kReportFileLimit = 33000;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using ballistic::testing::read_file;
 
 void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary | std::ios::trunc) << text; }
 

@@ -29,10 +29,7 @@ namespace {
 
 const fs::path kConfigs = test_data_dir() / "configs";
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using ballistic::testing::read_file;
 
 // Starts the program in the background, its output to /dev/null; returns its pid. `stopped`:
 // it stops itself (SIGSTOP) before it runs a single instruction of its own, and step() lets it

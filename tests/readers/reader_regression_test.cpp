@@ -48,12 +48,7 @@ std::size_t peak_allocation(F&& f) {
   return g_peak.load() - base;
 }
 
-std::string read_file(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ballistic::testing::read_file;
 
 const std::filesystem::path kRegressions = ballistic::testing::test_data_dir() / "regressions";
 

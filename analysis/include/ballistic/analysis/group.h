@@ -67,7 +67,6 @@ struct ThresholdRatio {
   double ratio = NAN;
   double log_ratio = NAN, log_se = NAN;  // natural log
   std::array<double, 2> ci{NAN, NAN};
-  int participants = 0;
 };
 ThresholdRatio jackknife_ratio(double a, double b, const std::vector<double>& a_without, const std::vector<double>& b_without);
 

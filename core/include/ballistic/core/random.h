@@ -9,15 +9,24 @@
 namespace ballistic::core {
 
 // The splitmix64 finaliser: a bijection on 64 bits that scatters nearby inputs.
-std::uint64_t mix_seed(std::uint64_t x);
+inline std::uint64_t mix_seed(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
 // A seed for one independent stream, from a base seed and the stream's coordinates (participant,
 // trial, sample, ...): derive_seed(s, {a, b}) differs from derive_seed(s, {b, a}).
 std::uint64_t derive_seed(std::uint64_t seed, std::initializer_list<std::uint64_t> stream);
 
 // A uniform integer in [0, n), without modulo bias; throws std::invalid_argument for n = 0.
 std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n);
-// A uniform double in [0, 1), from the top 53 bits of one draw.
-double uniform_unit(std::mt19937_64& rng);
+// A uniform double in [0, 1), from the top 53 bits of one draw of a 64-bit generator.
+template <class Rng>
+double uniform_unit(Rng& rng) {
+  static_assert(Rng::min() == 0 && Rng::max() == ~std::uint64_t{0}, "uniform_unit needs a 64-bit generator");
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
 
 // SplitMix64 (Steele, Lea and Flood 2014), a UniformRandomBitGenerator whose state is one word:
 // for many short streams (a bootstrap's samples), where seeding a Mersenne Twister (312 words)
@@ -29,12 +38,10 @@ struct SplitMix64 {
   static constexpr result_type min() { return 0; }
   static constexpr result_type max() { return ~result_type{0}; }
   result_type operator()() {
-    std::uint64_t x = (state += 0x9e3779b97f4a7c15ULL);
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-    return x ^ (x >> 31);
+    const std::uint64_t x = state;
+    state += 0x9e3779b97f4a7c15ULL;
+    return mix_seed(x);
   }
 };
-inline double uniform_unit(SplitMix64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 }  // namespace ballistic::core

@@ -68,6 +68,10 @@ struct ThresholdTarget {
   double dprime(core::Task task) const;
 };
 
+// Why p cannot be the probability a study of `task` reads its thresholds at (yes/no reads a d';
+// a 2AFC probability of a correct answer lies in (0.5, 1)), or "" when it can.
+std::string target_probability_problem(core::Task task, double p);
+
 struct Condition {
   std::string id;
   stimulus::ErrorVariety variety = stimulus::ErrorVariety::Horizontal;
