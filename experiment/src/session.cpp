@@ -222,60 +222,77 @@ OpenSession open_session(const StudyConfig& c, const Sources& sources, const Ses
   return s;
 }
 
-logging::Manifest new_manifest(const StudyConfig& c, const SessionOptions& o, const Responder& responder, const fs::path& dir) {
+}  // namespace
+
+logging::Manifest begin_manifest(const StudyConfig& c, const Sources& sources, const std::string& participant,
+                                 const std::string& session, const std::string& mode, const std::string& display) {
   logging::Manifest m;
   m.study = c.name;
-  m.participant = o.participant;
-  m.session = dir.filename().string();
+  m.participant = participant;
+  m.session = session;
   m.config = c.text;
   m.config_hash = logging::config_hash(c.text);
   m.seed = c.seed;
   m.program_version = BALLISTIC_VERSION;
   m.git_commit = BALLISTIC_GIT_COMMIT;
-  m.mode = o.mode;
-  m.display = responder.display();
+  m.mode = mode;
+  m.display = display;
   m.started = logging::utc_now();
+  m.participant_stream = participant_stream(participant);
+  m.response_scheme = response_scheme_name(c.response);
+  m.source_hashes = source_hashes(sources);
   return m;
 }
 
-// Makes a planned trial's stimulus, asks the responder and returns its answer and when it was
-// shown, or nothing when the participant quit. Simulated sessions keep a nominal clock, so their
-// logs are reproducible byte for byte.
-struct Presenter {
-  const Sources& sources;
-  Responder& responder;
-  std::chrono::steady_clock::time_point session_start;  // a resumed session's clock goes on from its last trial
-  stimulus::Motion modified{};
-  stimulus::StimulusWorkspace workspace{};
+void end_manifest(logging::Manifest& m, const std::vector<logging::TrialRecord>& records, std::uint32_t last_crc, bool aborted) {
+  const TrialCounts counts = count_trials(records);
+  m.put_backs = counts.put_backs;
+  m.shown_late = counts.shown_late;
+  m.state = aborted ? logging::SessionState::Aborted : logging::SessionState::Complete;
+  m.ended = logging::utc_now();
+  m.trials = counts.trials;
+  m.log_crc = logging::crc_hex(last_crc);
+}
 
-  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count(); }
-
-  std::optional<std::pair<Answer, Presentation>> show(const PlannedTrial& trial, std::mt19937_64& rng) {
-    Stimulus s;
-    static_cast<PlannedTrial&>(s) = trial;
-    try {
-      stimulus::apply_error(sources.jumps[s.source], s.spec, modified, workspace);
-    } catch (const std::exception& e) {
-      throw std::runtime_error("condition " + (s.condition ? s.condition->id : std::string("catch")) + " level " +
-                               std::to_string(s.level) + " on " + sources.names[s.source] + ": " + e.what());
-    }
-    s.modified = &modified;
-    s.unchanged = &sources.jumps[s.other_source].motion;
-    Presentation shown;
-    shown.started = responder.simulated() ? s.index * 3.0 : now();
-    Answer a = responder.respond(s, rng);
-    if (a.quit) return std::nullopt;
-    if (stimulus::traits(s.spec.variety).gravity) {
-      try {
-        shown.achieved_gravity = analysis::evaluate_metric(modified).g_eff;
-      } catch (const std::runtime_error&) {
-        // a flight the metric cannot read (too short, or touching the clip's ends): the answer stands without it
-      }
-    }
-    shown.ended = responder.simulated() ? shown.started + 2.5 : now();
-    return std::pair{std::move(a), shown};
+std::optional<double> achieved_gravity(const stimulus::Motion& shown, const stimulus::ErrorSpec& spec) {
+  if (!stimulus::traits(spec.variety).gravity) return std::nullopt;
+  try {
+    return analysis::evaluate_metric(shown).g_eff;
+  } catch (const std::runtime_error&) {
+    return std::nullopt;  // a flight the metric cannot read (too short, or touching the clip's ends)
   }
-};
+}
+
+TrialPresenter::TrialPresenter(const Sources& sources, Responder& responder, double earlier)
+    : sources_(sources), responder_(responder),
+      session_start_(std::chrono::steady_clock::now() -
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(earlier))) {}
+
+double TrialPresenter::now() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start_).count();
+}
+
+std::optional<std::pair<Answer, Presentation>> TrialPresenter::show(const PlannedTrial& trial, std::mt19937_64& rng) {
+  Stimulus s;
+  static_cast<PlannedTrial&>(s) = trial;
+  try {
+    stimulus::apply_error(sources_.jumps[s.source], s.spec, modified_, workspace_);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("condition " + (s.condition ? s.condition->id : std::string("catch")) + " level " +
+                             std::to_string(s.level) + " on " + sources_.names[s.source] + ": " + e.what());
+  }
+  s.modified = &modified_;
+  s.unchanged = &sources_.jumps[s.other_source].motion;
+  Presentation shown;
+  shown.started = responder_.simulated() ? s.index * 3.0 : now();
+  Answer a = responder_.respond(s, rng);
+  if (a.quit) return std::nullopt;
+  shown.achieved_gravity = achieved_gravity(modified_, s.spec);
+  shown.ended = responder_.simulated() ? shown.started + 2.5 : now();
+  return std::pair{std::move(a), shown};
+}
+
+namespace {
 
 // The session's end: its counts into the result and the manifest, the log closed (on disk
 // before the manifest that vouches for it), the manifest written complete or aborted.
@@ -288,15 +305,9 @@ void close_session(OpenSession& session, const std::vector<logging::TrialRecord>
   result.anticipated = counts.anticipated;
   result.reshown = counts.reshown;
   result.complete = !result.aborted;
-  logging::Manifest& manifest = session.manifest;
-  manifest.put_backs = result.put_backs;
-  manifest.shown_late = result.shown_late;
-  manifest.state = result.aborted ? logging::SessionState::Aborted : logging::SessionState::Complete;
-  manifest.ended = logging::utc_now();
-  manifest.trials = result.trials;
-  manifest.log_crc = logging::crc_hex(log.last_crc());
-  log.close();
-  logging::write_manifest(session.dir / "manifest.json", manifest);
+  end_manifest(session.manifest, records, log.last_crc(), result.aborted);
+  log.close();  // on disk before the manifest that vouches for it
+  logging::write_manifest(session.dir / "manifest.json", session.manifest);
 }
 
 }  // namespace
@@ -351,10 +362,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
     return result;
   }
   logging::Manifest& manifest = session.manifest;
-  if (session.fresh) {
-    manifest = new_manifest(c, o, responder, session.dir);
-    manifest.participant_stream = participant_stream(o.participant);
-  }
+  if (session.fresh) manifest = begin_manifest(c, sources, o.participant, session.dir.filename().string(), o.mode, responder.display());
   // A session from before 0.2 records no stream: its draws followed the participant's index.
   const std::uint64_t stream = manifest.participant_stream.value_or(static_cast<std::uint64_t>(o.participant_index));
   manifest.participant_stream = stream;
@@ -376,9 +384,7 @@ SessionResult run_session(const StudyConfig& c, const Sources& sources, Responde
     }
   }
   const double earlier = session.logged.empty() ? 0.0 : session.logged.back().ended;
-  Presenter presenter{sources, responder,
-                      std::chrono::steady_clock::now() - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                            std::chrono::duration<double>(earlier))};
+  TrialPresenter presenter(sources, responder, earlier);
   bool started = false;
   while (const PlannedTrial* trial = engine.next()) {
     if (!started && !(started = responder.on_start())) {

@@ -449,11 +449,13 @@ std::string utc_now() {
   return buf;
 }
 
-void write_manifest(const std::filesystem::path& path, const Manifest& m) {
+std::string manifest_text(const Manifest& m) {
   json j = json::object();
   for_each_field_of_manifest(m, [&](const char* key, const auto& field) { put(j, key, field); });
-  core::write_file_atomically(path, j.dump(2) + "\n");
+  return j.dump(2) + "\n";
 }
+
+void write_manifest(const std::filesystem::path& path, const Manifest& m) { core::write_file_atomically(path, manifest_text(m)); }
 
 Manifest parse_manifest(std::string_view text) {
   const Manifest m = parse_record<Manifest>(text, [](Manifest& man, auto&& visit) { for_each_field_of_manifest(man, visit); });

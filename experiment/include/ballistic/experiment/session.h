@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -12,11 +13,13 @@
 #include <random>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/engine.h"
 #include "ballistic/logging/log.h"
+#include "ballistic/stimulus/perturb.h"
 #include "ballistic/stimulus/source_jump.h"
 
 namespace ballistic::experiment {
@@ -45,6 +48,38 @@ class Responder {
   virtual bool simulated() const { return true; }
   virtual std::string display() const { return "none"; }
 };
+
+// Makes each planned trial's stimulus (the appendix routines on its source), asks the responder
+// and says when it was shown: s since the session began, on a nominal clock for simulated
+// responders (trial i starts at 3 i s and lasts 2.5 s), so their logs are reproducible byte for
+// byte; on the steady clock for a person, going on from `earlier` s (a resumed session's last).
+class TrialPresenter {
+ public:
+  TrialPresenter(const Sources& sources, Responder& responder, double earlier = 0);
+  // The answer and its presentation, or nothing when the participant quit. Throws
+  // std::runtime_error naming the condition, level and source of a stimulus that cannot be made.
+  std::optional<std::pair<Answer, Presentation>> show(const PlannedTrial& trial, std::mt19937_64& rng);
+
+ private:
+  double now() const;
+  const Sources& sources_;
+  Responder& responder_;
+  std::chrono::steady_clock::time_point session_start_;
+  stimulus::Motion modified_{};
+  stimulus::StimulusWorkspace workspace_{};
+};
+
+// For a gravity error, the shown flight's effective gravity by the metric's eq. 2 (m/s^2); none
+// for other errors and for a flight the metric cannot read.
+std::optional<double> achieved_gravity(const stimulus::Motion& shown, const stimulus::ErrorSpec& spec);
+
+// A new session's manifest: the study's config, seed and hash, this program's version, the
+// participant's stream, the answer scheme and the sources' hashes; started now, running.
+logging::Manifest begin_manifest(const StudyConfig& config, const Sources& sources, const std::string& participant,
+                                 const std::string& session, const std::string& mode, const std::string& display);
+// A finished session's manifest: complete (or aborted), its counts, its log's last checksum, ended now.
+void end_manifest(logging::Manifest& manifest, const std::vector<logging::TrialRecord>& records, std::uint32_t last_crc,
+                  bool aborted);
 
 struct SessionOptions {
   std::filesystem::path out;

@@ -165,7 +165,8 @@ struct Manifest {
   std::optional<std::map<std::string, std::string>> source_hashes;
 };
 
-void write_manifest(const std::filesystem::path& path, const Manifest& m);  // atomic
+std::string manifest_text(const Manifest& m);                              // the JSON a manifest file holds
+void write_manifest(const std::filesystem::path& path, const Manifest& m);  // manifest_text, written atomically
 Manifest read_manifest(const std::filesystem::path& path);                // throws std::runtime_error
 // Throws std::invalid_argument naming the field for text that is not a manifest.
 Manifest parse_manifest(std::string_view text);
