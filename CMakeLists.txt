@@ -48,6 +48,7 @@ if(BALLISTIC_FUZZ)
 endif()
 add_subdirectory(display)
 add_subdirectory(experiment)
+add_subdirectory(server)
 include(cmake/BallisticInstall.cmake)
 if(NOT BALLISTIC_SANITIZE)  # an ASan-built module would need ASan preloaded into Python
   add_subdirectory(python)

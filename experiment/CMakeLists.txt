@@ -30,6 +30,8 @@ ballistic_add_module(experiment
     src/report_sessions.cpp
     src/report_tables.cpp
     src/drawing.cpp
+    src/plugin.cpp
+    src/server_commands.cpp
   PUBLIC ballistic::core ballistic::stimulus ballistic::staircase ballistic::analysis ballistic::logging
          CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::TOMLPP Threads::Threads ${CMAKE_DL_LIBS})

@@ -21,10 +21,13 @@ int main(int argc, char** argv) {
   ballistic::experiment::add_display_commands(app);
   ballistic::experiment::add_study_commands(app);
   ballistic::experiment::add_design_commands(app);
+  ballistic::experiment::add_server_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const ballistic::experiment::ExitStatus& e) {
+    return e.status;
   } catch (const ballistic::experiment::SessionStopped&) {
     return ballistic::experiment::kExitStopped;
   } catch (const std::bad_alloc&) {  // every file read has a limit: this is a bug to report

@@ -25,6 +25,12 @@ class SessionStopped : public std::exception {
 };
 inline constexpr int kExitStopped = 3;
 
+// A command whose own part (a loaded library) already said what went wrong: main() exits with
+// `status` and prints nothing more.
+struct ExitStatus {
+  int status;
+};
+
 // synth, inspect, perturb, sphere: motion files in and out.
 void add_motion_commands(CLI::App& app);
 // staircase-sim: Monte Carlo staircases against a simulated observer.
@@ -37,5 +43,7 @@ void add_display_commands(CLI::App& app);
 void add_study_commands(CLI::App& app);
 // check-design: simulated studies against the config's tolerances.
 void add_design_commands(CLI::App& app);
+// serve, participate, export: the study server (libballistic_server.so, loaded when they run).
+void add_server_commands(CLI::App& app);
 
 }  // namespace ballistic::experiment

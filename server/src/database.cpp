@@ -1,0 +1,14 @@
+#include "ballistic/server/database.h"
+
+#include "database_impl.h"
+
+namespace ballistic::server {
+
+bool is_postgres_url(const std::string& url) { return url.rfind("postgresql://", 0) == 0 || url.rfind("postgres://", 0) == 0; }
+
+std::unique_ptr<Database> connect_database(const std::string& url) {
+  if (is_postgres_url(url)) return connect_postgres(url);
+  return connect_sqlite(url.rfind("sqlite:", 0) == 0 ? url.substr(7) : url);
+}
+
+}  // namespace ballistic::server

@@ -1,0 +1,115 @@
+#include "ballistic/server/wire.h"
+
+#include <cmath>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+namespace ballistic::server {
+namespace {
+
+using nlohmann::json;
+
+json parse_object(std::string_view body, const std::set<std::string>& known) {
+  if (body.size() > kMaxBodyBytes) throw BadRequest("the body is larger than " + std::to_string(kMaxBodyBytes) + " bytes");
+  json j = json::parse(body.begin(), body.end(), nullptr, false);
+  if (j.is_discarded()) throw BadRequest("the body is not JSON");
+  if (!j.is_object()) throw BadRequest("the body is not a JSON object");
+  for (const auto& [key, value] : j.items())
+    if (!known.count(key)) throw BadRequest("unknown field '" + key + "'");
+  return j;
+}
+
+std::string text(const json& j, const char* key, std::size_t max, bool required) {
+  if (!j.contains(key)) {
+    if (required) throw BadRequest(std::string("field '") + key + "' is missing");
+    return "";
+  }
+  const json& v = j.at(key);
+  if (!v.is_string()) throw BadRequest(std::string("field '") + key + "' is not a string");
+  const std::string s = v.get<std::string>();
+  if (s.size() > max) throw BadRequest(std::string("field '") + key + "' is longer than " + std::to_string(max) + " characters");
+  return s;
+}
+
+int integer(const json& j, const char* key, int lo, int hi, int otherwise) {
+  if (!j.contains(key)) return otherwise;
+  const json& v = j.at(key);
+  if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi)
+    throw BadRequest(std::string("field '") + key + "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(v.get<long long>());
+}
+
+double seconds(const json& j, const char* key, double hi) {
+  if (!j.contains(key)) return 0;
+  const json& v = j.at(key);
+  if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0 || v.get<double>() > hi)
+    throw BadRequest(std::string("field '") + key + "' is not a number of seconds in [0, " + std::to_string(static_cast<long>(hi)) + "]");
+  return v.get<double>();
+}
+
+std::vector<logging::KeyEvent> key_events(const json& v) {
+  if (!v.is_array() || v.size() > 100) throw BadRequest("field 'anticipations' is not a list of at most 100 keys");
+  std::vector<logging::KeyEvent> out;
+  for (const json& k : v) {
+    if (!k.is_object() || !k.contains("key") || !k.contains("time") || k.size() != 2)
+      throw BadRequest("field 'anticipations' holds an entry that is not {\"key\": K, \"time\": T}");
+    out.push_back({text(k, "key", 32, true), seconds(k, "time", 3600)});
+  }
+  return out;
+}
+
+}  // namespace
+
+bool valid_secret(std::string_view s) {
+  if (s.size() < 32 || s.size() > 128) return false;
+  for (char c : s)
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  return true;
+}
+
+StartRequest parse_start_request(std::string_view body) {
+  const json j = parse_object(body, {"participant", "secret", "display"});
+  StartRequest r;
+  r.participant = text(j, "participant", 64, true);
+  r.secret = text(j, "secret", 128, false);
+  if (j.contains("secret") && !valid_secret(r.secret)) throw BadRequest("field 'secret' is not 32-128 lower-case hex digits");
+  r.display = text(j, "display", 200, false);
+  return r;
+}
+
+std::string to_json(const StartRequest& r) {
+  json j{{"participant", r.participant}};
+  if (!r.secret.empty()) j["secret"] = r.secret;
+  if (!r.display.empty()) j["display"] = r.display;
+  return j.dump();
+}
+
+AnswerRequest parse_answer_request(std::string_view body) {
+  const json j = parse_object(body, {"response", "rating", "reaction_time", "dropped_frames", "started", "ended", "anticipations", "reshown"});
+  AnswerRequest r;
+  r.response = text(j, "response", 16, true);
+  r.rating = integer(j, "rating", -1, 9, -1);
+  r.reaction_time = seconds(j, "reaction_time", 3600);
+  r.dropped_frames = integer(j, "dropped_frames", 0, 100000, 0);
+  r.started = seconds(j, "started", 1e7);
+  r.ended = seconds(j, "ended", 1e7);
+  if (r.ended < r.started) throw BadRequest("field 'ended' is before 'started'");
+  if (j.contains("anticipations")) r.anticipations = key_events(j.at("anticipations"));
+  if (j.contains("reshown")) r.reshown = integer(j, "reshown", 0, 1000, 0);
+  return r;
+}
+
+std::string to_json(const AnswerRequest& r) {
+  json j{{"response", r.response}, {"rating", r.rating}, {"reaction_time", r.reaction_time}, {"dropped_frames", r.dropped_frames},
+         {"started", r.started}, {"ended", r.ended}};
+  if (r.anticipations) {
+    json keys = json::array();
+    for (const logging::KeyEvent& k : *r.anticipations) keys.push_back({{"key", k.key}, {"time", k.time}});
+    j["anticipations"] = keys;
+  }
+  if (r.reshown) j["reshown"] = *r.reshown;
+  return j.dump();
+}
+
+}  // namespace ballistic::server
