@@ -3,7 +3,7 @@
 # (scripts/fuzz.sh does, and runs them). Everything is compiled with
 # -fsanitize=fuzzer-no-link,address,undefined; the config harness compiles the config reader
 # and toml++ (header-only) itself, so that the TOML parser is instrumented too.
-foreach(name bvh config log_line manifest fit_tsv metric_tsv)
+foreach(name bvh config log_line manifest fit_tsv metric_tsv request)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
@@ -16,3 +16,7 @@ target_sources(fuzz_config PRIVATE ${PROJECT_SOURCE_DIR}/experiment/src/config.c
 target_include_directories(fuzz_config PRIVATE ${PROJECT_SOURCE_DIR}/experiment/include)
 target_compile_definitions(fuzz_config PRIVATE TOML_HEADER_ONLY=1)
 target_link_libraries(fuzz_config PRIVATE ballistic::stimulus ballistic::staircase ballistic::logging)
+# The request harness compiles the server's body reader alone (it needs only logging and nlohmann-json).
+target_sources(fuzz_request PRIVATE ${PROJECT_SOURCE_DIR}/server/src/wire.cpp)
+target_include_directories(fuzz_request PRIVATE ${PROJECT_SOURCE_DIR}/server/include)
+target_link_libraries(fuzz_request PRIVATE ballistic::logging nlohmann_json::nlohmann_json)

@@ -17,7 +17,7 @@ extra_seeds() {
   esac
 }
 found=0 found_count=0
-for name in bvh config log_line manifest fit_tsv metric_tsv; do
+for name in bvh config log_line manifest fit_tsv metric_tsv request; do
   corpus=build-fuzz/corpus/$name findings=build-fuzz/findings/$name
   mkdir -p "$corpus" "$findings"
   seeds=(fuzz/corpus/$name)

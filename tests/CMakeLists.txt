@@ -61,7 +61,7 @@ ballistic_test_suite(study_tests LIBS nlohmann_json::nlohmann_json SOURCES exper
 foreach(check dependencies umbrellas functions)
   add_test(NAME Layout.${check} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layout/layout_test.py ${PROJECT_SOURCE_DIR} ${check})
 endforeach()
-ballistic_test_suite(umbrella_tests LIBS ballistic::experiment ballistic::display ballistic::analysis_png SOURCES layout/umbrella_test.cpp)
+ballistic_test_suite(umbrella_tests LIBS ballistic::experiment ballistic::server ballistic::display ballistic::analysis_png SOURCES layout/umbrella_test.cpp)
 
 # The program starts without its drawing library (OpenImageIO, GLFW, OpenGL are loaded on use).
 add_test(NAME Startup.CommandsThatDrawNothingRunWithoutTheDrawingLibrary
@@ -90,3 +90,27 @@ if(NOT BALLISTIC_SANITIZE)
   set_tests_properties(Python.Module PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;BALLISTIC_EXE=$<TARGET_FILE:ballistic>")
 endif()
+
+# The study server's API over a real database: SQLite here, PostgreSQL in a throwaway cluster
+# (scripts/with-postgres.sh). The PostgreSQL half fails, never skips, without its database.
+add_executable(server_tests server/service_test.cpp)
+target_link_libraries(server_tests PRIVATE ballistic::server nlohmann_json::nlohmann_json GTest::gtest_main)
+target_include_directories(server_tests PRIVATE .)
+target_compile_definitions(server_tests PRIVATE BALLISTIC_SHARED_DIR="${BALLISTIC_SHARED_DIR}" BALLISTIC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_test(NAME Server.ApiOnSqlite COMMAND server_tests --gtest_filter=Sqlite/*)
+add_test(NAME Server.ApiOnPostgres COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/with-postgres.sh $<TARGET_FILE:server_tests> --gtest_filter=Postgres/*)
+
+# A whole study over HTTP with the server killed under it: SQLite, and PostgreSQL with two server
+# processes. The sanitizer build runs 20 participants instead of 200 (it is about 5 times slower).
+if(BALLISTIC_SANITIZE)
+  set(http_participants 20)
+else()
+  set(http_participants 200)
+endif()
+add_test(NAME Server.StudyOverHttpOnSqlite
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/study_over_http_test.py ${PROJECT_SOURCE_DIR} sqlite ${http_participants})
+add_test(NAME Server.StudyOverHttpOnPostgresWithTwoServers
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/with-postgres.sh /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/study_over_http_test.py
+                 ${PROJECT_SOURCE_DIR} postgres ${http_participants})
+set_tests_properties(Server.StudyOverHttpOnSqlite Server.StudyOverHttpOnPostgresWithTwoServers PROPERTIES
+                     TIMEOUT 900 ENVIRONMENT "BALLISTIC_EXE=$<TARGET_FILE:ballistic>")

@@ -19,6 +19,7 @@ ALLOWED = {
     "analysis": {"core", "stimulus"},
     "display": {"core", "stimulus"},
     "experiment": {"core", "stimulus", "staircase", "logging", "analysis", "display"},
+    "server": {"core", "stimulus", "staircase", "logging", "analysis", "experiment"},
 }
 MAX_FUNCTION_LINES = 80
 

@@ -4,6 +4,7 @@
 #include "ballistic/display.h"
 #include "ballistic/experiment.h"
 #include "ballistic/logging.h"
+#include "ballistic/server.h"
 #include "ballistic/staircase.h"
 #include "ballistic/stimulus.h"
 
@@ -21,6 +22,7 @@ TEST(Umbrellas, EveryModuleIsReachableThroughItsOwnHeader) {
                                         "direction = \"acceleration\"\nstaircase = { start = 0.4 }\n", "inline.toml")
                 .conditions.size(),
             1u);
+  EXPECT_TRUE(b::server::is_postgres_url("postgresql://127.0.0.1/x"));
   b::display::SceneOptions scene;
   EXPECT_EQ(scene.blur_samples, 2);
 }
