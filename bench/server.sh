@@ -22,7 +22,7 @@ one_load() {  # DB LABEL PACE
   pid=$!
   for _ in $(seq 200); do grep -q serving "$log" && break; sleep 0.05; done
   printf '%-10s pace %-4s ' "$2" "$3"
-  "$exe" participate "http://127.0.0.1:$port" --participants 200 --pace "$3" | tail -1
+  "$exe" participate "http://127.0.0.1:$port" --participants 200 --pace "$3" | tail -1 || { kill "$pid"; exit 1; }  # no server left behind
   kill "$pid"
   wait "$pid" || true
   rm -f "$log"

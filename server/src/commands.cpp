@@ -80,7 +80,7 @@ void add_participate(CLI::App& app) {
   cmd->add_option("URL", a->urls, "Study server(s), e.g. http://127.0.0.1:8080; each request goes to one at random")->required();
   auto* one = cmd->add_option("--participant", a->participant, "One participant id");
   cmd->add_option("--index", a->index, "Its simulated participant: simulate's sim-NNN is NNN-1")->capture_default_str()->needs(one);
-  cmd->add_option("--participants", a->participants, "N participants sim-001 ... as simulate names them")->check(CLI::Range(1, 10000))->excludes(one);
+  cmd->add_option("--participants", a->participants, "N participants sim-001 ... as simulate names them (a thread each)")->check(CLI::Range(1, 1000))->excludes(one);
   cmd->add_option("--patience", a->patience, "s to wait for any server before giving up")->capture_default_str()->check(CLI::Range(1.0, 86400.0));
   cmd->add_option("--pace", a->pace, "s from one trial's start to the next (0: at once)")->capture_default_str()->check(CLI::Range(0.0, 60.0));
   cmd->callback([a] {
@@ -125,7 +125,7 @@ void add_export(CLI::App& app) {
   cmd->callback([a] {
     if (!is_postgres_url(a->db) && !std::filesystem::exists(a->db.rfind("sqlite:", 0) == 0 ? a->db.substr(7) : a->db))
       throw std::runtime_error(a->db + ": no such database");
-    StudyStore store(a->db, 1);
+    StudyStore store(a->db, 1, StudyStore::Schema::MustExist);
     const ExportSummary s = export_sessions(store, a->out, a->study);
     std::printf("exported %d sessions (%d complete, %lld trials) into %s\n", s.sessions, s.complete, s.trials, a->out.c_str());
   });
@@ -134,7 +134,8 @@ void add_export(CLI::App& app) {
 }  // namespace
 }  // namespace ballistic::server
 
-// argv[0] is "ballistic COMMAND"; the rest are the command's own arguments.
+// The program's command line from the command on: argv[0] "ballistic", argv[1] the command
+// (serve, participate or export), then its own arguments. Returns the exit status.
 extern "C" __attribute__((visibility("default"))) int ballistic_server_main(int argc, char** argv) {
   CLI::App app{"ballistic: the study server"};
   app.require_subcommand(1);

@@ -27,7 +27,13 @@ class PostgresDatabase : public Database {
       PQfinish(conn_);
       throw DatabaseError(shown_ + ": cannot connect (" + trimmed(why) + ")");
     }
-    run("SET client_min_messages = warning", {});
+    try {
+      run("SET client_min_messages = warning", {});
+      run("SET synchronous_commit = on", {});  // a commit is on disk when it returns, whatever the server's default
+    } catch (...) {
+      PQfinish(conn_);
+      throw;
+    }
   }
   ~PostgresDatabase() override { PQfinish(conn_); }
 

@@ -19,13 +19,15 @@ class SqliteDatabase : public Database {
       throw DatabaseError(path + ": cannot open the database (" + why + ")");
     }
     sqlite3_busy_timeout(db_, 30000);
-    query("PRAGMA journal_mode=WAL", {});
-    execute("PRAGMA synchronous=FULL", {});
+    try {
+      query("PRAGMA journal_mode=WAL", {});  // fails for a file that is not a database
+      execute("PRAGMA synchronous=FULL", {});
+    } catch (...) {
+      close();
+      throw;
+    }
   }
-  ~SqliteDatabase() override {
-    for (auto& [sql, stmt] : statements_) sqlite3_finalize(stmt);
-    sqlite3_close(db_);
-  }
+  ~SqliteDatabase() override { close(); }
 
   Rows query(const std::string& sql, const std::vector<std::string>& params) override {
     sqlite3_stmt* stmt = prepare(sql, params);
@@ -57,6 +59,13 @@ class SqliteDatabase : public Database {
   bool healthy() const override { return true; }
 
  private:
+  void close() {
+    for (auto& [sql, stmt] : statements_) sqlite3_finalize(stmt);
+    statements_.clear();
+    sqlite3_close(db_);
+    db_ = nullptr;
+  }
+
   sqlite3_stmt* prepare(const std::string& sql, const std::vector<std::string>& params) {
     sqlite3_stmt*& stmt = statements_[sql];
     if (!stmt && sqlite3_prepare_v2(db_, sql.c_str(), static_cast<int>(sql.size()), &stmt, nullptr) != SQLITE_OK) {
@@ -77,7 +86,8 @@ class SqliteDatabase : public Database {
   void finish(sqlite3_stmt* stmt, int rc, const std::string& sql) {
     sqlite3_reset(stmt);
     if (rc == SQLITE_DONE) return;
-    const bool unique = rc == SQLITE_CONSTRAINT || sqlite3_extended_errcode(db_) == SQLITE_CONSTRAINT_PRIMARYKEY;
+    const int code = sqlite3_extended_errcode(db_);
+    const bool unique = code == SQLITE_CONSTRAINT_PRIMARYKEY || code == SQLITE_CONSTRAINT_UNIQUE;
     throw DatabaseError(path_ + ": " + sqlite3_errmsg(db_) + " in: " + sql, unique);
   }
 

@@ -7,6 +7,8 @@ namespace ballistic::server {
 
 ExportSummary export_sessions(StudyStore& store, const std::filesystem::path& out, const std::string& study) {
   ExportSummary summary;
+  // Each session's row is read before its lines: a session a server is still writing is exported
+  // running (its manifest as begun) with every line stored by then, which verifies.
   for (const SessionRow& row : store.sessions(study)) {
     const std::vector<std::string> lines = store.trial_lines(row.study, row.participant);
     std::string log;

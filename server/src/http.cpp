@@ -6,25 +6,58 @@
 
 #include <httplib.h>
 
+#include <atomic>
+#include <chrono>
 #include <thread>
 
 #include "ballistic/server/wire.h"
 
 namespace ballistic::server {
+namespace {
+
+// Stops the server at the first SIGINT or SIGTERM, on a thread of its own that takes them (every
+// thread started after it blocks them); the destructor lets that thread go and restores the mask,
+// so a second signal during a slow shutdown ends the process.
+class StopOnSignal {
+ public:
+  explicit StopOnSignal(httplib::Server& http) {
+    sigemptyset(&signals_);
+    sigaddset(&signals_, SIGINT);
+    sigaddset(&signals_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &signals_, &previous_);
+    thread_ = std::thread([this, &http] {
+      int signal = 0;
+      sigwait(&signals_, &signal);
+      // stop() does nothing before the server runs: a signal just after the start waits for it.
+      while (!finished_ && !http.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      if (!finished_) http.stop();
+    });
+  }
+  ~StopOnSignal() {
+    finished_ = true;
+    pthread_kill(thread_.native_handle(), SIGTERM);  // wakes it if it still waits (blocked: never delivered elsewhere)
+    thread_.join();
+    pthread_sigmask(SIG_SETMASK, &previous_, nullptr);
+  }
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+
+ private:
+  sigset_t signals_{}, previous_{};
+  std::atomic<bool> finished_{false};
+  std::thread thread_;
+};
+
+}  // namespace
 
 void serve_http(StudyService& service, const ListenOptions& o, const std::function<void(int)>& on_listening) {
-  // The signals are taken by one thread that stops the server; every other thread blocks them.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
-
   httplib::Server http;
   const int threads = o.threads;
   http.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
   http.set_payload_max_length(kMaxBodyBytes);
-  http.set_keep_alive_max_count(100);
+  // One request per connection: a kept-alive connection holds a worker thread for seconds after
+  // its request, and a few dozen idle browsers would hold them all.
+  http.set_keep_alive_max_count(1);
   const auto forward = [&service](const httplib::Request& req, httplib::Response& res) {
     const Response r = service.handle({req.method, req.path, req.body, req.get_header_value("Authorization")});
     res.status = r.status;
@@ -42,28 +75,22 @@ void serve_http(StudyService& service, const ListenOptions& o, const std::functi
     res.set_content("{\"error\":\"" + why + "\"}", "application/json");
   });
 
-  // cpp-httplib listens with a backlog of 5: 200 participants connecting at once overflowed it,
-  // and each dropped connection waited a second for TCP to try again. Listening again on the
-  // bound socket raises it.
+  // SO_REUSEADDR only (cpp-httplib's default adds SO_REUSEPORT, which would let a second server
+  // share the port unnoticed). cpp-httplib listens with a backlog of 5: 200 participants
+  // connecting at once overflowed it, and each dropped connection waited a second for TCP to try
+  // again; listening again on the bound socket raises it.
   int listening = -1;
   http.set_socket_options([&listening](socket_t sock) {
-    httplib::default_socket_options(sock);
+    const int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
     listening = sock;
   });
   const int port = o.port == 0 ? http.bind_to_any_port(o.host) : (http.bind_to_port(o.host, o.port) ? o.port : -1);
   if (port <= 0) throw std::runtime_error("cannot listen on " + o.host + ":" + std::to_string(o.port) + " (in use, or not this machine's address)");
   if (listening >= 0) ::listen(listening, SOMAXCONN);
-  std::thread stopper([&http, stop_signals] {
-    int signal = 0;
-    sigwait(&stop_signals, &signal);
-    http.stop();
-  });
+  StopOnSignal stop(http);
   on_listening(port);
   http.listen_after_bind();
-  if (stopper.joinable()) {
-    pthread_kill(stopper.native_handle(), SIGTERM);  // listen ended by itself: let the stopper go
-    stopper.join();
-  }
 }
 
 }  // namespace ballistic::server

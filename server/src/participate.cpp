@@ -6,6 +6,7 @@
 #include <chrono>
 #include <mutex>
 #include <random>
+#include <system_error>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -142,7 +143,8 @@ ParticipateResult participate(const ParticipateOptions& o) {
   std::atomic<long> retries{0};
   Remote first(o, 1, retries);
   const Reply study = first.call("GET", "/api/v1/study", "", "");
-  if (study.status != 200 || !study.body.contains("config")) throw std::runtime_error(o.urls[0] + ": not a ballistic study server");
+  if (study.status != 200 || !study.body.contains("config"))
+    throw std::runtime_error("GET /api/v1/study: HTTP " + std::to_string(study.status) + ", not a ballistic study server's answer");
   const experiment::StudyConfig c = experiment::parse_config(study.body.at("config").get<std::string>(), "served-study.toml");
   const experiment::Sources sources = experiment::load_sources(c);
 
@@ -150,21 +152,29 @@ ParticipateResult participate(const ParticipateOptions& o) {
   std::mutex mutex;
   const auto began = std::chrono::steady_clock::now();
   std::vector<std::thread> threads;
-  for (std::size_t i = 0; i < o.participants.size(); ++i)
-    threads.emplace_back([&, i] {
-      std::vector<double> seconds;
-      try {
-        const long n = run_one(o, c, sources, o.participants[i], o.indices[i], retries, seconds);
-        std::lock_guard<std::mutex> lock(mutex);
-        result.answers += n;
-        ++result.complete;
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mutex);
-        result.failures.push_back(o.participants[i] + ": " + e.what());
-      }
+  const auto one = [&](std::size_t i) {
+    std::vector<double> seconds;
+    try {
+      const long n = run_one(o, c, sources, o.participants[i], o.indices[i], retries, seconds);
       std::lock_guard<std::mutex> lock(mutex);
-      result.answer_seconds.insert(result.answer_seconds.end(), seconds.begin(), seconds.end());
-    });
+      result.answers += n;
+      ++result.complete;
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex);
+      result.failures.push_back(o.participants[i] + ": " + e.what());
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    result.answer_seconds.insert(result.answer_seconds.end(), seconds.begin(), seconds.end());
+  };
+  for (std::size_t i = 0; i < o.participants.size(); ++i) {
+    try {
+      threads.emplace_back(one, i);
+    } catch (const std::system_error& e) {  // no more threads: those started finish, the rest are said to have failed
+      std::lock_guard<std::mutex> lock(mutex);
+      for (std::size_t k = i; k < o.participants.size(); ++k) result.failures.push_back(o.participants[k] + ": not started (" + e.what() + ")");
+      break;
+    }
+  }
   for (std::thread& t : threads) t.join();
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   result.retries = retries.load();

@@ -15,7 +15,8 @@ namespace {
 
 using nlohmann::json;
 
-Response reply(int status, const json& body) { return {status, body.dump()}; }
+// (Bytes that are not UTF-8, from a path a client sent, are replaced rather than thrown on.)
+Response reply(int status, const json& body) { return {status, body.dump(-1, ' ', false, json::error_handler_t::replace)}; }
 Response refuse(int status, const std::string& message) { return reply(status, json{{"error", message}}); }
 
 std::vector<std::string> split_path(const std::string& path) {
@@ -152,6 +153,8 @@ Response StudyService::route(const Request& r) {
   else if (is(4, "admin")) method = "GET", handler = [&] { return admin(r, p[3]); };
   if (!handler) return refuse(404, "no such route: " + r.path);
   if (r.method != method) return refuse(405, "use " + std::string(method) + " for " + r.path);
+  if ((is(4, "sessions") || is(6, "sessions")) && !logging::valid_participant_id(p[3]))
+    return refuse(404, "no such participant: an id holds only " + std::string(logging::id_rule()));
   return handler();
 }
 
@@ -186,8 +189,7 @@ Response StudyService::start(const Request& r) {
     return refuse(409, "participant " + s.participant + " has " + row->state + " " + row->session + " of " + config_.name +
                            "; a participant takes part once");
   if (!created && !same_secret(s.secret, row->secret))
-    return refuse(409, "participant " + s.participant + " has a session in progress (" + std::to_string(row->trials) +
-                           " trials); resume it with its secret");
+    return refuse(409, "participant " + s.participant + " has a session in progress; resume it with its secret");
   const std::shared_ptr<Live> l = live(s.participant);
   std::lock_guard<std::mutex> lock(l->mutex);
   sync(*l, *row);
@@ -245,17 +247,24 @@ Response StudyService::answer(const Request& r, const std::string& participant, 
   if (index_text.empty() || index_text.size() > 6 || index_text.find_first_not_of("0123456789") != std::string::npos)
     return refuse(400, "trial index '" + index_text.substr(0, 16) + "' is not a number from 0 to 999999");
   const int index = std::stoi(index_text);
+  const AnswerRequest a = parse_answer_request(r.body);
   const std::optional<SessionRow> row = store_.session(config_.name, participant);
   if (!row) return refuse(404, "participant " + participant + " has no session");
   if (!same_secret(bearer(r.authorization), row->secret)) return refuse(401, "this session's secret is missing or wrong");
   const std::shared_ptr<Live> l = live(participant);
   std::lock_guard<std::mutex> lock(l->mutex);
   sync(*l, *row);
-  return answer_next(*l, participant, index, r.body);
+  Response out = answer_next(*l, participant, index, a);
+  if (l->row.state != "running" || l->engine->done()) forget(participant);  // ended: a later request rebuilds it from the database
+  return out;
 }
 
-Response StudyService::answer_next(Live& l, const std::string& participant, int index, const std::string& body) {
-  const AnswerRequest a = parse_answer_request(body);
+void StudyService::forget(const std::string& participant) {
+  std::lock_guard<std::mutex> lock(sessions_mutex_);
+  sessions_.erase(participant);
+}
+
+Response StudyService::answer_next(Live& l, const std::string& participant, int index, const AnswerRequest& a) {
   for (int attempt = 0;; ++attempt) {
     if (index < l.stored) {
       if (!same_answer(l.engine->records()[static_cast<std::size_t>(index)], a))

@@ -60,13 +60,33 @@ ConnectionPool::Lease ConnectionPool::lease() {
   }
 }
 
-StudyStore::StudyStore(const std::string& url, int connections) : pool_(url, connections) { migrate(); }
+StudyStore::StudyStore(const std::string& url, int connections, Schema schema) : pool_(url, connections) {
+  if (schema == Schema::Migrate) migrate();
+  else check_schema();
+}
+
+void StudyStore::check_schema() {
+  auto db = pool_.lease();
+  Rows v;
+  try {
+    v = db->query("SELECT version FROM schema_version");
+  } catch (const DatabaseError&) {
+    throw DatabaseError(pool_.url() + ": not a study server's database (it has no schema_version table)");
+  }
+  const int version = v.empty() ? 0 : std::stoi(v[0][0]);
+  if (version != kSchemaVersion)
+    throw DatabaseError(pool_.url() + ": the database's schema is version " + std::to_string(version) + ", this program reads " +
+                        std::to_string(kSchemaVersion) + (version > kSchemaVersion ? "; use a newer ballistic" : "; serve migrates it"));
+}
 
 void StudyStore::migrate() {
   auto db = pool_.lease();
-  db->execute("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)");
   db->begin();
   try {
+    // Two servers started at once on a new PostgreSQL database: one creates the schema, the
+    // other waits for it (SQLite's BEGIN IMMEDIATE already serialises them).
+    if (is_postgres_url(pool_.url())) db->query("SELECT pg_advisory_xact_lock(7208413)");
+    db->execute("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)");
     const Rows v = db->query("SELECT version FROM schema_version");
     const int version = v.empty() ? 0 : std::stoi(v[0][0]);
     if (version > kSchemaVersion)

@@ -28,14 +28,15 @@ std::string text(const json& j, const char* key, std::size_t max, bool required)
   const json& v = j.at(key);
   if (!v.is_string()) throw BadRequest(std::string("field '") + key + "' is not a string");
   const std::string s = v.get<std::string>();
-  if (s.size() > max) throw BadRequest(std::string("field '") + key + "' is longer than " + std::to_string(max) + " characters");
+  if (s.size() > max) throw BadRequest(std::string("field '") + key + "' is longer than " + std::to_string(max) + " bytes");
   return s;
 }
 
 int integer(const json& j, const char* key, int lo, int hi, int otherwise) {
   if (!j.contains(key)) return otherwise;
   const json& v = j.at(key);
-  if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi)
+  const bool too_large = v.is_number_unsigned() && v.get<unsigned long long>() > static_cast<unsigned long long>(hi);
+  if (!v.is_number_integer() || too_large || v.get<long long>() < lo || v.get<long long>() > hi)
     throw BadRequest(std::string("field '") + key + "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return static_cast<int>(v.get<long long>());
 }

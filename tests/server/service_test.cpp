@@ -4,10 +4,13 @@
 // runs on SQLite and, through scripts/with-postgres.sh, on PostgreSQL.
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -47,8 +50,9 @@ class Database : public ::testing::TestWithParam<std::string> {
       db->execute("DROP TABLE IF EXISTS sessions");
       db->execute("DROP TABLE IF EXISTS schema_version");
     } else {
-      dir_ = fs::temp_directory_path() / ("ballistic-service-" + std::to_string(::getpid()) + "-" +
-                                          ::testing::UnitTest::GetInstance()->current_test_info()->name());
+      std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();  // "Name/0"
+      std::replace(name.begin(), name.end(), '/', '-');
+      dir_ = fs::temp_directory_path() / ("ballistic-service-" + std::to_string(::getpid()) + "-" + name);
       fs::remove_all(dir_);
       fs::create_directories(dir_);
       url_ = (dir_ / "study.sqlite").string();
@@ -120,6 +124,8 @@ TEST_P(Database, EveryBadRequestIsRefusedWithAMessageAndChangesNothing) {
       {"a state with the wrong secret", "GET", s + "/p01", "", "wrong", 401},
       {"another participant's state", "GET", s + "/p01", "", "p02", 401},
       {"the state of nobody", "GET", s + "/p09", "", "p01", 404},
+      {"an id in the path that breaks the rules", "GET", s + "/-p01", "", "p01", 404},
+      {"bytes in the path that are not UTF-8", "PUT", s + "/p\xff/trials/\xfe", answer_body(1), "p01", 404},
       {"an answer without a secret", "PUT", t + "1", answer_body(1), "", 401},
       {"an answer with another participant's secret", "PUT", t + "1", answer_body(1), "p02", 401},
       {"an answer for nobody", "PUT", s + "/p09/trials/0", answer_body(0), "p01", 404},
@@ -148,7 +154,7 @@ TEST_P(Database, EveryBadRequestIsRefusedWithAMessageAndChangesNothing) {
   };
   ASSERT_GE(table.size(), 30u);
   const std::vector<std::string> lines_before = store_->trial_lines(config_.name, "p01");
-  const std::vector<SessionRow> sessions_before = store_->sessions(config_.name);
+  const std::vector<SessionRow> sessions_before = store_->sessions(config_.name);  // p01 and p02, every field
   for (const BadRequest& b : table) {
     const std::string secret = b.secret == "p01" ? p01 : b.secret == "p02" ? p02 : b.secret == "admin" ? kAdmin : b.secret == "wrong" ? wrong : "";
     const Response r = call(b.method, b.path, b.body, secret);
@@ -156,8 +162,7 @@ TEST_P(Database, EveryBadRequestIsRefusedWithAMessageAndChangesNothing) {
     const json j = json::parse(r.body, nullptr, false);
     EXPECT_TRUE(j.is_object() && j.contains("error") && !j.at("error").get<std::string>().empty()) << b.what << ": " << r.body;
     EXPECT_EQ(store_->trial_lines(config_.name, "p01"), lines_before) << b.what;
-    EXPECT_EQ(store_->sessions(config_.name).size(), sessions_before.size()) << b.what;
-    EXPECT_EQ(store_->session(config_.name, "p01")->trials, 1) << b.what;
+    EXPECT_TRUE(store_->sessions(config_.name) == sessions_before) << b.what;
   }
   // ... and the service goes on serving.
   const Response next = call("PUT", t + "1", answer_body(1), p01);
@@ -207,6 +212,58 @@ TEST_P(Database, TwoServicesOnOneDatabaseStayInStepThroughIt) {
   ASSERT_EQ(two.status, 200) << two.body;
   EXPECT_EQ(json::parse(call("GET", "/api/v1/sessions/p01", "", secret).body).at("trials"), 3);
   EXPECT_EQ(store_->trial_lines(config_.name, "p01").size(), 3u);
+}
+
+TEST_P(Database, OfTwoStoresAppendingOneTrialTheSecondChangesNothing) {
+  StudyStore other(url_, 2);  // another process's connections
+  start("p01");
+  const std::string a = R"({"index":0,"a":1})", b = R"({"index":0,"b":2})";
+  EXPECT_TRUE(store_->append_trial(config_.name, "p01", 0, a, 11, nullptr));
+  EXPECT_FALSE(other.append_trial(config_.name, "p01", 0, b, 22, nullptr));
+  EXPECT_FALSE(other.append_trial(config_.name, "p01", 2, b, 22, nullptr));  // not the next either
+  EXPECT_EQ(store_->trial_lines(config_.name, "p01"), std::vector<std::string>{a});
+  EXPECT_EQ(other.session(config_.name, "p01")->last_crc, 11u);
+  const SessionEnd end{"complete", "{}"};
+  EXPECT_TRUE(other.append_trial(config_.name, "p01", 1, b, 33, &end));
+  EXPECT_FALSE(store_->append_trial(config_.name, "p01", 2, a, 44, nullptr));  // the session has ended
+  EXPECT_EQ(store_->session(config_.name, "p01")->state, "complete");
+  EXPECT_EQ(store_->trial_lines(config_.name, "p01").size(), 2u);
+}
+
+TEST_P(Database, TwoProcessesRacingOnOneParticipantStoreEachTrialOnce) {
+  StudyStore other_store(url_, 4);
+  StudyService other(config_, sources_, other_store, ServiceOptions{kAdmin});  // a second process, its own connections
+  const std::string secret = start("p01");
+  std::atomic<int> refused{0}, answered{0};
+  const auto racer = [&](StudyService* service) {
+    for (int k = 0; k < 60; ++k) {
+      const Response state = call("GET", "/api/v1/sessions/p01", "", secret, service);
+      if (state.status != 200) {
+        ++refused;
+        continue;
+      }
+      const json j = json::parse(state.body);
+      if (j.at("next").is_null()) return;
+      const int i = j.at("trials").get<int>();  // perhaps stored by the other before this one's answer arrives: then a no-op
+      const Response r = call("PUT", "/api/v1/sessions/p01/trials/" + std::to_string(i), answer_body(i), secret, service);
+      r.status == 200 ? ++answered : ++refused;
+    }
+  };
+  std::thread a(racer, service_.get()), b(racer, &other);
+  a.join();
+  b.join();
+  EXPECT_EQ(refused.load(), 0);
+  const std::vector<std::string> lines = store_->trial_lines(config_.name, "p01");
+  EXPECT_GE(lines.size(), 60u);
+  std::uint32_t crc = 0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    std::uint32_t stored = 0;
+    const logging::TrialRecord r = logging::unseal_line(lines[i], crc, stored);
+    EXPECT_EQ(r.index, static_cast<int>(i));
+    crc = stored;
+  }
+  EXPECT_EQ(store_->session(config_.name, "p01")->trials, static_cast<int>(lines.size()));
+  EXPECT_EQ(store_->session(config_.name, "p01")->last_crc, crc);
 }
 
 TEST_P(Database, ASessionRunsToItsEndAndACompleteParticipantIsRefused) {

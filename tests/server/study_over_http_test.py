@@ -36,9 +36,8 @@ def free_port():
     local port (and even connect to itself), and the restarted server could not bind it."""
     low, high = map(int, pathlib.Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split())
     candidates = [p for p in range(10000, 65536) if not low <= p <= high]
-    rng = random.Random(os.getpid())
     for _ in range(1000):
-        port = rng.choice(candidates)
+        port = random.choice(candidates)
         with socket.socket() as s:
             try:
                 s.bind(("127.0.0.1", port))
@@ -54,10 +53,16 @@ class Server:
         self.port, self.log, self.proc = port, log, None
 
     def start(self):
+        """Starts it; wait_serving() waits until it listens."""
         env = dict(os.environ, BALLISTIC_ADMIN_TOKEN=TOKEN)
         self.proc = subprocess.Popen(self.args, stdout=subprocess.PIPE, stderr=self.log, text=True, env=env)
-        line = self.proc.stdout.readline()
-        assert line.startswith("serving "), f"serve did not start: {line!r}"
+        self.serving = False
+
+    def wait_serving(self):
+        if not self.serving:
+            line = self.proc.stdout.readline()
+            assert line.startswith("serving "), f"serve did not start: {line!r}"
+            self.serving = True
 
     def kill(self):
         self.proc.send_signal(signal.SIGKILL)
@@ -123,15 +128,21 @@ def main():
             count = 1
         log = open(work / "serve.log", "w")
         servers = [Server(config, db, free_port(), log) for _ in range(count)]
-        for s in servers:  # one after the other: the first creates the schema
+        for s in servers:  # at once: one creates the schema, the other waits for it
             s.start()
+        for s in servers:
+            s.wait_serving()
         client = subprocess.Popen([EXE, "participate", *[s.url() for s in servers], "--participants", str(participants),
                                    "--patience", "120"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        # Kill k when the first k/12 of the trials are stored (all five in the first half), each
+        # victim started again at once, without waiting: the other server (postgres) serves on
+        # meanwhile, and no server means no progress, so how fast it restarts cannot matter.
         kills = 0
         while kills < KILLS and client.poll() is None:
             n = stored_trials(servers)
-            if n is not None and n >= expected * (kills + 1) / (KILLS + 1):
+            if n is not None and n >= expected * (kills + 1) / (2 * (KILLS + 1)):
                 victim = servers[kills % count]
+                victim.wait_serving()  # (still starting after an earlier kill: then nothing serves now)
                 victim.kill()
                 victim.start()
                 kills += 1
@@ -139,9 +150,13 @@ def main():
         out, err = client.communicate(timeout=600)
         assert client.returncode == 0, f"participate failed:\n{out}\n{err}\n{(work / 'serve.log').read_text()}"
         assert kills == KILLS, f"the study ended after {kills} kills of {KILLS}"
+        for s in servers:
+            s.wait_serving()
         assert f"{participants} of {participants} participants complete" in out, out
         status = get(servers[0].url(), "/api/v1/admin/status", TOKEN)
         assert status["complete"] == participants and status["trials"] == expected, status
+        for s in servers:
+            s.wait_serving()
         check_http_refusals(servers[0].url())
         for s in servers:
             s.stop()

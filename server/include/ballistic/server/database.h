@@ -33,7 +33,8 @@ class Database {
   // Runs a statement; returns how many rows it changed.
   virtual long long execute(const std::string& sql, const std::vector<std::string>& params = {}) = 0;
   // A write transaction (SQLite takes its write lock at once), its commit (durable when it
-  // returns: synchronous commits in both), and a rollback that never throws.
+  // returns: SQLite with synchronous=FULL, PostgreSQL with synchronous_commit on, set by the
+  // connection), and a rollback that never throws.
   virtual void begin() = 0;
   virtual void commit() = 0;
   virtual void rollback() noexcept = 0;

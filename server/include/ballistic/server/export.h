@@ -15,7 +15,8 @@ struct ExportSummary {
   long long trials = 0;
 };
 
-// Every session of `study` (all studies: empty). Session folders are made exclusively: one that
+// Every session of `study` (all studies: empty), the store opened with Schema::MustExist. It may
+// run beside servers writing the database. Session folders are made exclusively: one that
 // exists already is refused with std::runtime_error naming it, before anything of it is written.
 ExportSummary export_sessions(StudyStore& store, const std::filesystem::path& out, const std::string& study = "");
 

@@ -1,5 +1,5 @@
 // The service behind HTTP (cpp-httplib): every request goes to StudyService::handle, bodies over
-// kMaxBodyBytes are refused with 413 before they are read whole.
+// kMaxBodyBytes are refused with 413 before they are read whole, one request per connection.
 #pragma once
 
 #include <functional>
@@ -16,7 +16,8 @@ struct ListenOptions {
 };
 
 // Serves until SIGINT or SIGTERM (then stops taking requests and returns). `on_listening` gets
-// the port once it is bound. Throws std::runtime_error when the address cannot be bound.
+// the port once it is bound. Throws std::runtime_error when the address cannot be bound (also
+// when another server listens there).
 void serve_http(StudyService& service, const ListenOptions& options, const std::function<void(int port)>& on_listening);
 
 }  // namespace ballistic::server

@@ -28,8 +28,8 @@ struct ParticipateResult {
   std::vector<std::string> failures;  // "ID: what went wrong", one per participant that did not finish
 };
 
-// Runs every participant on its own thread, at once. Throws std::runtime_error when the first
-// server does not answer as a study server.
+// Runs every participant on its own thread, at once. Throws std::runtime_error when no server
+// answers GET /api/v1/study as a study server.
 ParticipateResult participate(const ParticipateOptions& options);
 
 }  // namespace ballistic::server

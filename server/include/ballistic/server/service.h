@@ -12,6 +12,8 @@
 //
 // A session's requests carry "Authorization: Bearer SECRET", the secret its start gave; the
 // admin endpoints the admin token. Every refusal is a 4xx with {"error": "..."} and changes nothing.
+// A secret the server makes is given once, in the start's reply: a client that may lose that
+// reply (any client over a network) sends a secret of its own in the start, and can repeat it.
 #pragma once
 
 #include <map>
@@ -22,6 +24,7 @@
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/engine.h"
 #include "ballistic/server/store.h"
+#include "ballistic/server/wire.h"
 
 namespace ballistic::server {
 
@@ -63,7 +66,9 @@ class StudyService {
   // with the database; its mutex is held by the caller.
   std::shared_ptr<Live> live(const std::string& participant);
   void sync(Live& live, const SessionRow& row);
-  Response answer_next(Live& live, const std::string& participant, int index, const std::string& body);
+  Response answer_next(Live& live, const std::string& participant, int index, const AnswerRequest& answer);
+  // Drops a participant's live session (it ended): the map holds only sessions in progress.
+  void forget(const std::string& participant);
 
   const experiment::StudyConfig& config_;
   const experiment::Sources& sources_;

@@ -32,6 +32,7 @@ struct SessionRow {
   int trials = 0;
   std::uint32_t last_crc = 0;           // checksum of its last trial's line (0: none)
   std::string manifest;                 // logging::manifest_text, as begun or as finished
+  bool operator==(const SessionRow&) const = default;
 };
 
 // How a session ended: its state ("complete", or "aborted" when cut short) and final manifest.
@@ -71,9 +72,13 @@ class ConnectionPool {
 
 class StudyStore {
  public:
-  // Connects and creates or migrates the schema (a version table). Throws DatabaseError, also
-  // for a database of a newer schema.
-  StudyStore(const std::string& url, int connections = 8);
+  enum class Schema {
+    Migrate,    // create the tables, or bring them to kSchemaVersion (serve)
+    MustExist,  // read a database as it is, changing nothing (export)
+  };
+  // Connects and creates or migrates the schema (a version table), or checks it. Throws
+  // DatabaseError, also for a database of a newer schema (or with MustExist, of another one or none).
+  StudyStore(const std::string& url, int connections = 8, Schema schema = Schema::Migrate);
 
   std::optional<SessionRow> session(const std::string& study, const std::string& participant);
   // Every session of `study` (all studies: empty), by study and participant.
@@ -94,6 +99,7 @@ class StudyStore {
 
  private:
   void migrate();
+  void check_schema();
   ConnectionPool pool_;
 };
 

@@ -1,6 +1,6 @@
 // The request bodies of the study server's API (v1), read strictly: a body that is not JSON, a
 // field of the wrong type or range, or one the API does not know is refused with BadRequest
-// naming it, before anything is looked up or stored.
+// naming it. The service reads a body before it looks anything up.
 #pragma once
 
 #include <cstddef>
@@ -28,7 +28,7 @@ class BadRequest : public std::invalid_argument {
 struct StartRequest {
   std::string participant;
   std::string secret;   // empty: the server makes one
-  std::string display;  // what the participant's screen is, for the manifest (at most 200 characters)
+  std::string display;  // what the participant's screen is, for the manifest (at most 200 bytes)
 };
 StartRequest parse_start_request(std::string_view body);
 std::string to_json(const StartRequest& r);
