@@ -3,6 +3,7 @@ ballistic_add_module(core SOURCES
   src/file_read.cpp
   src/hash.cpp
   src/normal.cpp
+  src/numbers.cpp
   src/paper.cpp
   src/psychometric.cpp
   src/random.cpp

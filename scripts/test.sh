@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every test: set up, build, run the suite with CTest under a virtual X display (xvfb-run, Mesa's
+# Every test: set up, build (natively, and the web client's C++ with emscripten), run the suite with CTest under a virtual X display (xvfb-run, Mesa's
 # software OpenGL), then build and run it again with AddressSanitizer and
 # UndefinedBehaviorSanitizer, then fuzz every reader for FUZZ_SECONDS (default 20) each.
 # Xvfb runs with -noreset: by default it resets when its last client disconnects, and drops
@@ -11,6 +11,7 @@ bash scripts/setup.sh
 jobs=$(nproc)
 
 bash scripts/build.sh build
+bash scripts/build-web.sh build-web   # the participant client's C++ in WebAssembly; a test compares it with the native
 (cd build && xvfb-run -a -s "-screen 0 1280x720x24 -noreset" ctest --output-on-failure -j "$jobs")
 
 bash scripts/build.sh build-asan -DBALLISTIC_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo

@@ -32,7 +32,11 @@ function(ballistic_test_suite name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
-ballistic_test_suite(core_tests LIBS ballistic::core SOURCES core/core_test.cpp)
+ballistic_test_suite(core_tests LIBS ballistic::core SOURCES core/core_test.cpp core/numbers_test.cpp)
+# The same number tests against the fallback the web build uses (strtod, %.17g), built here.
+ballistic_test_suite(numbers_fallback_tests SOURCES core/numbers_test.cpp ${PROJECT_SOURCE_DIR}/core/src/numbers.cpp)
+target_include_directories(numbers_fallback_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+target_compile_definitions(numbers_fallback_tests PRIVATE BALLISTIC_NUMBERS_FALLBACK=1)
 ballistic_test_suite(stimulus_tests LIBS ballistic::stimulus SOURCES
   stimulus/bvh_test.cpp stimulus/kinematics_test.cpp stimulus/flight_test.cpp stimulus/appendix_test.cpp
   stimulus/perturb_test.cpp stimulus/synthetic_test.cpp stimulus/align_resample_test.cpp)
@@ -114,3 +118,12 @@ add_test(NAME Server.StudyOverHttpOnPostgresWithTwoServers
                  ${PROJECT_SOURCE_DIR} postgres ${http_participants})
 set_tests_properties(Server.StudyOverHttpOnSqlite Server.StudyOverHttpOnPostgresWithTwoServers PROPERTIES
                      TIMEOUT 900 ENVIRONMENT "BALLISTIC_EXE=$<TARGET_FILE:ballistic>")
+
+# The participant client's C++ in WebAssembly (web/, built by scripts/build-web.sh before the
+# tests) gives the native motion: the same stimulus_check built here and there.
+set(BALLISTIC_WEB_BUILD "${PROJECT_SOURCE_DIR}/build-web" CACHE PATH "The emscripten build of web/ (scripts/build-web.sh)")
+add_executable(stimulus_check ${PROJECT_SOURCE_DIR}/web/stimulus_check.cpp)
+target_link_libraries(stimulus_check PRIVATE ballistic::stimulus)
+add_test(NAME Web.StimulusMatchesNative
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/web_stimulus_test.py $<TARGET_FILE:stimulus_check>
+                 ${BALLISTIC_WEB_BUILD}/stimulus_check.js)

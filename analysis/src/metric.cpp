@@ -1,3 +1,4 @@
+#include "ballistic/core/numbers.h"
 #include "ballistic/analysis/metric.h"
 
 #include <algorithm>
@@ -50,9 +51,9 @@ MetricThresholds MetricThresholds::parse_tsv(std::string_view text, std::string_
     if (std::find(ignored.begin(), ignored.end(), name) != ignored.end()) continue;
     const auto it = fields.find(name);
     if (it == fields.end()) fail(line_no, "unknown constant '" + std::string(name) + "'");
-    double v = 0;
-    auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
-    if (ec != std::errc() || p != value.data() + value.size() || !std::isfinite(v))
+    const std::optional<double> read = core::parse_double(value);
+    const double v = read.value_or(0.0);
+    if (!read || !std::isfinite(v))
       fail(line_no, std::string(name) + ": '" + std::string(value) + "' is not a number");
     *it->second = v;
     if (end == text.size()) break;

@@ -1,3 +1,4 @@
+#include "ballistic/core/numbers.h"
 #include "ballistic/logging/log.h"
 
 #include <fcntl.h>
@@ -124,9 +125,7 @@ std::string csv_value(int i) { return std::to_string(i); }
 // The shortest text that reads back as the same double (0.35, not 0.34999999999999998).
 std::string csv_value(double d) {
   if (!std::isfinite(d)) return std::isnan(d) ? "nan" : d > 0 ? "inf" : "-inf";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, d);
-  return std::string(buf, r.ptr);
+  return core::shortest_text(d);
 }
 // Key presses as KEY@TIME;KEY@TIME (time in s).
 std::string csv_value(const std::vector<KeyEvent>& keys) {

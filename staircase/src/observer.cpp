@@ -1,3 +1,4 @@
+#include "ballistic/core/numbers.h"
 #include "ballistic/staircase/observer.h"
 
 #include <algorithm>
@@ -97,10 +98,10 @@ double number(std::string_view spec, std::map<std::string, std::string>& params,
     if (required) throw std::invalid_argument("observer '" + std::string(spec) + "' needs " + name);
     return fallback;
   }
-  double v = 0;
   const std::string& t = it->second;
-  auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (ec != std::errc() || end != t.data() + t.size() || !std::isfinite(v))
+  const std::optional<double> read = core::parse_double(t);
+  const double v = read.value_or(0.0);
+  if (!read || !std::isfinite(v))
     throw std::invalid_argument("observer '" + std::string(spec) + "': " + name + "=" + t + " is not a number");
   params.erase(it);
   return v;

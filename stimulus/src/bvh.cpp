@@ -1,3 +1,4 @@
+#include "ballistic/core/numbers.h"
 #include "ballistic/stimulus/bvh.h"
 
 #include <algorithm>
@@ -54,10 +55,9 @@ class Reader {
   }
   double parse_number(std::string_view t, std::string_view what, int line) const {
     if (!t.empty() && t.front() == '+') t.remove_prefix(1);
-    double value = 0.0;
-    auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
-    if (ec != std::errc() || end != t.data() + t.size())
-      fail_at(line, "expected a number for " + std::string(what) + ", found '" + std::string(t) + "'");
+    const std::optional<double> read = core::parse_double(t);
+    if (!read) fail_at(line, "expected a number for " + std::string(what) + ", found '" + std::string(t) + "'");
+    const double value = *read;
     if (!std::isfinite(value)) fail_at(line, std::string(what) + " is not finite ('" + std::string(t) + "')");
     return value;
   }
@@ -225,10 +225,8 @@ Motion read_bvh(const std::filesystem::path& path, const BvhReadOptions& options
 
 namespace {
 void append_number(std::string& out, double v) {
-  char buf[32];
   if (v == 0.0) v = 0.0;  // no "-0"
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, end);
+  out += core::shortest_text(v);
 }
 
 void format_joint(const Motion& m, int index, int depth, std::string& out) {

@@ -17,6 +17,7 @@
 #include "ballistic/core/hash.h"
 #include "ballistic/core/names.h"
 #include "ballistic/core/normal.h"
+#include "ballistic/core/numbers.h"
 #include "ballistic/core/paper.h"
 #include "ballistic/core/psychometric.h"
 #include "ballistic/core/random.h"
