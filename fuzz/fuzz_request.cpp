@@ -6,16 +6,7 @@
 
 #include "ballistic/server/wire.h"
 
-namespace {
-
 using namespace ballistic::server;
-
-bool same(const AnswerRequest& a, const AnswerRequest& b) {
-  return a.response == b.response && a.rating == b.rating && a.reaction_time == b.reaction_time && a.dropped_frames == b.dropped_frames &&
-         a.started == b.started && a.ended == b.ended && a.anticipations == b.anticipations && a.reshown == b.reshown;
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
@@ -23,11 +14,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     if (data[0] & 1) {
       const StartRequest s = parse_start_request(body);
-      const StartRequest again = parse_start_request(to_json(s));
-      if (again.participant != s.participant || again.secret != s.secret || again.display != s.display) __builtin_trap();
+      if (!(parse_start_request(to_json(s)) == s)) __builtin_trap();
     } else {
       const AnswerRequest a = parse_answer_request(body);
-      if (!same(parse_answer_request(to_json(a)), a)) __builtin_trap();
+      if (!(parse_answer_request(to_json(a)) == a)) __builtin_trap();
     }
   } catch (const BadRequest&) {
   }

@@ -244,7 +244,7 @@ logging::Manifest begin_manifest(const StudyConfig& c, const Sources& sources, c
   return m;
 }
 
-void end_manifest(logging::Manifest& m, const std::vector<logging::TrialRecord>& records, std::uint32_t last_crc, bool aborted) {
+TrialCounts end_manifest(logging::Manifest& m, const std::vector<logging::TrialRecord>& records, std::uint32_t last_crc, bool aborted) {
   const TrialCounts counts = count_trials(records);
   m.put_backs = counts.put_backs;
   m.shown_late = counts.shown_late;
@@ -252,6 +252,7 @@ void end_manifest(logging::Manifest& m, const std::vector<logging::TrialRecord>&
   m.ended = logging::utc_now();
   m.trials = counts.trials;
   m.log_crc = logging::crc_hex(last_crc);
+  return counts;
 }
 
 std::optional<double> achieved_gravity(const stimulus::Motion& shown, const stimulus::ErrorSpec& spec) {
@@ -297,7 +298,7 @@ namespace {
 // The session's end: its counts into the result and the manifest, the log closed (on disk
 // before the manifest that vouches for it), the manifest written complete or aborted.
 void close_session(OpenSession& session, const std::vector<logging::TrialRecord>& records, logging::TrialLog& log, SessionResult& result) {
-  const TrialCounts counts = count_trials(records);
+  const TrialCounts counts = end_manifest(session.manifest, records, log.last_crc(), result.aborted);
   result.trials = counts.trials;
   result.put_backs = counts.put_backs;
   result.shown_late = counts.shown_late;
@@ -305,7 +306,6 @@ void close_session(OpenSession& session, const std::vector<logging::TrialRecord>
   result.anticipated = counts.anticipated;
   result.reshown = counts.reshown;
   result.complete = !result.aborted;
-  end_manifest(session.manifest, records, log.last_crc(), result.aborted);
   log.close();  // on disk before the manifest that vouches for it
   logging::write_manifest(session.dir / "manifest.json", session.manifest);
 }

@@ -123,7 +123,7 @@ void add_export(CLI::App& app) {
   cmd->add_option("--out", a->out, "Output folder")->required();
   cmd->add_option("--study", a->study, "Only this study's sessions");
   cmd->callback([a] {
-    if (!is_postgres_url(a->db) && !std::filesystem::exists(a->db.rfind("sqlite:", 0) == 0 ? a->db.substr(7) : a->db))
+    if (!is_postgres_url(a->db) && !std::filesystem::exists(sqlite_path(a->db)))  // opening it would make an empty one
       throw std::runtime_error(a->db + ": no such database");
     StudyStore store(a->db, 1, StudyStore::Schema::MustExist);
     const ExportSummary s = export_sessions(store, a->out, a->study);

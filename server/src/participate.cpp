@@ -87,19 +87,6 @@ void check_same_plan(const experiment::PlannedTrial* mine, const json& served, c
   if (!same) throw std::runtime_error("trial " + std::to_string(mine->index) + ": the server plans " + served.dump() + ", simulate another");
 }
 
-AnswerRequest answer_request(const experiment::Answer& a, const experiment::Presentation& shown) {
-  AnswerRequest r;
-  r.response = a.response;
-  r.rating = a.rating;
-  r.reaction_time = a.reaction_time;
-  r.dropped_frames = a.dropped_frames;
-  r.started = shown.started;
-  r.ended = shown.ended;
-  r.anticipations = a.anticipations;
-  r.reshown = a.reshown;
-  return r;
-}
-
 // One participant's whole session. Returns the answers acknowledged.
 long run_one(const ParticipateOptions& o, const experiment::StudyConfig& c, const experiment::Sources& sources, const std::string& id,
              int index, std::atomic<long>& retries, std::vector<double>& answer_seconds) {
@@ -125,12 +112,13 @@ long run_one(const ParticipateOptions& o, const experiment::StudyConfig& c, cons
     if (!t) return answers;
     const auto shown = presenter.show(*t, engine.rng());
     if (!shown) throw std::runtime_error("the simulated participant quit");
+    const int index = t->index;
+    const std::string body = to_json(answer_of(engine.answer(shown->first, shown->second).record));  // sent as the record holds it
     const auto sent = std::chrono::steady_clock::now();
-    const Reply r = remote.call("PUT", path + std::to_string(t->index), to_json(answer_request(shown->first, shown->second)), secret);
+    const Reply r = remote.call("PUT", path + std::to_string(index), body, secret);
     answer_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count());
     if (r.status != 200)
-      throw std::runtime_error("trial " + std::to_string(t->index) + ": HTTP " + std::to_string(r.status) + ": " + r.body.value("error", std::string()));
-    engine.answer(shown->first, shown->second);
+      throw std::runtime_error("trial " + std::to_string(index) + ": HTTP " + std::to_string(r.status) + ": " + r.body.value("error", std::string()));
     next = r.body.at("next");
     ++answers;
   }

@@ -95,12 +95,6 @@ bool positive_of(const experiment::StudyConfig& c, const experiment::PlannedTria
   return a.response == "error";
 }
 
-// Whether a stored record holds this answer (a client's retry of what it sent before).
-bool same_answer(const logging::TrialRecord& r, const AnswerRequest& a) {
-  return r.response == a.response && r.rating == a.rating && r.reaction_time == a.reaction_time && r.dropped_frames == a.dropped_frames &&
-         r.started == a.started && r.ended == a.ended && r.anticipations == a.anticipations && r.reshown == a.reshown;
-}
-
 json records_json(const std::vector<logging::TrialRecord>& records) {
   json out = json::array();
   for (const logging::TrialRecord& r : records) out.push_back(json::parse(logging::to_json_line(r)));
@@ -190,9 +184,8 @@ Response StudyService::start(const Request& r) {
                            "; a participant takes part once");
   if (!created && !same_secret(s.secret, row->secret))
     return refuse(409, "participant " + s.participant + " has a session in progress; resume it with its secret");
-  const std::shared_ptr<Live> l = live(s.participant);
-  std::lock_guard<std::mutex> lock(l->mutex);
-  sync(*l, *row);
+  const Held held = hold(*row);
+  const Live* l = held.live.get();
   return reply(created ? 201 : 200, json{{"participant", s.participant},
                                          {"session", row->session},
                                          {"secret", row->secret},
@@ -228,13 +221,25 @@ void StudyService::sync(Live& l, const SessionRow& row) {
   l.crc = crc;
 }
 
-Response StudyService::state(const Request& r, const std::string& participant) {
-  const std::optional<SessionRow> row = store_.session(config_.name, participant);
+std::optional<Response> StudyService::refuse_unauthorised(const std::optional<SessionRow>& row, const Request& r,
+                                                         const std::string& participant) const {
   if (!row) return refuse(404, "participant " + participant + " has no session");
   if (!same_secret(bearer(r.authorization), row->secret)) return refuse(401, "this session's secret is missing or wrong");
-  const std::shared_ptr<Live> l = live(participant);
-  std::lock_guard<std::mutex> lock(l->mutex);
-  sync(*l, *row);
+  return std::nullopt;
+}
+
+StudyService::Held StudyService::hold(const SessionRow& row) {
+  Held h{live(row.participant), {}};
+  h.lock = std::unique_lock<std::mutex>(h.live->mutex);
+  sync(*h.live, row);
+  return h;
+}
+
+Response StudyService::state(const Request& r, const std::string& participant) {
+  const std::optional<SessionRow> row = store_.session(config_.name, participant);
+  if (std::optional<Response> refused = refuse_unauthorised(row, r, participant)) return *refused;
+  const Held held = hold(*row);
+  const Live* l = held.live.get();
   return reply(200, json{{"participant", participant},
                          {"session", row->session},
                          {"state", row->state},
@@ -249,13 +254,11 @@ Response StudyService::answer(const Request& r, const std::string& participant, 
   const int index = std::stoi(index_text);
   const AnswerRequest a = parse_answer_request(r.body);
   const std::optional<SessionRow> row = store_.session(config_.name, participant);
-  if (!row) return refuse(404, "participant " + participant + " has no session");
-  if (!same_secret(bearer(r.authorization), row->secret)) return refuse(401, "this session's secret is missing or wrong");
-  const std::shared_ptr<Live> l = live(participant);
-  std::lock_guard<std::mutex> lock(l->mutex);
-  sync(*l, *row);
-  Response out = answer_next(*l, participant, index, a);
-  if (l->row.state != "running" || l->engine->done()) forget(participant);  // ended: a later request rebuilds it from the database
+  if (std::optional<Response> refused = refuse_unauthorised(row, r, participant)) return *refused;
+  const Held held = hold(*row);
+  Live& l = *held.live;
+  Response out = answer_next(l, participant, index, a);
+  if (l.row.state != "running" || l.engine->done()) forget(participant);  // ended: a later request rebuilds it from the database
   return out;
 }
 
@@ -267,7 +270,7 @@ void StudyService::forget(const std::string& participant) {
 Response StudyService::answer_next(Live& l, const std::string& participant, int index, const AnswerRequest& a) {
   for (int attempt = 0;; ++attempt) {
     if (index < l.stored) {
-      if (!same_answer(l.engine->records()[static_cast<std::size_t>(index)], a))
+      if (!(answer_of(l.engine->records()[static_cast<std::size_t>(index)]) == a))  // not a retry of what was sent
         return refuse(409, "trial " + std::to_string(index) + " is stored with another answer; nothing was changed");
       return reply(200, json{{"stored", false}, {"trials", l.stored}, {"next", next_json(*l.engine, sources_)}});
     }

@@ -27,6 +27,9 @@ SessionRow session_of(const std::vector<std::string>& r) {
   return s;
 }
 
+// The version a schema_version table holds (0: none yet).
+int version_of(const Rows& rows) { return rows.empty() ? 0 : std::stoi(rows[0][0]); }
+
 const char* const kSessionColumns = "SELECT study, participant, session, secret, state, trials, last_crc, manifest FROM sessions";
 
 }  // namespace
@@ -73,7 +76,7 @@ void StudyStore::check_schema() {
   } catch (const DatabaseError&) {
     throw DatabaseError(pool_.url() + ": not a study server's database (it has no schema_version table)");
   }
-  const int version = v.empty() ? 0 : std::stoi(v[0][0]);
+  const int version = version_of(v);
   if (version != kSchemaVersion)
     throw DatabaseError(pool_.url() + ": the database's schema is version " + std::to_string(version) + ", this program reads " +
                         std::to_string(kSchemaVersion) + (version > kSchemaVersion ? "; use a newer ballistic" : "; serve migrates it"));
@@ -88,7 +91,7 @@ void StudyStore::migrate() {
     if (is_postgres_url(pool_.url())) db->query("SELECT pg_advisory_xact_lock(7208413)");
     db->execute("CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL)");
     const Rows v = db->query("SELECT version FROM schema_version");
-    const int version = v.empty() ? 0 : std::stoi(v[0][0]);
+    const int version = version_of(v);
     if (version > kSchemaVersion)
       throw DatabaseError(pool_.url() + ": the database's schema is version " + std::to_string(version) + ", newer than this program's (" +
                           std::to_string(kSchemaVersion) + "); use a newer ballistic");

@@ -101,6 +101,10 @@ AnswerRequest parse_answer_request(std::string_view body) {
   return r;
 }
 
+AnswerRequest answer_of(const logging::TrialRecord& t) {
+  return {t.response, t.rating, t.reaction_time, t.dropped_frames, t.started, t.ended, t.anticipations, t.reshown};
+}
+
 std::string to_json(const AnswerRequest& r) {
   json j{{"response", r.response}, {"rating", r.rating}, {"reaction_time", r.reaction_time}, {"dropped_frames", r.dropped_frames},
          {"started", r.started}, {"ended", r.ended}};

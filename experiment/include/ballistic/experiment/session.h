@@ -73,14 +73,6 @@ class TrialPresenter {
 // for other errors and for a flight the metric cannot read.
 std::optional<double> achieved_gravity(const stimulus::Motion& shown, const stimulus::ErrorSpec& spec);
 
-// A new session's manifest: the study's config, seed and hash, this program's version, the
-// participant's stream, the answer scheme and the sources' hashes; started now, running.
-logging::Manifest begin_manifest(const StudyConfig& config, const Sources& sources, const std::string& participant,
-                                 const std::string& session, const std::string& mode, const std::string& display);
-// A finished session's manifest: complete (or aborted), its counts, its log's last checksum, ended now.
-void end_manifest(logging::Manifest& manifest, const std::vector<logging::TrialRecord>& records, std::uint32_t last_crc,
-                  bool aborted);
-
 struct SessionOptions {
   std::filesystem::path out;
   std::string participant;
@@ -116,6 +108,15 @@ struct TrialCounts {
   int reshown = 0;      // ... trials whose stimulus was shown again after a pause
 };
 TrialCounts count_trials(const std::vector<logging::TrialRecord>& log);
+
+// A new session's manifest: the study's config, seed and hash, this program's version, the
+// participant's stream, the answer scheme and the sources' hashes; started now, running.
+logging::Manifest begin_manifest(const StudyConfig& config, const Sources& sources, const std::string& participant,
+                                 const std::string& session, const std::string& mode, const std::string& display);
+// A finished session's manifest: complete (or aborted), its counts, its log's last checksum,
+// ended now. Returns the counts (count_trials of the records).
+TrialCounts end_manifest(logging::Manifest& manifest, const std::vector<logging::TrialRecord>& records, std::uint32_t last_crc,
+                         bool aborted);
 
 // Without resume or new_session, a participant who already has a session is refused: throws
 // std::runtime_error naming the sessions (with their states) and the two ways on. Nothing is

@@ -47,5 +47,7 @@ class Database {
 // commits. Throws DatabaseError naming the database.
 std::unique_ptr<Database> connect_database(const std::string& url);
 bool is_postgres_url(const std::string& url);
+// The file of a SQLite URL ("sqlite:PATH" or PATH), as connect_database opens it.
+std::string sqlite_path(const std::string& url);
 
 }  // namespace ballistic::server

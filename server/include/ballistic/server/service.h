@@ -19,6 +19,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "ballistic/experiment/config.h"
@@ -62,10 +63,17 @@ class StudyService {
   Response state(const Request& request, const std::string& participant);
   Response answer(const Request& request, const std::string& participant, const std::string& index);
   Response admin(const Request& request, const std::string& what);
-  // The participant's live session, checked against the request's secret and brought in step
-  // with the database; its mutex is held by the caller.
-  std::shared_ptr<Live> live(const std::string& participant);
-  void sync(Live& live, const SessionRow& row);
+  // A participant's live session, locked and in step with its database row, for one request.
+  struct Held {
+    std::shared_ptr<Live> live;
+    std::unique_lock<std::mutex> lock;
+  };
+  // 404 for no session, 401 for a request without its secret; nothing: go on.
+  std::optional<Response> refuse_unauthorised(const std::optional<SessionRow>& row, const Request& request,
+                                              const std::string& participant) const;
+  Held hold(const SessionRow& row);
+  std::shared_ptr<Live> live(const std::string& participant);  // made on first use
+  void sync(Live& live, const SessionRow& row);                // replays the database's lines when it is behind
   Response answer_next(Live& live, const std::string& participant, int index, const AnswerRequest& answer);
   // Drops a participant's live session (it ended): the map holds only sessions in progress.
   void forget(const std::string& participant);

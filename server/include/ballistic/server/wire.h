@@ -29,6 +29,7 @@ struct StartRequest {
   std::string participant;
   std::string secret;   // empty: the server makes one
   std::string display;  // what the participant's screen is, for the manifest (at most 200 bytes)
+  bool operator==(const StartRequest&) const = default;
 };
 StartRequest parse_start_request(std::string_view body);
 std::string to_json(const StartRequest& r);
@@ -43,8 +44,11 @@ struct AnswerRequest {
   double started = 0, ended = 0;
   std::optional<std::vector<logging::KeyEvent>> anticipations;  // a person's keys during the stimulus
   std::optional<int> reshown;                                   // a person's: times shown again after a pause
+  bool operator==(const AnswerRequest&) const = default;
 };
 AnswerRequest parse_answer_request(std::string_view body);
+// The answer a trial record holds: what a client sent for it (or would send).
+AnswerRequest answer_of(const logging::TrialRecord& record);
 std::string to_json(const AnswerRequest& r);
 
 // Whether a client's secret is acceptable: 32 to 128 lower-case hex digits.
