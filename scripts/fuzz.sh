@@ -17,7 +17,8 @@ extra_seeds() {
   esac
 }
 found=0 found_count=0
-for name in bvh config log_line manifest fit_tsv metric_tsv request; do
+harnesses=(bvh config log_line manifest fit_tsv metric_tsv request)
+for name in "${harnesses[@]}"; do
   corpus=build-fuzz/corpus/$name findings=build-fuzz/findings/$name
   mkdir -p "$corpus" "$findings"
   seeds=(fuzz/corpus/$name)
@@ -40,6 +41,5 @@ for name in bvh config log_line manifest fit_tsv metric_tsv request; do
     grep -m 5 -E 'ERROR|SUMMARY|runtime error|out-of-memory' "$log" || tail -5 "$log"
   fi
 done
-harnesses=6
-echo "fuzz: $((harnesses - found_count)) passed, $found_count failed"
+echo "fuzz: $((${#harnesses[@]} - found_count)) passed, $found_count failed"
 exit $found
