@@ -54,7 +54,7 @@ ballistic_test_suite(plot_tests LIBS ballistic::analysis_png PkgConfig::TEST_OII
 ballistic_test_suite(logging_tests LIBS ballistic::logging nlohmann_json::nlohmann_json SOURCES logging/log_test.cpp)
 ballistic_test_suite(reader_tests LIBS ballistic::experiment SOURCES readers/reader_regression_test.cpp)
 # Display tests need a display: scripts/test.sh runs CTest under xvfb-run.
-ballistic_test_suite(display_tests LIBS ballistic::display PkgConfig::EPOXY SOURCES display/display_test.cpp GL SERIAL)
+ballistic_test_suite(display_tests LIBS ballistic::display PkgConfig::EPOXY SOURCES display/display_test.cpp display/pacing_test.cpp GL SERIAL)
 # The GL-object tests reach the display module's private helpers.
 target_include_directories(display_tests PRIVATE ${PROJECT_SOURCE_DIR}/display/src)
 ballistic_test_suite(cli_tests LIBS nlohmann_json::nlohmann_json SOURCES cli/cli_test.cpp PROGRAM GL)

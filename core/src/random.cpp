@@ -5,6 +5,14 @@
 
 namespace ballistic::core {
 
+std::mt19937_64 participant_rng(std::uint64_t seed, std::uint64_t participant, int index) {
+  return std::mt19937_64(mix_seed(seed ^ mix_seed(participant * 1000003ULL + 17) ^ mix_seed(static_cast<std::uint64_t>(index) + 0x51ULL)));
+}
+
+std::mt19937_64 answer_rng(std::uint64_t seed, std::uint64_t participant, int index) {
+  return participant_rng(seed ^ 0x616e7377657273ULL, participant, index);  // "answers"
+}
+
 std::uint64_t derive_seed(std::uint64_t seed, std::initializer_list<std::uint64_t> stream) {
   std::uint64_t h = seed;
   for (std::uint64_t coordinate : stream) h = mix_seed(h ^ mix_seed(coordinate));

@@ -222,6 +222,8 @@ vec2 where_at(vec2 q, float mid) {
 // each slice's density is right on its own, along and across the motion. One colour goes to all
 // kept samples: the mean of each slice's shading (where its first kept sample is, in the middle
 // of the time it is covered), weighted by the samples it keeps; the depth is the first's.
+// GLSL ES 3.00 has no gl_SampleMask: there the count of kept samples goes out as alpha, and the
+// renderer has the GL turn it into as many of the pixel's samples (alpha to coverage).
 inline constexpr const char* kFigureShade = R"(
 uniform vec2 u_depth;
 uniform vec3 u_colour;
@@ -239,7 +241,7 @@ void main() {
   float lit = 0.0, z = 1.0;
   for (int slice = 0; slice < SLICES; ++slice) {
     vec2 window = vec2(float(slice), float(slice + 1)) / float(SLICES);
-    int slice_mask = 0;
+    int slice_mask = 0, n = 0;
     vec2 first_q = vec2(0.0);
     float first_mid = 0.5;
     for (int j = 0; j < per; ++j) {
@@ -250,11 +252,11 @@ void main() {
       if (coverage(q, window, mid) > threshold) {
         if (slice_mask == 0) { first_q = q; first_mid = mid; }
         slice_mask |= 1 << i;
+        ++n;
       }
     }
     if (slice_mask != 0) {
       vec2 lz = light_and_z(where_at(first_q, first_mid));
-      int n = bitCount(slice_mask);
       lit += float(n) * max(lz.x, 0.0);
       kept += n;
       if (mask == 0) z = lz.y;
@@ -262,9 +264,13 @@ void main() {
     }
   }
   if (mask == 0) discard;
-  gl_SampleMask[0] = mask;
   gl_FragDepth = clamp(0.5 - 0.5 * (u_depth.x + u_depth.y / z), 0.0, 1.0);
+#ifdef GL_ES
+  o_colour = vec4(u_colour * (0.35 + 0.65 * lit / float(kept)), float(kept) / float(SAMPLES));
+#else
+  gl_SampleMask[0] = mask;
   o_colour = vec4(u_colour * (0.35 + 0.65 * lit / float(kept)), 1.0);
+#endif
 }
 )";
 

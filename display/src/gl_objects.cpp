@@ -18,7 +18,8 @@ std::string info_log(GLuint id, void (*get_iv)(GLuint, GLenum, GLint*), void (*g
 
 GlObject compile(GLenum type, const char* src) {
   GlObject s(GlKind::Shader, glCreateShader(type));
-  glShaderSource(s.id(), 1, &src, nullptr);
+  const char* parts[2] = {kGlslPrelude, src};
+  glShaderSource(s.id(), 2, parts, nullptr);
   glCompileShader(s.id());
   GLint ok = 0;
   glGetShaderiv(s.id(), GL_COMPILE_STATUS, &ok);

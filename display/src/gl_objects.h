@@ -2,7 +2,7 @@
 // constructor that throws half-way frees what it made. For the display module's own use.
 #pragma once
 
-#include <epoxy/gl.h>
+#include "gl_api.h"
 
 #include <vector>
 
@@ -36,7 +36,8 @@ GlObject make_texture();
 GlObject make_framebuffer();
 GlObject make_renderbuffer();
 
-// Compiles and links a vertex and a fragment shader; throws std::runtime_error with the
+// Compiles and links a vertex and a fragment shader, each after kGlslPrelude (so a source
+// starts without a #version line); throws std::runtime_error with the
 // driver's compile or link log if either fails (nothing is left allocated then).
 GlObject link_program(const char* vertex_source, const char* fragment_source);
 

@@ -6,17 +6,19 @@ namespace ballistic::display::detail {
 // Sky and ground in one pass over the pixels, so no clear is needed: each pixel's camera ray
 // eye + t * ray meets the ground square (half-size u_half_size, m) or the sky at the far plane.
 // The ray, and what is linear in it (light-space x and y, view-space z), interpolate linearly
-// across the screen before the perspective divide, so a pixel only finds t. The ground is a
+// across the screen before the perspective divide (the triangle's clip w is 1 at every corner, so
+// perspective-correct interpolation is linear on the screen: GLSL ES has no noperspective), so a
+// pixel only finds t. The ground is a
 // checker with lines, lit by the light unless the shadow map says the figure is in the way for
 // part of the exposure (u_shadow_weight 1; 0 while no figure is drawn); the
 // map's border is uncovered. Checker and lines are filtered over each pixel's footprint.
-inline constexpr const char* kGroundVert = R"(#version 330 core
+inline constexpr const char* kGroundVert = R"(
 uniform mat4 u_inv_vp;
 uniform vec3 u_eye;
 uniform mat4 u_light_vp;
 uniform vec4 u_view_z;
-noperspective out vec3 v_ray;
-noperspective out vec3 v_light_z;  // light x, y and view z per unit of t
+out vec3 v_ray;
+out vec3 v_light_z;  // light x, y and view z per unit of t
 void main() {
   vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2) * 2.0 - 1.0;
   vec4 far = u_inv_vp * vec4(p, 1.0, 1.0);
@@ -27,8 +29,8 @@ void main() {
 )";
 
 inline constexpr const char* kGroundFrag = R"(
-noperspective in vec3 v_ray;
-noperspective in vec3 v_light_z;
+in vec3 v_ray;
+in vec3 v_light_z;
 uniform vec3 u_eye, u_sky, u_base_light;  // u_base_light: (ambient, lit diffuse) factors
 uniform vec3 u_eye_light_z;               // light x, y and view z of the eye
 uniform vec2 u_depth;

@@ -1,5 +1,7 @@
 #include "ballistic/display/presenter.h"
 
+#include "ballistic/display/pacing.h"
+
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
@@ -10,15 +12,11 @@
 
 namespace ballistic::display {
 
-namespace {
-int hold_for(double refresh, double content_rate) { return std::max(1, static_cast<int>(std::lround(refresh / content_rate))); }
-}  // namespace
-
 TimingCheck check_timing(double content_rate, double refresh_rate, const std::function<void()>& draw_frame, int frames,
                          const PresentClock& clock) {
   TimingCheck t;
   t.refresh_rate = refresh_rate;
-  t.hold = hold_for(refresh_rate, content_rate);
+  t.hold = refreshes_per_frame(refresh_rate, content_rate);
   t.presented_rate = refresh_rate / t.hold;
   const auto now = [&clock] { return clock.now ? clock.now() : glfwGetTime(); };
   draw_frame();  // warm-up: shader variants compile on the first draws
@@ -31,14 +29,12 @@ TimingCheck check_timing(double content_rate, double refresh_rate, const std::fu
   std::nth_element(took.begin(), took.begin() + took.size() / 2, took.end());
   const double median = took[took.size() / 2];
   t.drawn_rate = median > 0 ? 1.0 / median : INFINITY;
+  t.problem = rate_problem(content_rate, refresh_rate);
   char why[256] = "";
-  if (std::abs(t.presented_rate - content_rate) > 0.01 * content_rate)
-    std::snprintf(why, sizeof why, "the display refreshes at %.1f Hz, so %.1f Hz content would be shown at %.1f Hz (give a content rate of %.1f / n Hz)",
-                  refresh_rate, content_rate, t.presented_rate, refresh_rate);
-  else if (t.drawn_rate < 0.95 * content_rate)
+  if (t.problem.empty() && t.drawn_rate < 0.95 * content_rate)
     std::snprintf(why, sizeof why, "a frame takes %.1f ms to draw and flip, %.0f frames/s, below the content's %.1f Hz (a smaller window, "
                   "fewer blur_samples, less msaa or a smaller shadow_size draw faster)", 1e3 * median, t.drawn_rate, content_rate);
-  t.problem = why;
+  if (t.problem.empty()) t.problem = why;
   return t;
 }
 
@@ -47,7 +43,7 @@ PresentationReport present(Window& window, Renderer& renderer, const Track& trac
   const double refresh = o.refresh_rate > 0 ? o.refresh_rate : window.refresh_rate();
   const double ri = 1.0 / refresh;
   rep.refresh_interval = ri;
-  const int hold = hold_for(refresh, o.content_rate);
+  const int hold = refreshes_per_frame(refresh, o.content_rate);
   const int frames = static_cast<int>(std::floor(track.duration() * o.content_rate + 1e-9)) + 1;
   rep.flip_times.reserve(frames);
   const int w = window.width(), h = window.height();

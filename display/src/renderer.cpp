@@ -4,7 +4,7 @@
 #include "gl_objects.h"
 #include "ground_shaders.h"
 
-#include <epoxy/gl.h>
+#include "gl_api.h"
 
 #include <algorithm>
 #include <cmath>
@@ -96,17 +96,18 @@ Target colour_target(int width, int height, GLenum filter, const char* what) {
   return t;
 }
 
-// The shadow map: the exposure's coverage in the red channel, filtered, uncovered beyond its border.
+// The shadow map: the exposure's coverage in the red channel, filtered. Its edge texels are
+// uncovered (the light's box is 5 cm wider all round than the figure's bounding sphere, a few
+// texels), so clamping to the edge leaves the ground beyond the box unshadowed (OpenGL ES has no
+// border colour).
 Target shadow_target(int size) {
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   if (size < 64 || size > std::min(8192, static_cast<int>(max_size)))
     throw std::invalid_argument("renderer: shadow size must be 64 to " + std::to_string(std::min(8192, static_cast<int>(max_size))) + " texels");
   Target t = colour_target(size, size, GL_LINEAR, "shadow");
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
-  const float uncovered[4] = {0, 0, 0, 0};
-  glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, uncovered);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   return t;
 }
 
@@ -158,6 +159,25 @@ int samples_given(int asked, int slices) {
   return given;
 }
 
+// Where each sample of the scene target `fbo` lies in its pixel (0 to 1), kMaxSamples (x, y)
+// pairs into `out`; a single-sampled target's is the centre. OpenGL says where. OpenGL ES 3.0
+// cannot, and there the figure's coverage goes to the samples by alpha (figure_shaders.h), so
+// its shaders' samples take the standard pattern of Direct3D, which WebGL's implementations use.
+void sample_positions(GLuint fbo, int samples, float* out) {
+  for (int i = 0; i < 2 * kMaxSamples; ++i) out[i] = 0.5f;
+#ifdef __EMSCRIPTEN__
+  (void)fbo;
+  static constexpr float two[4] = {0.75f, 0.75f, 0.25f, 0.25f};
+  static constexpr float four[8] = {0.375f, 0.125f, 0.875f, 0.375f, 0.125f, 0.625f, 0.625f, 0.875f};
+  if (samples == 2) std::copy(two, two + 4, out);
+  if (samples == 4) std::copy(four, four + 8, out);
+#else
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  for (int i = 0; samples > 1 && i < samples; ++i) glGetMultisamplefv(GL_SAMPLE_POSITION, static_cast<GLuint>(i), out + 2 * i);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+#endif
+}
+
 }  // namespace
 
 // Every GL object of a renderer, each freed with it (or with a constructor that throws).
@@ -180,16 +200,15 @@ Renderer::Renderer(int width, int height, SceneOptions options, Camera camera)
   Gl& g = *gl_;
   g.scene = scene_target(width, height, samples_);
   samples_ = samples_given(samples_, options_.blur_samples);
-  const std::string v330 = "#version 330 core\n", v400 = "#version 400 core\n";  // 4.0: gl_SampleMask
-  const std::string ball_vert = v400 + detail::kFigureCommon + detail::kBallVert, limb_vert = v400 + detail::kFigureCommon + detail::kLimbVert;
-  const std::string shade = v400 + "#define SAMPLES " + std::to_string(samples_) + "\n#define SLICES " +
-                            std::to_string(options_.blur_samples) + "\n" + detail::kFigureShade;
+  const std::string ball_vert = std::string(detail::kFigureCommon) + detail::kBallVert, limb_vert = std::string(detail::kFigureCommon) + detail::kLimbVert;
+  const std::string shade = "#define SAMPLES " + std::to_string(samples_) + "\n#define SLICES " + std::to_string(options_.blur_samples) + "\n" +
+                            detail::kFigureShade;
   g.ball = Program(ball_vert, shade + detail::kBallCoverage + detail::kBallShade);
   g.limb = Program(limb_vert, shade + detail::kLimbCoverage + detail::kLimbShade);
-  g.ball_cover = Program(ball_vert, v400 + detail::kCoverFrag + detail::kBallCoverage);
-  g.limb_cover = Program(limb_vert, v400 + detail::kCoverFrag + detail::kLimbCoverage);
-  g.ground = Program(detail::kGroundVert, v330 + detail::kGroundFrag);
-  g.shadowed_ground = Program(detail::kGroundVert, v330 + "#define SHADOWED\n" + detail::kGroundFrag);
+  g.ball_cover = Program(ball_vert, std::string(detail::kCoverFrag) + detail::kBallCoverage);
+  g.limb_cover = Program(limb_vert, std::string(detail::kCoverFrag) + detail::kLimbCoverage);
+  g.ground = Program(detail::kGroundVert, detail::kGroundFrag);
+  g.shadowed_ground = Program(detail::kGroundVert, std::string("#define SHADOWED\n") + detail::kGroundFrag);
   g.ball_instances = detail::make_buffer();
   g.limb_instances = detail::make_buffer();
   g.big_ball = detail::polygon_mesh(16, g.ball_instances.id(), 1);
@@ -348,14 +367,8 @@ void Renderer::set_fixed_uniforms() const {
   const glm::vec3 eye(camera_.eye), towards_light(-glm::normalize(options_.light_direction));
   const glm::vec4 view_z(view_[0][2], view_[1][2], view_[2][2], view_[3][2]);
   const glm::vec2 depth(projection_[2][2], projection_[3][2]);
-  // Where each sample lies in its pixel (a single-sampled target: the centre).
   float sample_at[2 * kMaxSamples];
-  glBindFramebuffer(GL_FRAMEBUFFER, g.scene.fbo.id());
-  for (int i = 0; i < kMaxSamples; ++i) {
-    sample_at[2 * i] = sample_at[2 * i + 1] = 0.5f;
-    if (samples_ > 1 && i < samples_) glGetMultisamplefv(GL_SAMPLE_POSITION, static_cast<GLuint>(i), sample_at + 2 * i);
-  }
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  sample_positions(g.scene.fbo.id(), samples_, sample_at);
   for (const Program* p : {&g.ball, &g.limb}) {
     glUseProgram(p->id());
     glUniformMatrix4fv(p->vp, 1, GL_FALSE, glm::value_ptr(vp));
@@ -430,8 +443,15 @@ void Renderer::draw_region(const Region& r, const Region& shadowed, bool figure,
     glScissor(r.x, r.y, r.w, r.h);
   }
   glDepthFunc(GL_LESS);
-  // The figure over the exposure, each slice into its own samples (the fragment shaders pick them).
+  // The figure over the exposure, each slice into its own samples (the fragment shaders pick them;
+  // in OpenGL ES, their count goes to alpha, which the GL turns into samples).
+#ifdef __EMSCRIPTEN__
+  if (samples_ > 1) glEnable(GL_SAMPLE_ALPHA_TO_COVERAGE);
   if (figure) draw_figure(false);
+  glDisable(GL_SAMPLE_ALPHA_TO_COVERAGE);
+#else
+  if (figure) draw_figure(false);
+#endif
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_SCISSOR_TEST);
 }
@@ -498,15 +518,20 @@ void Renderer::blit_to_screen(int w, int h) const {
 }
 
 void Renderer::read_rgb(std::vector<std::uint8_t>& out) const {
-  out.resize(static_cast<std::size_t>(width_) * height_ * 3);
+  // RGBA: the one format OpenGL ES reads for certain.
+  const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
+  std::vector<std::uint8_t> rgba(pixels * 4);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->frame.fbo.id());
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, width_, height_, GL_RGB, GL_UNSIGNED_BYTE, out.data());
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   // GL's first row is the bottom one.
-  const std::size_t row = static_cast<std::size_t>(width_) * 3;
-  for (int y = 0; y < height_ / 2; ++y)
-    std::swap_ranges(out.begin() + y * row, out.begin() + (y + 1) * row, out.begin() + (height_ - 1 - y) * row);
+  out.resize(pixels * 3);
+  for (int y = 0; y < height_; ++y) {
+    const std::uint8_t* from = rgba.data() + static_cast<std::size_t>(height_ - 1 - y) * width_ * 4;
+    std::uint8_t* to = out.data() + static_cast<std::size_t>(y) * width_ * 3;
+    for (int x = 0; x < width_; ++x) std::copy(from + 4 * x, from + 4 * x + 3, to + 3 * x);
+  }
 }
 
 }  // namespace ballistic::display

@@ -3,7 +3,7 @@
 #include "gl_objects.h"
 #include "text_screen_shaders.h"
 
-#include <epoxy/gl.h>
+#include "gl_api.h"
 #include <GLFW/glfw3.h>
 
 #include <algorithm>

@@ -4,7 +4,7 @@
 
 namespace ballistic::display::detail {
 
-inline constexpr const char* kVert = R"(#version 330 core
+inline constexpr const char* kVert = R"(
 out vec2 v_uv;
 void main() {
   vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
@@ -12,7 +12,7 @@ void main() {
   gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
 }
 )";
-inline constexpr const char* kFrag = R"(#version 330 core
+inline constexpr const char* kFrag = R"(
 in vec2 v_uv;
 out vec4 o;
 uniform sampler2D u_tex;

@@ -93,6 +93,13 @@ double Window::refresh_rate() const {
   return mode && mode->refreshRate > 0 ? mode->refreshRate : 60.0;
 }
 
+void Window::fill(float level) {
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glViewport(0, 0, width(), height());
+  glClearColor(level, level, level, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+}
+
 void Window::swap() {
   if (!window_lost) glfwSwapBuffers(window_);
 }

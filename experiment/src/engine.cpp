@@ -90,10 +90,7 @@ void check_levels_render(const StudyConfig& c, const Sources& sources) {
 
 std::uint64_t participant_stream(std::string_view id) { return core::fnv1a64(id); }
 
-std::mt19937_64 trial_rng(std::uint64_t seed, std::uint64_t participant, int index) {
-  return std::mt19937_64(core::mix_seed(seed ^ core::mix_seed(participant * 1000003ULL + 17) ^
-                                        core::mix_seed(static_cast<std::uint64_t>(index) + 0x51ULL)));
-}
+std::mt19937_64 trial_rng(std::uint64_t seed, std::uint64_t participant, int index) { return core::participant_rng(seed, participant, index); }
 
 SessionEngine::SessionEngine(const StudyConfig& c, const Sources& sources, std::uint64_t stream)
     : config_(c), sources_(sources), stream_(stream), slots_(staircase_slots(c)) {
@@ -146,6 +143,7 @@ void SessionEngine::plan() {
     return;
   }
   rng_ = trial_rng(c.seed, stream_, index);
+  answer_rng_ = core::answer_rng(c.seed, stream_, index);
   PlannedTrial t;
   t.index = index;
   if (index < c.training_trials) {

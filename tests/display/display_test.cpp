@@ -458,9 +458,9 @@ TEST(GlObjects, ARendererThatThrowsHalfWayLeavesNothingAllocated) {
 TEST(GlObjects, ShaderFailuresCarryTheDriversLog) {
   offscreen().make_current();
   const GlCounts before = live_gl_objects();
-  const char* vs = "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n";
+  const char* vs = "void main() { gl_Position = vec4(0.0); }\n";
   // Compiles, but a program needs a main(): the linker says so.
-  const char* fs_without_main = "#version 330 core\nout vec4 o;\nvoid shade_only() { o = vec4(1.0); }\n";
+  const char* fs_without_main = "out vec4 o;\nvoid shade_only() { o = vec4(1.0); }\n";
   try {
     ballistic::display::detail::link_program(vs, fs_without_main);
     FAIL() << "linked";
@@ -470,7 +470,7 @@ TEST(GlObjects, ShaderFailuresCarryTheDriversLog) {
     EXPECT_NE(what.find("main"), std::string::npos) << "no driver log in: " << what;
   }
   try {
-    ballistic::display::detail::link_program(vs, "#version 330 core\nvoid main() { undeclared_thing = 1.0; }\n");
+    ballistic::display::detail::link_program(vs, "void main() { undeclared_thing = 1.0; }\n");
     FAIL() << "compiled";
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();

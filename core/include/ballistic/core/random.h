@@ -19,6 +19,14 @@ inline std::uint64_t mix_seed(std::uint64_t x) {
 // trial, sample, ...): derive_seed(s, {a, b}) differs from derive_seed(s, {b, a}).
 std::uint64_t derive_seed(std::uint64_t seed, std::initializer_list<std::uint64_t> stream);
 
+// A participant's generators in a study seeded `seed`: participant_rng for draw stream `index`
+// of participant stream `participant` (the session engine plans trial i from index i, and draws
+// the participant's own traits from index -1); answer_rng for the simulated answer to trial
+// `index`, a stream apart from planning's, so that any client that knows the seed, the
+// participant's stream and the trial's index (a browser's simulated participant) answers alike.
+std::mt19937_64 participant_rng(std::uint64_t seed, std::uint64_t participant, int index);
+std::mt19937_64 answer_rng(std::uint64_t seed, std::uint64_t participant, int index);
+
 // A uniform integer in [0, n), without modulo bias; throws std::invalid_argument for n = 0.
 std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n);
 // A uniform double in [0, 1), from the top 53 bits of one draw of a 64-bit generator.

@@ -1,8 +1,8 @@
 // The OpenGL renderer: a checkered ground under a sky, a directional light whose shadow map puts
 // the figure's shadow on the ground, the character or the sphere, multisample anti-aliasing,
-// and motion blur over the exposure. Needs a current OpenGL 4.0 core context (see
-// window.h); draws into its own framebuffers, so the same code serves the screen and offscreen
-// capture. Nothing is allocated per frame once a track of the same shape has been drawn.
+// and motion blur over the exposure. Needs a current OpenGL 4.0 core context (in the browser,
+// WebGL 2; see window.h); draws into its own framebuffers, so the same code serves the screen and
+// offscreen capture. Nothing is allocated per frame once a track of the same shape has been drawn.
 //
 // Samples per pixel are max(msaa, blur_samples) (or what the OpenGL gives, if more); the
 // blur_samples slices of the exposure (1, 2 or 4) share them out, each keeping samples /

@@ -1,4 +1,5 @@
-// A GLFW window with an OpenGL 4.0 core context (libepoxy loads the functions), vsync on.
+// A GLFW window with an OpenGL 4.0 core context (libepoxy loads the functions), vsync on; built
+// with emscripten, the page's canvas with a WebGL 2 context (window_web.cpp).
 #pragma once
 
 #include <stdexcept>
@@ -36,6 +37,8 @@ class Window {
   // The monitor's refresh rate in Hz; 60 when the display does not say (Xvfb).
   double refresh_rate() const;
   void swap();
+  // Fills the back buffer with grey `level` (0 black, 1 white).
+  void fill(float level);
   // Makes this window's context the calling thread's current one (a new window's already is).
   void make_current();
   void poll();

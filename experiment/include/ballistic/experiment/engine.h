@@ -125,9 +125,10 @@ class SessionEngine {
 
   // The trial to show next (the same one until it is answered), or null when the session is done.
   const PlannedTrial* next();
-  // The generator of the trial next() gave, after the plan's own draws: a simulated observer
-  // draws its answer from it.
-  std::mt19937_64& rng() { return rng_; }
+  // The generator a simulated observer draws its answer to the trial next() gave from:
+  // core::answer_rng of the study's seed, the participant's stream and the trial's index, apart
+  // from the plan's draws, so that a browser's simulated participant answers as simulate does.
+  std::mt19937_64& rng() { return answer_rng_; }
   // Takes the answer to the trial next() gave. Throws std::logic_error when there is none.
   Step answer(const Answer& answer, const Presentation& shown);
   // Takes a logged record as the answer to the next trial. Throws std::runtime_error ("trial N
@@ -171,7 +172,8 @@ class SessionEngine {
   std::optional<PlannedTrial> planned_;
   bool finished_ = false;
   bool cut_short_ = false;
-  std::mt19937_64 rng_;
+  std::mt19937_64 rng_;         // the plan's draws
+  std::mt19937_64 answer_rng_;  // the answer's
 };
 
 }  // namespace ballistic::experiment
