@@ -10,7 +10,7 @@ packages=(
   libglfw3-dev libx11-dev libepoxy-dev libopenimageio-dev fonts-dejavu-core
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev zlib1g-dev
   libcpp-httplib-dev libsqlite3-dev libpq-dev postgresql-15
-  emscripten
+  emscripten chromium chromium-driver python3-selenium python3-pil
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth xdotool
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-distributed

@@ -3,6 +3,7 @@ find_package(Threads REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
+find_package(ZLIB REQUIRED)
 
 ballistic_add_module(server
   SOURCES
@@ -12,11 +13,12 @@ ballistic_add_module(server
     src/store.cpp
     src/wire.cpp
     src/service.cpp
+    src/client_files.cpp
     src/http.cpp
     src/participate.cpp
     src/export.cpp
   PUBLIC ballistic::experiment ballistic::logging
-  PRIVATE PkgConfig::HTTPLIB PkgConfig::SQLITE PkgConfig::LIBPQ nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE PkgConfig::HTTPLIB PkgConfig::SQLITE PkgConfig::LIBPQ nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
 
 # serve, participate and export as a library the program loads when one of them runs: cpp-httplib
 # (with OpenSSL), SQLite and libpq add about 12 ms to a process's start, which no other command

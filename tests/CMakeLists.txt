@@ -127,3 +127,14 @@ target_link_libraries(stimulus_check PRIVATE ballistic::stimulus)
 add_test(NAME Web.StimulusMatchesNative
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/web_stimulus_test.py $<TARGET_FILE:stimulus_check>
                  ${BALLISTIC_WEB_BUILD}/stimulus_check.js)
+
+# The participant's page (the web build's client/) in headless Chromium against `serve`.
+foreach(case IN ITEMS "still;PageDrawsTheLabsFrameAndDownloadsLittle" "simulated;FourSimulatedParticipantsInWindowsAtOnceAreSimulates"
+                      "stall;AStalledMainLoopIsCountedInTheTrialsRecord" "keys;KeysThroughEveryScreenAndAClosedTabLoseNothing")
+  list(GET case 0 test)
+  list(GET case 1 name)
+  add_test(NAME Web.${name}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/page_test.py ${test} ${BALLISTIC_WEB_BUILD}/client
+                   ${CMAKE_CURRENT_BINARY_DIR}/web-work/${test})
+  set_tests_properties(Web.${name} PROPERTIES TIMEOUT 1500 ENVIRONMENT "BALLISTIC_EXE=$<TARGET_FILE:ballistic>")
+endforeach()

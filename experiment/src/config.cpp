@@ -250,6 +250,14 @@ void read_study(const Reader& r, const toml::table& root, StudyConfig& c) {
         c.seed = static_cast<std::uint64_t>(r.whole(*study, "seed", "study.", static_cast<std::int64_t>(c.seed), 0, 9000000000000000));
       }),
       integer_key("max_trials", c.max_trials, 1, 100000),
+      custom_key("completion_url", [&](const toml::node* n, const std::string& key) {
+        if (!n) return;
+        c.completion_url = r.string(*study, "completion_url", "study.", "", true);
+        const std::string& u = c.completion_url;
+        const bool web = u.rfind("https://", 0) == 0 || u.rfind("http://", 0) == 0;
+        if (!web || u.size() > 2000 || u.find_first_of(" \"<>\\") != std::string::npos)
+          r.fail(*study->get("completion_url"), key, "an http:// or https:// address without spaces, quotes or angle brackets");
+      }),
   });
 }
 
@@ -620,6 +628,7 @@ void read_simulation_and_analysis(const Reader& r, const toml::table& root, Stud
         number_key("spread", c.observer_spread, 0.0, 2.0),
         number_key("criterion", c.criterion, -5.0, 5.0),
         number_key("metric_noise", c.metric_noise, 0.0, 10.0),
+        boolean_key("in_browser", c.simulate_in_browser),
     });
   if (const toml::table* t = r.table(root, "analysis", "")) {
     const auto optional_number = [&](const char* key, std::optional<double>& out, double lo, double hi) {
@@ -818,6 +827,7 @@ double ThresholdTarget::dprime(core::Task task) const {
   return std::sqrt(2.0) * core::normal_quantile(value);
 }
 
+const char* timing_policy_name(TimingPolicy p) { return core::name_of(kTimingNames, p).data(); }
 const char* response_scheme_name(ResponseScheme s) { return core::name_of(kResponseNames, s).data(); }  // the table's NUL-terminated literals
 
 }  // namespace ballistic::experiment

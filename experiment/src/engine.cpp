@@ -208,6 +208,7 @@ logging::TrialRecord SessionEngine::make_record(const Answer& a, const Presentat
   if (a.anticipations) rec.anticipations = a.anticipations;
   rec.reshown = a.reshown;
   rec.achieved_gravity = shown.achieved_gravity;
+  rec.frames = a.frames;
   return rec;
 }
 

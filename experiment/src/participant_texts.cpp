@@ -1,5 +1,7 @@
 #include "ballistic/experiment/participant_texts.h"
 
+#include <array>
+
 #include <algorithm>
 
 namespace ballistic::experiment {
@@ -74,15 +76,29 @@ const std::vector<std::string>& participant_text_names() {
   return names;
 }
 
+namespace {
+// The screens' lines in participant_text_names()'s order.
+template <class Texts>
+auto slots_of(Texts& t) {
+  return std::array{&t.welcome, &t.practice, &t.test, &t.fixation, &t.answer, &t.confidence_error, &t.confidence_no_error,
+                    &t.feedback_right, &t.feedback_wrong, &t.pause, &t.quit, &t.breaks, &t.end};
+}
+}  // namespace
+
 ParticipantTexts participant_texts(const StudyConfig& c) {
   ParticipantTexts t = defaults(c);
-  ParticipantTexts::Lines* slots[] = {&t.welcome, &t.practice, &t.test, &t.fixation, &t.answer, &t.confidence_error,
-                                      &t.confidence_no_error, &t.feedback_right, &t.feedback_wrong, &t.pause, &t.quit,
-                                      &t.breaks, &t.end};
+  const auto slots = slots_of(t);
   const std::vector<std::string>& names = participant_text_names();
   for (std::size_t i = 0; i < names.size(); ++i)
     if (const auto it = c.instructions.find(names[i]); it != c.instructions.end()) *slots[i] = it->second;
   return t;
+}
+
+std::map<std::string, ParticipantTexts::Lines> texts_by_name(const ParticipantTexts& t) {
+  std::map<std::string, ParticipantTexts::Lines> out;
+  const auto slots = slots_of(t);
+  for (std::size_t i = 0; i < slots.size(); ++i) out[participant_text_names()[i]] = *slots[i];
+  return out;
 }
 
 }  // namespace ballistic::experiment

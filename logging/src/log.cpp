@@ -67,6 +67,7 @@ void for_each_field(Record& r, Visit&& visit) {
   visit("reshown", r.reshown);
   visit("other_source", r.other_source);
   visit("achieved_gravity", r.achieved_gravity);
+  visit("frames", r.frames);
 }
 
 // The manifest's schema, likewise.
@@ -133,6 +134,11 @@ std::string csv_value(const std::vector<KeyEvent>& keys) {
   for (const KeyEvent& k : keys) out += (out.empty() ? "" : ";") + k.key + "@" + csv_value(k.time);
   return csv_field(out);
 }
+// Refresh statistics as rate=HZ;mean=S;sd=S;over_1.5=N;over_1.2=N (the times stay in the log).
+std::string csv_value(const FrameStats& f) {
+  return "rate=" + csv_value(f.refresh_rate) + ";mean=" + csv_value(f.mean_interval) + ";sd=" + csv_value(f.sd_interval) +
+         ";over_1.5=" + csv_value(f.longer_than_1_5) + ";over_1.2=" + csv_value(f.longer_than_1_2);
+}
 template <class T>
 std::string csv_value(const std::optional<T>& v) {
   return v ? csv_value(*v) : std::string();
@@ -158,6 +164,10 @@ void put(json& j, const char* key, const T& field) {
 }  // namespace
 
 void to_json(json& j, const KeyEvent& k) { j = json{{"key", k.key}, {"time", k.time}}; }
+void to_json(json& j, const FrameStats& f) {
+  j = json{{"refresh_rate", f.refresh_rate}, {"mean_interval", f.mean_interval}, {"sd_interval", f.sd_interval},
+           {"longer_than_1_5", f.longer_than_1_5}, {"longer_than_1_2", f.longer_than_1_2}, {"refresh_times", f.refresh_times}};
+}
 
 std::string to_json_line(const TrialRecord& r) {
   json j = json::object();
@@ -253,6 +263,21 @@ bool read_value(const json& v, std::vector<KeyEvent>& out) {
   return true;
 }
 
+bool read_value(const json& v, std::vector<double>& out) {
+  if (!v.is_array()) return false;
+  out.assign(v.size(), 0.0);
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!read_value(v[i], out[i])) return false;
+  return true;
+}
+
+bool read_value(const json& v, FrameStats& out) {
+  if (!v.is_object() || v.size() != 6) return false;
+  const auto field = [&v](const char* key, auto& to) { return v.contains(key) && read_value(v[key], to); };
+  return field("refresh_rate", out.refresh_rate) && field("mean_interval", out.mean_interval) && field("sd_interval", out.sd_interval) &&
+         field("longer_than_1_5", out.longer_than_1_5) && field("longer_than_1_2", out.longer_than_1_2) &&
+         field("refresh_times", out.refresh_times);
+}
 
 // Every field of `schema`'s visitor from object `j`; throws std::invalid_argument naming the
 // first that is missing or of the wrong type or range.

@@ -10,6 +10,7 @@
 
 #include "ballistic/experiment/config.h"
 #include "ballistic/experiment/session.h"
+#include "ballistic/server/client_files.h"
 #include "ballistic/server/export.h"
 #include "ballistic/server/http.h"
 #include "ballistic/server/participate.h"
@@ -43,12 +44,13 @@ std::string default_database(const std::string& config) {
 
 void add_serve(CLI::App& app) {
   auto* cmd = app.add_subcommand("serve", "Run a study for participants over HTTP, every answer in a database");
-  struct Args { std::string config, listen = "127.0.0.1:8080", db; int threads = 64; };
+  struct Args { std::string config, listen = "127.0.0.1:8080", db, client; int threads = 64; };
   auto a = std::make_shared<Args>();
   cmd->add_option("CONFIG", a->config, "Study config (TOML)")->required();
   cmd->add_option("--listen", a->listen, "HOST:PORT to listen on (port 0: any free one)")->capture_default_str();
   cmd->add_option("--db", a->db, "SQLite file, or postgresql://... (default: the config's name with .sqlite, beside it)");
   cmd->add_option("--threads", a->threads, "Requests served at once")->capture_default_str()->check(CLI::Range(1, 1024));
+  cmd->add_option("--client", a->client, "Folder of the participant's page (scripts/build-web.sh builds build-web/client): served at /s/STUDY");
   cmd->callback([a] {
     ListenOptions listen = listen_address(a->listen);
     listen.threads = a->threads;
@@ -64,9 +66,13 @@ void add_serve(CLI::App& app) {
     ServiceOptions options;
     if (const char* token = std::getenv("BALLISTIC_ADMIN_TOKEN")) options.admin_token = token;
     StudyService service(c, sources, store, options);
-    serve_http(service, listen, [&](int port) {
+    const ClientFiles client = a->client.empty() ? ClientFiles() : ClientFiles(a->client);
+    serve_http(service, client, listen, [&](int port) {
       std::printf("serving %s at http://%s:%d/api/v1/ (database %s%s)\n", c.name.c_str(), listen.host.c_str(), port,
                   is_postgres_url(db) ? "PostgreSQL" : db.c_str(), options.admin_token.empty() ? "; admin endpoints off" : "");
+      if (!client.empty())
+        std::printf("participants' link: http://%s:%d/s/%s?participant=ID (%.1f kB to download)\n", listen.host.c_str(), port, c.name.c_str(),
+                    client.download_bytes() / 1e3);
       std::fflush(stdout);
     });
     std::printf("stopped\n");

@@ -50,7 +50,7 @@ class StopOnSignal {
 
 }  // namespace
 
-void serve_http(StudyService& service, const ListenOptions& o, const std::function<void(int)>& on_listening) {
+void serve_http(StudyService& service, const ClientFiles& client, const ListenOptions& o, const std::function<void(int)>& on_listening) {
   httplib::Server http;
   const int threads = o.threads;
   http.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
@@ -63,6 +63,25 @@ void serve_http(StudyService& service, const ListenOptions& o, const std::functi
     res.status = r.status;
     res.set_content(r.body, "application/json");
   };
+  // The page and its program, compressed: cpp-httplib compresses text (the page and the script,
+  // gzip or brotli as the browser takes) itself on every response, whatever it was given, so
+  // only what it leaves (the .wasm) goes out compressed as it was read.
+  http.Get("/(s|client)/.*", [&](const httplib::Request& req, httplib::Response& res) {
+    const ClientFile* f = client.find(req.path, service.study_name());
+    if (!f) {
+      res.status = 404;
+      res.set_content(client.empty() ? "this server serves no client: start it with --client DIR (scripts/build-web.sh builds one)\n"
+                                     : "no such page: the study's page is /s/" + service.study_name() + "?participant=ID\n",
+                      "text/plain");
+      return;
+    }
+    res.set_header("Cross-Origin-Opener-Policy", kOpenerPolicy);
+    res.set_header("Cross-Origin-Embedder-Policy", kEmbedderPolicy);
+    res.set_header("Cache-Control", "no-cache");
+    const bool gzip = f->type.rfind("text/", 0) != 0 && req.get_header_value("Accept-Encoding").find("gzip") != std::string::npos;
+    if (gzip) res.set_header("Content-Encoding", "gzip");
+    res.set_content(gzip ? f->gzipped : f->content, f->type);
+  });
   http.Get(".*", forward);
   http.Post(".*", forward);
   http.Put(".*", forward);

@@ -1,5 +1,7 @@
 #include "ballistic/server/service.h"
 
+#include "ballistic/experiment/participant_texts.h"
+
 #include <functional>
 #include <random>
 #include <vector>
@@ -75,6 +77,18 @@ json trial_json(const experiment::PlannedTrial& t, const experiment::Sources& so
          {"interval_with_error", t.interval_with_error},
          {"render", core::render_name(t.render)}};
   return j;
+}
+
+// What the participant's page draws with: the study's display settings.
+json display_json(const experiment::StudyConfig& c) {
+  return json{{"width", c.width},
+              {"height", c.height},
+              {"content_rate", c.content_rate},
+              {"timing_check", experiment::timing_policy_name(c.timing_check)},
+              {"sphere_radius", c.sphere_radius},
+              {"blur_samples", c.blur_samples},
+              {"msaa", c.msaa},
+              {"shadow_size", c.shadow_size}};
 }
 
 json next_json(experiment::SessionEngine& engine, const experiment::Sources& sources) {
@@ -159,6 +173,11 @@ Response StudyService::study() const {
                          {"response_scheme", experiment::response_scheme_name(config_.response)},
                          {"seed", config_.seed},
                          {"sources", sources_.names},
+                         {"ratings", config_.rating()},
+                         {"simulate_in_browser", config_.simulate_in_browser},
+                         {"completion_url", config_.completion_url},
+                         {"display", display_json(config_)},
+                         {"texts", experiment::texts_by_name(experiment::participant_texts(config_))},
                          {"config", config_.text}});
 }
 
@@ -166,6 +185,8 @@ Response StudyService::start(const Request& r) {
   const StartRequest s = parse_start_request(r.body);
   if (!logging::valid_participant_id(s.participant))
     throw BadRequest("participant id '" + s.participant + "' may hold only " + std::string(logging::id_rule()));
+  if (!s.observer.empty() && !config_.simulate_in_browser)
+    return refuse(403, "this study takes no simulated participants in the page ([simulation] in_browser = true allows them)");
   std::optional<SessionRow> row = store_.session(config_.name, s.participant);
   bool created = false;
   if (!row) {
@@ -174,7 +195,8 @@ Response StudyService::start(const Request& r) {
     fresh.participant = s.participant;
     fresh.secret = s.secret.empty() ? new_secret() : s.secret;
     fresh.manifest = logging::manifest_text(
-        experiment::begin_manifest(config_, sources_, s.participant, fresh.session, options_.mode, s.display.empty() ? "none" : s.display));
+        experiment::begin_manifest(config_, sources_, s.participant, fresh.session, s.observer.empty() ? options_.mode : "simulated online",
+                                   (s.observer.empty() ? "" : "observer " + s.observer + " in ") + (s.display.empty() ? "none" : s.display)));
     created = store_.create_session(fresh);
     row = created ? fresh : store_.session(config_.name, s.participant);  // made by another request just now
     if (!row) throw DatabaseError("the session was neither made nor found");
@@ -287,6 +309,7 @@ Response StudyService::answer_next(Live& l, const std::string& participant, int 
     answer.dropped_frames = a.dropped_frames;
     answer.anticipations = a.anticipations;
     answer.reshown = a.reshown;
+    answer.frames = a.frames;
     experiment::Presentation shown{a.started, a.ended, std::nullopt};
     if (stimulus::traits(t->spec.variety).gravity) {
       stimulus::apply_error(sources_.jumps[static_cast<std::size_t>(t->source)], t->spec, l.modified, l.workspace);

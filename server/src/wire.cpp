@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ballistic/core/numbers.h"
+
 namespace ballistic::server {
 namespace {
 
@@ -70,12 +72,14 @@ bool valid_secret(std::string_view s) {
 }
 
 StartRequest parse_start_request(std::string_view body) {
-  const json j = parse_object(body, {"participant", "secret", "display"});
+  const json j = parse_object(body, {"participant", "secret", "display", "observer"});
   StartRequest r;
   r.participant = text(j, "participant", 64, true);
   r.secret = text(j, "secret", 128, false);
   if (j.contains("secret") && !valid_secret(r.secret)) throw BadRequest("field 'secret' is not 32-128 lower-case hex digits");
   r.display = text(j, "display", 200, false);
+  r.observer = text(j, "observer", 200, false);
+  if (j.contains("observer") && r.observer.empty()) throw BadRequest("field 'observer' is empty: leave it out for a person");
   return r;
 }
 
@@ -83,11 +87,44 @@ std::string to_json(const StartRequest& r) {
   json j{{"participant", r.participant}};
   if (!r.secret.empty()) j["secret"] = r.secret;
   if (!r.display.empty()) j["display"] = r.display;
+  if (!r.observer.empty()) j["observer"] = r.observer;
   return j.dump();
 }
 
+// A browser's refresh statistics: every field there, each in its range.
+logging::FrameStats frame_stats(const json& v) {
+  if (!v.is_object()) throw BadRequest("field 'frames' is not an object");
+  for (const auto& [key, value] : v.items())
+    if (key != "refresh_rate" && key != "mean_interval" && key != "sd_interval" && key != "longer_than_1_5" && key != "longer_than_1_2" &&
+        key != "refresh_times")
+      throw BadRequest("field 'frames." + key + "' is not part of the API");
+  const auto number = [&v](const char* key, double lo, double hi) {
+    if (!v.contains(key) || !v.at(key).is_number() || !(v.at(key).get<double>() >= lo && v.at(key).get<double>() <= hi))
+      throw BadRequest(std::string("field 'frames.") + key + "' is not a number in [" + core::shortest_text(lo) + ", " + core::shortest_text(hi) + "]");
+    return v.at(key).get<double>();
+  };
+  logging::FrameStats f;
+  f.refresh_rate = number("refresh_rate", 1, 1000);
+  f.mean_interval = number("mean_interval", 0, 60);
+  f.sd_interval = number("sd_interval", 0, 60);
+  f.longer_than_1_5 = static_cast<int>(number("longer_than_1_5", 0, 100000));
+  f.longer_than_1_2 = static_cast<int>(number("longer_than_1_2", 0, 100000));
+  if (f.longer_than_1_5 != v.at("longer_than_1_5").get<double>() || f.longer_than_1_2 != v.at("longer_than_1_2").get<double>())
+    throw BadRequest("fields 'frames.longer_than_1_5' and 'frames.longer_than_1_2' count frames: whole numbers");
+  if (!v.contains("refresh_times") || !v.at("refresh_times").is_array() || v.at("refresh_times").size() > 100000)
+    throw BadRequest("field 'frames.refresh_times' is not a list of at most 100000 times");
+  double last = 0;
+  for (const json& t : v.at("refresh_times")) {
+    if (!t.is_number() || !(t.get<double>() >= last && t.get<double>() <= 3600))
+      throw BadRequest("field 'frames.refresh_times' holds a time that is not a number of seconds in [previous, 3600]");
+    last = t.get<double>();
+    f.refresh_times.push_back(last);
+  }
+  return f;
+}
+
 AnswerRequest parse_answer_request(std::string_view body) {
-  const json j = parse_object(body, {"response", "rating", "reaction_time", "dropped_frames", "started", "ended", "anticipations", "reshown"});
+  const json j = parse_object(body, {"response", "rating", "reaction_time", "dropped_frames", "started", "ended", "anticipations", "reshown", "frames"});
   AnswerRequest r;
   r.response = text(j, "response", 16, true);
   r.rating = integer(j, "rating", -1, 9, -1);
@@ -98,11 +135,12 @@ AnswerRequest parse_answer_request(std::string_view body) {
   if (r.ended < r.started) throw BadRequest("field 'ended' is before 'started'");
   if (j.contains("anticipations")) r.anticipations = key_events(j.at("anticipations"));
   if (j.contains("reshown")) r.reshown = integer(j, "reshown", 0, 1000, 0);
+  if (j.contains("frames")) r.frames = frame_stats(j.at("frames"));
   return r;
 }
 
 AnswerRequest answer_of(const logging::TrialRecord& t) {
-  return {t.response, t.rating, t.reaction_time, t.dropped_frames, t.started, t.ended, t.anticipations, t.reshown};
+  return {t.response, t.rating, t.reaction_time, t.dropped_frames, t.started, t.ended, t.anticipations, t.reshown, t.frames};
 }
 
 std::string to_json(const AnswerRequest& r) {
@@ -114,6 +152,10 @@ std::string to_json(const AnswerRequest& r) {
     j["anticipations"] = keys;
   }
   if (r.reshown) j["reshown"] = *r.reshown;
+  if (r.frames)
+    j["frames"] = {{"refresh_rate", r.frames->refresh_rate},       {"mean_interval", r.frames->mean_interval},
+                   {"sd_interval", r.frames->sd_interval},         {"longer_than_1_5", r.frames->longer_than_1_5},
+                   {"longer_than_1_2", r.frames->longer_than_1_2}, {"refresh_times", r.frames->refresh_times}};
   return j.dump();
 }
 

@@ -45,6 +45,7 @@ TrialRecord sample_record() {
   r.reshown = 1;
   r.other_source = "builtin:3";
   r.achieved_gravity = -12.31;
+  r.frames = ballistic::logging::FrameStats{59.94, 0.0167, 0.0004, 1, 2, {0.0, 0.0167, 0.05}};
   return r;
 }
 
@@ -70,7 +71,15 @@ TEST(TrialRecord, EveryFieldSurvivesAJsonLine) {
   EXPECT_EQ(back.put_back, true);
   EXPECT_EQ(back.rating, 7);
   const nlohmann::json j = nlohmann::json::parse(to_json_line(r));
-  EXPECT_EQ(j.size(), 27u);
+  EXPECT_EQ(j.size(), 28u);
+  EXPECT_EQ(back.frames, r.frames);  // a browser's refreshes
+  EXPECT_EQ(j["frames"]["refresh_times"][2], 0.05);
+  nlohmann::json bad_frames = j;
+  bad_frames["frames"]["refresh_times"][1] = "soon";
+  EXPECT_THROW(from_json_line(bad_frames.dump()), std::invalid_argument);
+  bad_frames = j;
+  bad_frames["frames"].erase("sd_interval");
+  EXPECT_THROW(from_json_line(bad_frames.dump()), std::invalid_argument);
   EXPECT_EQ(back.other_source, std::optional<std::string>("builtin:3"));
   EXPECT_EQ(back.achieved_gravity, std::optional<double>(-12.31));
   EXPECT_EQ(back.anticipations, r.anticipations);  // a person's keys during the stimulus, with their times
@@ -104,7 +113,9 @@ TEST(TrialsCsv, PythonsCsvModuleReadsBackTheSameFields) {
   const nlohmann::json rows = nlohmann::json::parse(out);
   ASSERT_EQ(rows.size(), 2u);
   const nlohmann::json& row = rows[0];
-  EXPECT_EQ(row.size(), 30u);  // study, participant, session and the record's 27 fields
+  EXPECT_EQ(row.size(), 31u);  // study, participant, session and the record's 28 fields
+  EXPECT_EQ(row["frames"], "rate=59.94;mean=0.0167;sd=4e-04;over_1.5=1;over_1.2=2");
+  EXPECT_EQ(rows[1]["frames"], "");
   EXPECT_EQ(row["other_source"], "builtin:3");
   EXPECT_EQ(std::stod(row["achieved_gravity"].get<std::string>()), -12.31);
   EXPECT_EQ(rows[1]["achieved_gravity"], "");

@@ -94,6 +94,18 @@ struct BadRequest {
   int status;
 };
 
+// A browser's refresh statistics for trial 1's answer (their fields then `more`), and an answer
+// body holding `frames`.
+std::string good_frames(const std::string& more) {
+  return R"({"refresh_rate": 60, "mean_interval": 0.0167, "sd_interval": 0.0001, "longer_than_1_5": 0, "longer_than_1_2": 0,
+             "refresh_times": [0, 0.0167, 0.0333])" + more + "}";
+}
+// `text` with its first `from` replaced by `to`.
+std::string swapped(std::string text, const std::string& from, const std::string& to) {
+  return text.replace(text.find(from), from.size(), to);
+}
+std::string frames_body(const std::string& frames) { return R"({"response": "error", "frames": )" + frames + "}"; }
+
 TEST_P(Database, EveryBadRequestIsRefusedWithAMessageAndChangesNothing) {
   const std::string p01 = start("p01"), p02 = start("p02");
   ASSERT_EQ(call("PUT", "/api/v1/sessions/p01/trials/0", answer_body(0), p01).status, 200);
@@ -147,6 +159,16 @@ TEST_P(Database, EveryBadRequestIsRefusedWithAMessageAndChangesNothing) {
       {"an answer with an unknown field", "PUT", t + "1", "{\"response\": \"error\", \"positive\": true}", "p01", 400},
       {"anticipations that are not a list", "PUT", t + "1", "{\"response\": \"error\", \"anticipations\": 3}", "p01", 400},
       {"dropped frames that are fractional", "PUT", t + "1", "{\"response\": \"error\", \"dropped_frames\": 1.5}", "p01", 400},
+      {"frames that are not an object", "PUT", t + "1", frames_body("[]"), "p01", 400},
+      {"frames without refresh times", "PUT", t + "1", frames_body(R"({"refresh_rate": 60, "mean_interval": 0.0167, "sd_interval": 0,
+          "longer_than_1_5": 0, "longer_than_1_2": 0})"), "p01", 400},
+      {"frames with a field the API does not know", "PUT", t + "1", frames_body(good_frames(R"(, "vsync": true)")), "p01", 400},
+      {"frames at a refresh rate of 0 Hz", "PUT", t + "1", frames_body(swapped(good_frames(""), "\"refresh_rate\": 60", "\"refresh_rate\": 0")), "p01", 400},
+      {"refresh times that go back", "PUT", t + "1", frames_body(swapped(good_frames(""), "[0, 0.0167, 0.0333]", "[0, 0.0333, 0.0167]")), "p01", 400},
+      {"a count of long frames that is fractional", "PUT", t + "1", frames_body(swapped(good_frames(""), "\"longer_than_1_5\": 0", "\"longer_than_1_5\": 0.5")),
+       "p01", 400},
+      {"a simulated participant where the study takes none", "POST", s, R"({"participant": "p03", "observer": "sdtyn:alpha=0.3,beta=1"})", "", 403},
+      {"an empty observer", "POST", s, R"({"participant": "p03", "observer": ""})", "", 400},
       {"admin status without the token", "GET", "/api/v1/admin/status", "", "", 401},
       {"admin status with a participant's secret", "GET", "/api/v1/admin/status", "", "p01", 401},
       {"admin export with the wrong token", "GET", "/api/v1/admin/export", "", "wrong", 401},
@@ -168,6 +190,18 @@ TEST_P(Database, EveryBadRequestIsRefusedWithAMessageAndChangesNothing) {
   const Response next = call("PUT", t + "1", answer_body(1), p01);
   EXPECT_EQ(next.status, 200) << next.body;
   EXPECT_EQ(store_->session(config_.name, "p01")->trials, 2);
+}
+
+// A browser's answer: its refresh statistics go into the trial's record as they came.
+TEST_P(Database, ABrowsersFrameTimingIsInTheTrialsRecord) {
+  const std::string secret = start("p01");
+  const Response r = call("PUT", "/api/v1/sessions/p01/trials/0", frames_body(good_frames("")), secret);
+  ASSERT_EQ(r.status, 200) << r.body;
+  const logging::TrialRecord stored = logging::from_json_line(store_->trial_lines(config_.name, "p01").at(0));
+  ASSERT_TRUE(stored.frames.has_value());
+  EXPECT_EQ(stored.frames->refresh_rate, 60.0);
+  EXPECT_EQ(stored.frames->refresh_times, (std::vector<double>{0, 0.0167, 0.0333}));
+  EXPECT_EQ(stored.frames->sd_interval, 0.0001);
 }
 
 TEST_P(Database, AnAnswerSentAgainIsStoredOnceAndAResumeGetsTheRecords) {

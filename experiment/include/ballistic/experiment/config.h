@@ -54,6 +54,7 @@ struct SimulatedObserver {
 // Before a person's first trial the display is checked (display::check_timing): Warn says on
 // stderr when it cannot present the content rate, Refuse stops there, Off skips the check.
 enum class TimingPolicy { Warn, Refuse, Off };
+const char* timing_policy_name(TimingPolicy p);  // "warn", "refuse", "off"
 
 // Where a study's thresholds are read: a probability of a correct answer (2AFC; lapses
 // included), or a sensitivity d' (lapses left out; yes/no's is free of each participant's
@@ -120,6 +121,7 @@ struct StudyConfig {
   std::filesystem::path path;
   std::string text;             // the file as read
   std::string name = "study";
+  std::string completion_url;   // where the participant's page sends a participant at the end (empty: nowhere)
   std::uint64_t seed = 1;
   core::Task task = core::Task::YesNo;
   ResponseScheme response = ResponseScheme::YesNo;
@@ -175,6 +177,9 @@ struct StudyConfig {
   double criterion_spread = 0.0;   // ... each participant's drawn around it with this standard deviation
   double sphere_threshold_scale = 1.0;  // the paper observer's thresholds in sphere conditions, times the human's
   double metric_noise = 0.3;       // metric observer's internal noise
+  // The participant's page may answer by itself (/s/STUDY?participant=ID&observer=SPEC&seed=S),
+  // its sessions marked as simulated in their manifests: for testing a study online.
+  bool simulate_in_browser = false;
   // analysis: [analysis] target_probability (2AFC only) or target_dprime, at most one set;
   // `target` is where every threshold is read, as load_config resolves it (ThresholdTarget).
   std::optional<double> target_probability, target_dprime;

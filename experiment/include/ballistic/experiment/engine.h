@@ -67,6 +67,7 @@ struct Answer {
   // A person's: keys pressed during the stimulus, and how often it was shown again after a pause.
   std::optional<std::vector<logging::KeyEvent>> anticipations;
   std::optional<int> reshown;
+  std::optional<logging::FrameStats> frames;  // a browser's: the stimulus' refreshes
 };
 
 // When a trial was shown (s since the session began) and, for a gravity error, the shown

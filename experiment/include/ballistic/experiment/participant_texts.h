@@ -3,6 +3,7 @@
 // screen by screen by its [instructions]. No I/O: the display draws these lines.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,9 @@ const std::vector<std::string>& participant_text_names();
 
 // The study's texts: defaults, then whatever its [instructions] replace.
 ParticipantTexts participant_texts(const StudyConfig& config);
+
+// Each screen's lines by its [instructions] name (a page gets them so).
+std::map<std::string, ParticipantTexts::Lines> texts_by_name(const ParticipantTexts& texts);
 
 // `lines` with every "{key}" replaced by `value` (inline: the drawing library fills them too).
 inline std::vector<std::string> fill(std::vector<std::string> lines, const std::string& key, const std::string& value) {

@@ -30,6 +30,16 @@ struct KeyEvent {
   bool operator==(const KeyEvent&) const = default;
 };
 
+// How a display's refreshes went while a stimulus was on, as a browser's animation frames tell
+// (the page's participants): s and Hz.
+struct FrameStats {
+  double refresh_rate = 0;                       // Hz, measured before the first trial
+  double mean_interval = 0, sd_interval = 0;     // s, of the intervals between refreshes
+  int longer_than_1_5 = 0, longer_than_1_2 = 0;  // intervals longer than 1.5 (a refresh missed) and 1.2 (PsychoPy's rule) refreshes
+  std::vector<double> refresh_times;             // s, every refresh from the first
+  bool operator==(const FrameStats&) const = default;
+};
+
 // One trial as logged. Levels are in their own unit (m/s or m/s^2); the error spec is what the
 // stimulus generator was given.
 struct TrialRecord {
@@ -65,6 +75,8 @@ struct TrialRecord {
   // Gravity errors: the shown flight's effective gravity by the metric's eq. 2 (m/s^2), beside
   // the constant asked for (error_gravity); they differ where the seam is closed in the flight.
   std::optional<double> achieved_gravity;
+  // A browser's trials: the stimulus' refreshes (dropped_frames holds its late content frames).
+  std::optional<FrameStats> frames;
 };
 
 std::string to_json_line(const TrialRecord& r);  // no newline, no checksum

@@ -5,6 +5,7 @@
 #include <functional>
 #include <string>
 
+#include "ballistic/server/client_files.h"
 #include "ballistic/server/service.h"
 
 namespace ballistic::server {
@@ -15,9 +16,11 @@ struct ListenOptions {
   int threads = 64;   // requests served at once
 };
 
-// Serves until SIGINT or SIGTERM (then stops taking requests and returns). `on_listening` gets
+// Serves the service, and the participant's page and program from `client` (none: the API
+// only), until SIGINT or SIGTERM (then stops taking requests and returns). `on_listening` gets
 // the port once it is bound. Throws std::runtime_error when the address cannot be bound (also
 // when another server listens there).
-void serve_http(StudyService& service, const ListenOptions& options, const std::function<void(int port)>& on_listening);
+void serve_http(StudyService& service, const ClientFiles& client, const ListenOptions& options,
+                const std::function<void(int port)>& on_listening);
 
 }  // namespace ballistic::server

@@ -54,6 +54,8 @@ class StudyService {
   // Safe from many threads at once. Never throws: the client's mistakes are 4xx, the database's
   // failures 503 (nothing acknowledged: a retry is safe).
   Response handle(const Request& request) noexcept;
+  // The study's name: its page is /s/NAME.
+  const std::string& study_name() const { return config_.name; }
 
  private:
   struct Live;

@@ -22,13 +22,15 @@ class BadRequest : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-// POST /api/v1/sessions: {"participant": ID, "secret": S, "display": D}. The secret is optional
-// (the server makes one); a client that sends its own (32-128 of [0-9a-f]) can repeat a start
-// whose answer it never received and get the same session back.
+// POST /api/v1/sessions: {"participant": ID, "secret": S, "display": D, "observer": SPEC}. The
+// secret is optional (the server makes one); a client that sends its own (32-128 of [0-9a-f])
+// can repeat a start whose answer it never received and get the same session back. An observer
+// says that a simulated participant answers in the page (the study must allow it).
 struct StartRequest {
   std::string participant;
-  std::string secret;   // empty: the server makes one
-  std::string display;  // what the participant's screen is, for the manifest (at most 200 bytes)
+  std::string secret;    // empty: the server makes one
+  std::string display;   // what the participant's screen is, for the manifest (at most 200 bytes)
+  std::string observer;  // empty: a person; else the page's simulated observer's spec (at most 200 bytes)
   bool operator==(const StartRequest&) const = default;
 };
 StartRequest parse_start_request(std::string_view body);
@@ -44,6 +46,7 @@ struct AnswerRequest {
   double started = 0, ended = 0;
   std::optional<std::vector<logging::KeyEvent>> anticipations;  // a person's keys during the stimulus
   std::optional<int> reshown;                                   // a person's: times shown again after a pause
+  std::optional<logging::FrameStats> frames;                    // a browser's: the stimulus' refreshes (at most 100000)
   bool operator==(const AnswerRequest&) const = default;
 };
 AnswerRequest parse_answer_request(std::string_view body);
