@@ -99,6 +99,7 @@ struct Client {
   Phase phase = Phase::Idle;
   double gap_until = 0;        // s: the fixation between the intervals ends
   double first_refresh = -1, last_refresh = 0;  // s on the animation frames' clock: the stimulus' first and last
+  double interval_first = -1;                   // s on that clock: the current interval's first refresh
   double refresh_rate = 60.0;  // Hz, measured
   std::vector<double> measured;
   int to_measure = 0;
@@ -154,9 +155,8 @@ json timing_json(const display::FrameTiming& t) {
               {"late_frames", t.late_frames}, {"refresh_rate", t.refresh_rate}};
 }
 
-// Adds one interval's refreshes to the trial's.
-void add_interval(display::FrameTiming& trial, const display::FrameTiming& interval) {
-  const double offset = trial.refresh_times.empty() ? 0.0 : trial.refresh_times.back();
+// Adds one interval's refreshes, the first `offset` s after the trial's first, to the trial's.
+void add_interval(display::FrameTiming& trial, const display::FrameTiming& interval, double offset) {
   const std::size_t before = trial.refresh_times.size(), after = interval.refresh_times.size();
   for (double t : interval.refresh_times) trial.refresh_times.push_back(offset + t);
   const double n0 = before > 1 ? before - 1.0 : 0.0, n1 = after > 1 ? after - 1.0 : 0.0;
@@ -195,9 +195,11 @@ EM_BOOL on_frame(double t_ms, void*) {
     if (t < c.gap_until) return EM_TRUE;
     c.phase = Phase::Second;
     start_interval(c, c.second);
+    call_page("onSecondInterval", "{}");
   }
   const display::Track& track = c.phase == Phase::Second ? c.second : c.first;
   if (c.first_refresh < 0) c.first_refresh = t;
+  if (c.interval_first < 0) c.interval_first = t;
   const int frame = c.pacer->at_refresh(t);
   if (frame >= 0) {
     c.renderer->draw(track, frame / c.settings.content_rate);
@@ -205,11 +207,13 @@ EM_BOOL on_frame(double t_ms, void*) {
     return EM_TRUE;
   }
   if (!c.pacer->done()) return EM_TRUE;
-  add_interval(c.shown, c.pacer->timing());
+  add_interval(c.shown, c.pacer->timing(), c.interval_first - c.first_refresh);
+  c.interval_first = -1;
   if (c.phase == Phase::First && !c.second.positions.empty()) {
-    c.phase = Phase::Gap;  // between the intervals, 0.5 s of plain grey, as the lab's fixation screen
+    c.phase = Phase::Gap;  // between the intervals, 0.5 s of the fixation screen, as in the lab
     c.gap_until = t + 0.5;
     c.window->fill(0.5f);
+    call_page("onGap", "{}");
     return EM_TRUE;
   }
   c.phase = Phase::Idle;
@@ -277,7 +281,7 @@ EMSCRIPTEN_KEEPALIVE int ballistic_show(const char* trial_json) {
     c.renderer->draw(c.first, 0.0);
     c.renderer->draw(c.first, c.first.duration());
     c.shown = {};
-    c.first_refresh = -1;
+    c.first_refresh = c.interval_first = -1;
     c.phase = Phase::First;
     start_interval(c, c.first);
     emscripten_request_animation_frame_loop(on_frame, nullptr);

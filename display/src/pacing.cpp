@@ -36,7 +36,7 @@ RefreshPacer::RefreshPacer(int frames, double content_rate, double refresh_rate)
 
 int RefreshPacer::at_refresh(double t) {
   if (done_) return -1;
-  if (times_.size() < times_.capacity()) times_.push_back(t);  // no allocation once paced
+  times_.push_back(t);  // reserved for the refreshes the content takes at the rate given
   if (next_frame_ == 0 && next_slot_ == 0) origin_ = t;
   // This refresh's place on the grid, and whether the content frame due is due by now.
   const int slot = static_cast<int>(std::lround((t - origin_) / interval_));

@@ -171,6 +171,8 @@ void sample_positions(GLuint fbo, int samples, float* out) {
   static constexpr float four[8] = {0.375f, 0.125f, 0.875f, 0.375f, 0.125f, 0.625f, 0.625f, 0.875f};
   if (samples == 2) std::copy(two, two + 4, out);
   if (samples == 4) std::copy(four, four + 8, out);
+  if (samples != 1 && samples != 2 && samples != 4)
+    throw std::invalid_argument("renderer: in WebGL, 1, 2 or 4 samples per pixel (msaa and blur samples); this one gives " + std::to_string(samples));
 #else
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
   for (int i = 0; samples > 1 && i < samples; ++i) glGetMultisamplefv(GL_SAMPLE_POSITION, static_cast<GLuint>(i), out + 2 * i);

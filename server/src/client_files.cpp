@@ -36,9 +36,9 @@ std::string gzip(const std::string& data) {
 
 ClientFiles::ClientFiles(const std::filesystem::path& folder) {
   const struct { const char* key; const char* file; const char* type; } parts[] = {
-      {"page", "client.html", "text/html; charset=utf-8"},
-      {"ballistic_client.js", "ballistic_client.js", "text/javascript"},
-      {"ballistic_client.wasm", "ballistic_client.wasm", "application/wasm"},
+      {"", "client.html", "text/html; charset=utf-8"},  // the page, at /s/STUDY
+      {"/client/ballistic_client.js", "ballistic_client.js", "text/javascript"},
+      {"/client/ballistic_client.wasm", "ballistic_client.wasm", "application/wasm"},
   };
   for (const auto& p : parts) {
     ClientFile f{p.type, read_whole(folder / p.file), ""};
@@ -48,11 +48,10 @@ ClientFiles::ClientFiles(const std::filesystem::path& folder) {
 }
 
 const ClientFile* ClientFiles::find(const std::string& path, const std::string& study) const {
-  std::string key;
-  if (path == "/s/" + study || path == "/s/" + study + "/") key = "page";
-  else if (path.rfind("/client/", 0) == 0) key = path.substr(8);
+  const std::string key = path == "/s/" + study ? "" : path;
+  if (!key.empty() && key.rfind("/client/", 0) != 0) return nullptr;
   const auto at = files_.find(key);
-  return key.empty() || at == files_.end() ? nullptr : &at->second;
+  return at == files_.end() ? nullptr : &at->second;
 }
 
 std::size_t ClientFiles::download_bytes() const {

@@ -60,6 +60,8 @@ void add_serve(CLI::App& app) {
     } catch (const experiment::ConfigError& e) {
       throw std::runtime_error(e.what());
     }
+    if (!a->client.empty() && !c.motion_files.empty())
+      throw std::runtime_error("--client: the participant's page makes the built-in jumps only, and " + c.name + " shows [motions] files");
     const experiment::Sources sources = experiment::load_sources(c);
     const std::string db = a->db.empty() ? default_database(a->config) : a->db;
     StudyStore store(db, std::min(a->threads, 16));

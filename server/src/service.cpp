@@ -10,6 +10,7 @@
 
 #include "ballistic/experiment/session.h"
 #include "ballistic/server/wire.h"
+#include "ballistic/staircase/observer.h"
 #include "ballistic/stimulus/perturb.h"
 
 namespace ballistic::server {
@@ -176,6 +177,8 @@ Response StudyService::study() const {
                          {"ratings", config_.rating()},
                          {"simulate_in_browser", config_.simulate_in_browser},
                          {"completion_url", config_.completion_url},
+                         {"breaks", config_.breaks},
+                         {"training_feedback", config_.training_feedback},
                          {"display", display_json(config_)},
                          {"texts", experiment::texts_by_name(experiment::participant_texts(config_))},
                          {"config", config_.text}});
@@ -187,6 +190,11 @@ Response StudyService::start(const Request& r) {
     throw BadRequest("participant id '" + s.participant + "' may hold only " + std::string(logging::id_rule()));
   if (!s.observer.empty() && !config_.simulate_in_browser)
     return refuse(403, "this study takes no simulated participants in the page ([simulation] in_browser = true allows them)");
+  if (!s.observer.empty()) try {
+      staircase::parse_observer(s.observer);
+    } catch (const std::invalid_argument& e) {
+      throw BadRequest(std::string("field 'observer': ") + e.what());
+    }
   std::optional<SessionRow> row = store_.session(config_.name, s.participant);
   bool created = false;
   if (!row) {

@@ -21,8 +21,12 @@ def free_port():
         return s.getsockname()[1]
 
 
-def run(args, **kw):
-    r = subprocess.run([EXE, *map(str, args)], capture_output=True, text=True, **kw)
+def run(args, drawing=False):
+    """The program with `args`; its output. With `drawing` (it renders), a sanitizer build's
+    leak check is off, as for every test that draws: the GL driver's allocations, kept until the
+    process ends, come from libraries it loads and unloads, which LeakSanitizer cannot name."""
+    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=0") if drawing else None
+    r = subprocess.run([EXE, *map(str, args)], capture_output=True, text=True, env=env)
     assert r.returncode == 0, f"ballistic {' '.join(map(str, args))}: {r.stderr}"
     return r.stdout
 

@@ -18,15 +18,17 @@ import shutil
 import statistics
 import sys
 import time
+import urllib.error
 import urllib.request
 
 import numpy as np
 from PIL import Image
 from selenium.webdriver.common.action_chains import ActionChains
+from selenium.webdriver.common.keys import Keys
 
 from page import Server, browser, run, screen_of, trials_of, untimed, wait_for
 
-SPEC = "sdt2afc:alpha=0.3,beta=1.5"  # the stall test's observer
+SPEC = "sdtyn:alpha=0.4,beta=1.5,c=0.5"  # the stall test's observer
 
 
 def config(work, name, body):
@@ -59,7 +61,7 @@ def native_render(work, trial, frame, sphere, out):
          "--out", w / "shown.bvh"] if e["variety"] == "composite" else
         ["perturb", source, "--error", e["variety"], "--magnitude", value, "--deseam", e["deseam"], "--out", w / "shown.bvh"])
     flight = run(["inspect", w / "shown.bvh"]).split("flight frames ")[1].split(" ")[0]
-    run(["render", w / "shown.bvh", "--frame", frame, "--width", 640, "--height", 360, "--out", out] + (["--sphere"] if sphere else []))
+    run(["render", w / "shown.bvh", "--frame", frame, "--width", 640, "--height", 360, "--out", out] + (["--sphere"] if sphere else []), drawing=True)
     return [int(f) for f in flight.split("-")]
 
 
@@ -116,10 +118,12 @@ def check_download(client, work):
                 assert r.headers["Cross-Origin-Opener-Policy"] == "same-origin" and r.headers["Cross-Origin-Embedder-Policy"] == "require-corp", path
                 total += len(body)
                 print(f"{path}: {len(body)} bytes ({r.headers['Content-Encoding']})")
-        with urllib.request.urlopen(server.url("/s/another-study")) as r:
-            raise AssertionError("another study's page was served")
-    except urllib.error.HTTPError as e:
-        assert e.code == 404, e.code
+        for path in ("/s/another-study", "/s/download/", "/client/", "/client/../s/download", "/client/client.html"):
+            try:
+                with urllib.request.urlopen(server.url(path)):
+                    raise AssertionError(f"{path} was served")
+            except urllib.error.HTTPError as e:
+                assert e.code == 404, (path, e.code)
     finally:
         server.stop()
     print(f"download: {total / 1e6:.3f} MB compressed")
@@ -190,18 +194,26 @@ def test_simulated(client, work):
 # --- stall -------------------------------------------------------------------------------------
 
 def test_stall(client, work):
-    cfg = config(work, "web-stall", '[task]\nkind = "2afc"\n\n[motions]\nbuiltin = [4]\n\n[[condition]]\nid = "H"\nerror = "horizontal"\n'
-                 'direction = "acceleration"\nlevels = [0.5]\nrepeats = 3\n\n[training]\ntrials = 0\n\n'
+    cfg = config(work, "web-stall", '[task]\nkind = "yesno"\ncatch_proportion = 0.2\n\n[motions]\nbuiltin = [4]\n\n[[condition]]\nid = "H"\n'
+                 'error = "horizontal"\ndirection = "acceleration"\nlevels = [0.5]\nrepeats = 3\n\n[training]\ntrials = 0\n\n'
                  f'[display]\nwidth = 320\nheight = 180\n\n[simulation]\nobserver = "{SPEC}"\nin_browser = true\n')
     server = Server(cfg, client, work)
     d = browser()
     try:
         d.get(server.url(f"/s/web-stall?participant=sim-001&observer={SPEC}&seed=7"))
-        # Trial 1's first interval: 0.8 s in, the main thread is busy for 100 ms.
-        while d.execute_script("return page.shown.length") < 1:
-            time.sleep(0.02)
-        wait_for(d, ["jump"])
-        d.execute_script("setTimeout(() => { const t = performance.now(); while (performance.now() - t < 100); }, 800);")
+        # On the 30th animation frame of trial 1's stimulus (0.5 s into it, 2.9 s long), the main thread is kept busy for 100 ms: counted in the page, whatever the
+        # driver's delays.
+        d.execute_script("""
+          let frames = 0;
+          const tick = () => {
+            if (page.shown.length === 1 && document.title.endsWith("[jump]") && ++frames === 30) {
+              const t = performance.now();
+              while (performance.now() - t < 100);
+              return;
+            }
+            requestAnimationFrame(tick);
+          };
+          requestAnimationFrame(tick);""")
         wait_for(d, ["end"], timeout=300)
     finally:
         d.quit()
@@ -218,9 +230,10 @@ def test_stall(client, work):
     assert gaps[gaps > 1.5 / stalled["frames"]["refresh_rate"]].sum() >= 0.08, sorted(gaps)[-4:]
     assert stalled["frames"]["longer_than_1_5"] >= 1 and stalled["frames"]["longer_than_1_2"] >= stalled["frames"]["longer_than_1_5"]
     assert stalled["dropped_frames"] >= 1 and stalled["put_back"], stalled
-    # Every trial put back is shown again: 3 trials counted (a busy machine may put back others).
-    counted = [r for r in records if not r["put_back"]]
-    assert len(counted) == 3, f"{len(records)} trials, {len(counted)} counted"
+    # The trial put back is shown again later, and counts then.
+    again = [r for r in records[2:] if (r["kind"], r["level"], r["put_back"]) == (stalled["kind"], stalled["level"], False)]
+    assert again, f"trial 1 ({stalled['kind']} at {stalled['level']}) was not shown again: {[(r['kind'], r['level'], r['put_back']) for r in records]}"
+    assert sum(r["kind"] == "test" and not r["put_back"] for r in records) == 3, "the 3 test trials, each counted once"
 
 
 # --- keys --------------------------------------------------------------------------------------
@@ -231,15 +244,20 @@ def test_keys(client, work):
                  '[breaks]\nevery = 5\n\n[display]\nwidth = 320\nheight = 180\nrepeat_dropped = false\n')
     server = Server(cfg, client, work)
     d = browser()
-    seen, pressed = [], {}
-    killed = False
+    seen, pressed, resumed_at = [], {}, []
+    killed = reloaded = resuming = paused = asked_to_quit = False
     try:
         d.get(server.url("/s/web-keys?participant=p01"))
         keys = ActionChains(d)
         while True:
-            s = wait_for(d, ["welcome", "practice", "test", "break", "answer", "resume", "end"], timeout=120)
+            s = wait_for(d, ["welcome", "practice", "test", "break", "answer", "pause", "quit", "resume", "end"], timeout=120)
             if not seen or seen[-1] != s:
                 seen.append(s)
+            if s == "resume":
+                resuming = True
+            if s == "answer" and resuming:  # the first trial after a resume
+                resumed_at.append(d.execute_script("return page.trial.index"))
+                resuming = False
             if s == "end":
                 link = d.find_element("id", "completion").get_attribute("href")
                 assert link == "https://example.org/done?code=B4LL", link
@@ -251,6 +269,27 @@ def test_keys(client, work):
                 continue
             index = d.execute_script("return page.trial.index")
             key = "e" if index % 3 else "n"
+            if index == 1 and not paused:
+                # Escape at the prompt: the pause screen, then the stimulus again (reshown).
+                keys.send_keys(Keys.ESCAPE).perform()
+                seen.append(wait_for(d, ["pause"]))
+                keys.send_keys(" ").perform()
+                wait_for(d, ["jump"])
+                paused = True
+                continue
+            if index == 3 and not asked_to_quit:
+                # Q at the prompt: "quit?", and any key but Y goes back to the prompt.
+                keys.send_keys("q").perform()
+                seen.append(wait_for(d, ["quit"]))
+                keys.send_keys("n").perform()
+                asked_to_quit = True
+                continue
+            if index == 2 and not reloaded:
+                # A reload at the prompt: the page resumes at this same trial, shown again.
+                d.refresh()
+                reloaded = True
+                wait_for(d, ["resume"])
+                continue
             if index == 4 and not killed:
                 # Mid-way: the server goes down, the answer is given and the tab closed before
                 # the server is back; opened again, the page sends the answer it kept.
@@ -272,7 +311,8 @@ def test_keys(client, work):
         d.quit()
     server.stop()
     print("screens:", " ".join(seen))
-    for screen in ("welcome", "practice", "test", "break", "answer", "resume", "end"):
+    assert resumed_at == [2, 5], f"after the reload and the closed tab the page went on at trials {resumed_at}, not 2 and 5"
+    for screen in ("welcome", "practice", "test", "break", "answer", "pause", "quit", "resume", "end"):
         assert screen in seen, f"no {screen} screen in {seen}"
     server.export(pathlib.Path(work) / "keys-exported")
     records = trials_of(pathlib.Path(work) / "keys-exported")["p01"]
@@ -280,7 +320,8 @@ def test_keys(client, work):
     assert sorted(pressed) == list(range(len(records))), (sorted(pressed), len(records))
     for r in records:
         assert r["response"] == ("error" if pressed[r["index"]] == "e" else "no error"), r
-        assert r["frames"]["refresh_rate"] > 20 and r["anticipations"] == [] and r["reshown"] == 0, r
+        assert r["frames"]["refresh_rate"] > 20 and r["anticipations"] == [], r
+        assert r["reshown"] == (1 if r["index"] == 1 else 0), r  # trial 1 was shown again after the pause
     print(f"{len(records)} trials, one each, every answer as pressed (trial 4's sent again after the reload)")
     run(["verify", pathlib.Path(work) / "keys-exported"])
 

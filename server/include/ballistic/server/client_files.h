@@ -30,7 +30,7 @@ class ClientFiles {
   std::size_t download_bytes() const;
 
  private:
-  std::map<std::string, ClientFile> files_;  // by path under /client/, and "page"
+  std::map<std::string, ClientFile> files_;  // by path (/client/NAME); the page by ""
 };
 
 // The headers every client file is served with: the page's origin is isolated (COOP and COEP),
