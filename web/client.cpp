@@ -7,8 +7,11 @@
 //                                opens the canvas and its renderers
 //   ballistic_measure(frames)    times `frames` animation frames; Module.onMeasured(json) gets
 //                                the refresh rate and the study's timing check of it
-//   ballistic_show(trial_json)   presents a trial (POST sessions' or PUT trials' "next") from the
-//                                next animation frame; Module.onShown(json) gets its timing
+//   ballistic_prepare(trial_json)  makes a trial (POST sessions' or PUT trials' "next") and draws
+//                                it off screen once, so that the GL has done its first draws
+//                                before the stimulus (the page calls it as the fixation shows)
+//   ballistic_show()             presents the prepared trial from the next animation frame;
+//                                Module.onShown(json) gets its timing
 //   ballistic_still(trial_json, t)  draws the trial's motion with the error at time t (s), held
 //   ballistic_observe(spec, seed, participant, trial_json)  a simulated participant's answer:
 //                                the JSON {"positive", "response", "rating"} at ballistic_answer()
@@ -103,6 +106,7 @@ struct Client {
   double refresh_rate = 60.0;  // Hz, measured
   std::vector<double> measured;
   int to_measure = 0;
+  bool prepared = false;       // ballistic_prepare made a trial that ballistic_show has not shown
   std::string task = "yesno";  // the study's
   bool ratings = false;
   std::string answer;  // the last simulated answer, JSON
@@ -274,12 +278,22 @@ EMSCRIPTEN_KEEPALIVE int ballistic_measure(int frames) {
   });
 }
 
-EMSCRIPTEN_KEEPALIVE int ballistic_show(const char* trial_json) {
+EMSCRIPTEN_KEEPALIVE int ballistic_prepare(const char* trial_json) {
   return attempt([&](Client& c) {
     prepare(c, json::parse(trial_json));
-    // Warm up: the GL compiles its shader variants on the first draws; not during the stimulus.
+    // The browser runs a frame's GL work after the script returns, and a first draw compiles
+    // shader variants (0.4 s on SwiftShader): done during the fixation, not the stimulus' first
+    // frames, which otherwise came late in most trials.
     c.renderer->draw(c.first, 0.0);
     c.renderer->draw(c.first, c.first.duration());
+    c.prepared = true;
+  });
+}
+
+EMSCRIPTEN_KEEPALIVE int ballistic_show() {
+  return attempt([&](Client& c) {
+    if (!c.prepared) throw std::runtime_error("no trial is prepared (ballistic_prepare first)");
+    c.prepared = false;
     c.shown = {};
     c.first_refresh = c.interval_first = -1;
     c.phase = Phase::First;
