@@ -306,7 +306,8 @@ EMSCRIPTEN_KEEPALIVE int ballistic_still(const char* trial_json, double t) {
   return attempt([&](Client& c) {
     const json trial = json::parse(trial_json);
     prepare(c, trial);
-    const display::Track track = display::make_track(c.modified, {c.settings.sphere_radius});
+    // The interval with the error, whose track prepare() made.
+    const display::Track& track = trial.at("interval_with_error").get<int>() == 2 ? c.second : c.first;
     c.renderer->draw(track, std::clamp(t, 0.0, track.duration()));
     c.renderer->blit_to_screen(c.window->width(), c.window->height());
   });

@@ -53,7 +53,8 @@ def iou(a, b):
 def native_render(work, trial, frame, sphere, out):
     """The lab's render of the trial's motion with its error at `frame`, from its BVH."""
     w = pathlib.Path(work)
-    run(["synth", "--out", w / "synth"])
+    if not (w / "synth").exists():  # the built-in jumps as BVH, once
+        run(["synth", "--out", w / "synth"])
     source = w / "synth" / (trial["source"].split(":")[1] + ".bvh")
     e = trial["error"]
     value = {"horizontal": e["horizontal"], "vertical": e["vertical"], "gravity": e["gravity"], "composite": e["horizontal"]}[e["variety"]]
