@@ -8,6 +8,10 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 ballistic_add_module(analysis
   SOURCES
     src/fit.cpp
+    src/cold_fit.cpp
+    src/data_start.cpp
+    src/start_grid.cpp
+    src/newton.cpp
     src/quasi_newton.cpp
     src/group.cpp
     src/data_tsv.cpp

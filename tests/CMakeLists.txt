@@ -44,10 +44,12 @@ ballistic_test_suite(staircase_tests LIBS ballistic::staircase ballistic::analys
   staircase/staircase_test.cpp staircase/convergence_test.cpp staircase/state_test.cpp staircase/observer_test.cpp
   staircase/quest_plus_test.cpp staircase/quest_plus_convergence_test.cpp)
 target_include_directories(staircase_tests PRIVATE ../bench)  # adaptive_scenarios.h, shared with bench/quest_vs_levitt
-ballistic_test_suite(analysis_tests LIBS ballistic::analysis SOURCES
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+ballistic_test_suite(analysis_tests LIBS ballistic::analysis Eigen3::Eigen Ceres::ceres SOURCES
   analysis/fit_test.cpp analysis/group_test.cpp analysis/detection_metric_test.cpp analysis/summaries_test.cpp
-  analysis/allocation_test.cpp)
-target_include_directories(analysis_tests PRIVATE ${PROJECT_SOURCE_DIR}/analysis/src)  # reference_fits.h: the refits the fast ones replaced
+  analysis/allocation_test.cpp analysis/newton_test.cpp)
+target_include_directories(analysis_tests PRIVATE ${PROJECT_SOURCE_DIR}/analysis/src)  # reference_fits.h and the minimisers
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TEST_OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 ballistic_test_suite(plot_tests LIBS ballistic::analysis_png PkgConfig::TEST_OIIO SOURCES analysis/plot_png_test.cpp)

@@ -15,7 +15,11 @@
 
 #include "ballistic/core/normal.h"
 #include "likelihood_model.h"
+#include "cold_fit.h"
+#include "newton.h"
 #include "quasi_newton.h"
+#include "reference_fits.h"
+#include "start_grid.h"
 
 namespace ballistic::analysis {
 
@@ -147,6 +151,19 @@ void set_parameters(const Model& m, const double natural[4], FitResult& r) {
   }
 }
 
+bool rises_within_two_gaps(const Data& data, const FitResult& fitted, bool beyond_ends) {
+  const double low = fitted.params.gamma, span = 1 - fitted.params.gamma - fitted.params.lambda;
+  const std::size_t n = data.level.size();
+  const auto level = [&](std::size_t i) {  // i = 0 and n + 1: a gap beyond each end
+    if (i == 0) return data.level[0] - (data.level[1] - data.level[0]);
+    if (i == n + 1) return data.level[n - 1] + (data.level[n - 1] - data.level[n - 2]);
+    return data.level[i - 1];
+  };
+  for (std::size_t i = beyond_ends ? 0 : 1; i + 2 <= (beyond_ends ? n + 1 : n); ++i)
+    if (fitted.probability(level(i)) < low + 0.1 * span && fitted.probability(level(i + 2)) > low + 0.9 * span) return true;
+  return false;
+}
+
 void add_likelihood(const Data& data, FitResult& r) {
   r.loglik = 0;
   r.deviance = 0;
@@ -165,116 +182,25 @@ namespace {
 
 using namespace detail;
 
-// The coarse grid of starting points: threshold parameters across the levels, and exponents,
-// widths or intercepts typical of the family (unconstrained coordinates). Fixed-size: a refit
-// that searches it allocates nothing.
-struct StartGrid {
-  std::array<double, 7> alphas{};
-  std::array<double, 4> betas{};
-  int beta_count = 0;
-  double fourth = 0;  // the guess rate or criterion from the response rate at the lowest level
-};
-
-StartGrid start_grid(const Data& data, const FitOptions& o, const Model& m, const LevelRange& range) {
-  StartGrid g;
-  const double lo = range.lo, hi = range.hi;
-  for (int i = 0; i < 7; ++i) {
-    const double t = (i + 0.5) / 7.0;
-    g.alphas[i] = range.positive_only ? std::log(lo) + t * (std::log(hi) - std::log(lo)) : lo + t * (hi - lo);
-  }
-  const core::FamilyTraits& t = core::traits(o.family);
-  for (double b : t.beta_starts()) {
-    const double beta = t.width ? b * (hi - lo) : b;
-    g.betas[g.beta_count++] = t.positive_beta ? std::log(beta) : beta;
-  }
-  const double low_rate = std::clamp((data.k.front() + 0.5) / (data.n.front() + 1.0), 0.02, o.gamma_max - 0.02);
-  if (m.fourth_free) g.fourth = m.sdt_yes_no() ? -normal_quantile(low_rate) : logit(low_rate / o.gamma_max);
-  return g;
-}
-
-// The start: the grid's best cell, or an earlier fit's parameters (a refit).
-void starting_point(const Model& m, const FitOptions& o, const StartGrid& g, const FitResult* start, double u[4]) {
-  u[2] = 0.0;  // lambda in the middle of its range
-  u[3] = g.fourth;
-  if (start) {
-    to_unconstrained(m, o, *start, u);
-    return;
-  }
-  double best = std::numeric_limits<double>::infinity();
-  double best_u[2] = {g.alphas[3], g.betas[1]};
-  for (double a : g.alphas)
-    for (int j = 0; j < g.beta_count; ++j) {
-      u[0] = a;
-      u[1] = g.betas[j];
-      double c = 0;
-      m(u, &c);
-      if (c < best) { best = c; best_u[0] = a; best_u[1] = g.betas[j]; }
-    }
-  u[0] = best_u[0];
-  u[1] = best_u[1];
-}
-
-// A solution with an extreme exponent or a threshold parameter far outside the tested levels
-// may be a poor optimum reached from the grid's cell.
-bool suspicious(const Model& m, const LevelRange& range, const double u[4]) {
-  double a, b, l, f;
-  m.natural(u, a, b, l, f);
-  if (core::traits(m.family).exponent && (b > 5.0 || b < 0.2)) return true;
-  if (range.positive_only) return a < range.lo / 10 || a > range.hi * 10;
-  return a < range.lo - (range.hi - range.lo) || a > range.hi + (range.hi - range.lo);
-}
-
-// Minimises the negative log-likelihood from u; when the solution looks degenerate (and this is
-// not a refit), two canonical starts (mid and high threshold, unit exponent) are tried too, and
-// the best of the three is kept in u.
-ceres::GradientProblemSolver::Summary minimise(const Model& m, const LevelRange& range, const StartGrid& g, bool refit, double u[4]) {
-  ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<Model, 4>(new Model(m)));
-  const ceres::GradientProblemSolver::Options options = solver_options();
-  ceres::GradientProblemSolver::Summary summary;
-  ceres::Solve(options, problem, u, &summary);
-  if (refit || (summary.IsSolutionUsable() && !suspicious(m, range, u))) return summary;
-  for (int which : {3, 6}) {
-    const bool width = core::traits(m.family).width;
-    double v[4] = {g.alphas[which], width ? g.betas[2] : 0.0, 0.0, m.fourth_free ? g.fourth : 0.0};  // log 1, or no intercept
-    ceres::GradientProblemSolver::Summary other;
-    ceres::Solve(options, problem, v, &other);
-    if (other.IsSolutionUsable() && (!summary.IsSolutionUsable() || other.final_cost < summary.final_cost)) {
-      std::copy(v, v + 4, u);
-      summary = other;
-    }
-  }
-  return summary;
-}
-
-// Standard errors from the observed information in natural parameters; parameters that are
-// fixed or sit on a bound have none (0).
-void add_standard_errors(const Model& m, const FitOptions& o, const double theta[4], FitResult& r) {
-  const double l = theta[2], f = theta[3];
-  std::vector<int> free_params = {0, 1};
-  if (m.lambda_free && l > o.lambda_min + 1e-4 && l < o.lambda_max - 1e-4) free_params.push_back(2);
-  if (m.fourth_free && (m.sdt_yes_no() || (f > 1e-4 && f < o.gamma_max - 1e-4))) free_params.push_back(3);
-  const auto nll = [&](const double* t) { return m.nll_natural(t[0], t[1], t[2], t[3]); };
-  const int q = static_cast<int>(free_params.size());
+// Standard errors from the observed information in natural parameters, by the exact Hessian at
+// r's parameters; parameters that are fixed or sit on a bound have none (0).
+// w and h_search: the fit's search coordinates and the Hessian there.
+void add_standard_errors(const Model& m, const FitOptions& o, const Eigen::Vector4d& w, const Eigen::Matrix4d& h_search, FitResult& r) {
+  const bool finite = h_search.allFinite();
+  const Eigen::Vector4d scale = natural_scale(m, w);
+  const double l = r.params.lambda, f = m.sdt_yes_no() ? r.criterion : r.params.gamma;
+  int free_params[4] = {0, 1, 0, 0}, q = 2;
+  if (m.lambda_free && l > o.lambda_min + 1e-4 && l < o.lambda_max - 1e-4) free_params[q++] = 2;
+  if (m.fourth_free && (m.sdt_yes_no() || (f > 1e-4 && f < o.gamma_max - 1e-4))) free_params[q++] = 3;
   Eigen::MatrixXd h(q, q);
-  double step[4];
-  for (int i = 0; i < 4; ++i) step[i] = 1e-4 * std::max(std::abs(theta[i]), 1e-2);
   for (int i = 0; i < q; ++i)
-    for (int j = i; j < q; ++j) {
+    for (int j = 0; j < q; ++j) {
       const int pi = free_params[i], pj = free_params[j];
-      double t[4];
-      double s = 0;
-      for (int si : {1, -1})
-        for (int sj : {1, -1}) {
-          std::copy(theta, theta + 4, t);
-          t[pi] += si * step[pi];
-          t[pj] += sj * step[pj];
-          s += si * sj * nll(t);
-        }
-      h(i, j) = h(j, i) = s / (4 * step[pi] * step[pj]);
+      h(i, j) = h_search(pi, pj) / (scale[pi] * scale[pj]);  // at an optimum, the natural Hessian
     }
   Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
   double* se[4] = {&r.se.alpha, &r.se.beta, &r.se.lambda, &r.se.gamma};
-  if (ldlt.info() == Eigen::Success && ldlt.isPositive() && (ldlt.vectorD().array() > 0).all()) {
+  if (finite && h.allFinite() && ldlt.info() == Eigen::Success && ldlt.isPositive() && (ldlt.vectorD().array() > 0).all()) {
     const Eigen::MatrixXd cov = ldlt.solve(Eigen::MatrixXd::Identity(q, q));
     for (int i = 0; i < q; ++i) *se[free_params[i]] = std::sqrt(std::max(0.0, cov(i, i)));
     if (m.sdt_yes_no() && q == 4) r.se.gamma *= std::exp(-0.5 * f * f) / std::sqrt(2 * M_PI);  // delta method for Phi(-c)
@@ -283,40 +209,64 @@ void add_standard_errors(const Model& m, const FitOptions& o, const double theta
   }
 }
 
-FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start, bool standard_errors) {
+// The same at r's parameters.
+void add_standard_errors(const Model& m, const FitOptions& o, FitResult& r) {
+  double u[4] = {0, 0, 0, 0};
+  to_unconstrained(m, o, r, u);
+  const Eigen::Vector4d w = to_search(m, u);
+  Eigen::Vector4d gradient;
+  Eigen::Matrix4d h = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());
+  if (!std::isfinite(cost_with_derivatives(m, w, gradient, h))) h.setConstant(std::numeric_limits<double>::quiet_NaN());
+  add_standard_errors(m, o, w, h, r);
+}
+
+enum class Solver { Newton, LineSearch };
+
+FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start, Solver solver, bool standard_errors) {
   const LevelRange range = level_range(data, o);
   Model m = make_model(data, o, range);
-  const StartGrid grid = start_grid(data, o, m, range);
+  StartGrid grid = start_grid(data, o, m, range);
   double u[4] = {0, 0, 0, 0};
-  starting_point(m, o, grid, start, u);
+  if (solver == Solver::LineSearch) starting_point(m, o, grid, start, u);
+  else std::copy_n(cell_start(grid, 3, 1).begin(), 4, u);  // the middle cell, should the fit end nowhere
   const double grid_best[4] = {u[0], u[1], 0.0, m.fourth_free ? grid.fourth : 0.0};
-  const ceres::GradientProblemSolver::Summary summary = minimise(m, range, grid, start != nullptr, u);
-
+  double natural[4];
+  bool converged = false;
+  std::string why;
+  Eigen::Vector4d w = Eigen::Vector4d::Zero();
+  Eigen::Matrix4d hessian = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());
+  if (solver == Solver::Newton) {
+    const NewtonSummary summary = minimise_cold(m, range, grid, w);
+    natural_of_search(m, w, natural);
+    hessian = summary.hessian;
+    converged = summary.converged;
+    if (!converged) why = "Newton's method stopped after " + std::to_string(summary.iterations) + " steps";
+  } else {
+    const ceres::GradientProblemSolver::Summary summary = line_search_minimise(m, range, grid, start != nullptr, u);
+    m.natural(u, natural[0], natural[1], natural[2], natural[3]);
+    converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;
+    why = summary.message;
+  }
   FitResult r;
   r.family = o.family;
   r.task = o.task;
-  double a, b, l, f;
-  m.natural(u, a, b, l, f);
-  const bool finite = std::isfinite(a) && std::isfinite(b) && std::isfinite(l) && std::isfinite(f);
-  r.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE && finite;
+  const bool finite = std::all_of(natural, natural + 4, [](double v) { return std::isfinite(v); });
+  r.converged = converged && finite;
   if (!r.converged) {
-    r.message = "the solver did not converge: " + summary.message;
-    if (!finite) m.natural(grid_best, a, b, l, f);  // report the start rather than NaN
+    r.message = "the solver did not converge: " + why;
+    if (!finite) m.natural(grid_best, natural[0], natural[1], natural[2], natural[3]);  // report the start rather than NaN
   }
-  const double natural[4] = {a, b, l, f};
   set_parameters(m, natural, r);
   add_likelihood(data, r);
   r.se = {0, 0, 0, 0};
-  if (standard_errors) {
-    const double theta[4] = {a, b, l, f};
-    add_standard_errors(m, o, theta, r);
-  }
+  if (standard_errors && solver == Solver::Newton && finite) add_standard_errors(m, o, w, hessian, r);
+  else if (standard_errors) add_standard_errors(m, o, r);
   return r;
 }
 
 }  // namespace
 
-FitResult fit(const Data& data, const FitOptions& o) { return fit_impl(data, o, nullptr, true); }
+FitResult fit(const Data& data, const FitOptions& o) { return fit_impl(data, o, nullptr, Solver::Newton, true); }
 
 FitResult fit_best(const Data& data, FitOptions options, const std::vector<core::Family>& families, const Target* reaching) {
   std::optional<FitResult> best;
@@ -343,8 +293,7 @@ FitResult refit(const Data& data, const FitOptions& o, const FitResult& start, b
   FitResult r = detail::Refitter(data, options, start).refit(data);
   if (standard_errors && r.converged) {
     const Model m = make_model(data, options, level_range(data, options));
-    const double theta[4] = {r.params.alpha, r.params.beta, r.params.lambda, m.sdt_yes_no() ? r.criterion : r.params.gamma};
-    add_standard_errors(m, options, theta, r);
+    add_standard_errors(m, options, r);
   }
   return r;
 }
@@ -352,12 +301,15 @@ FitResult refit(const Data& data, const FitOptions& o, const FitResult& start, b
 namespace detail {
 
 void grid_start(const Data& data, const FitOptions& o, const Model& m, const LevelRange& range, double u[4]) {
-  starting_point(m, o, start_grid(data, o, m, range), nullptr, u);
+  StartGrid g = start_grid(data, o, m, range);
+  starting_point(m, o, g, nullptr, u);
 }
 
 FitResult line_search_refit(const Data& data, const FitOptions& o, const FitResult& start) {
-  return fit_impl(data, o, &start, false);
+  return fit_impl(data, o, &start, Solver::LineSearch, false);
 }
+
+FitResult line_search_fit(const Data& data, const FitOptions& o) { return fit_impl(data, o, nullptr, Solver::LineSearch, true); }
 
 }  // namespace detail
 

@@ -116,6 +116,12 @@ void set_parameters(const Model& m, const double natural[4], FitResult& r);
 // model of `data` under r's parameters, into r.loglik and r.deviance.
 void add_likelihood(const Data& data, FitResult& r);
 
+// Whether the fitted function does most of its rising (from a tenth to nine tenths of the way
+// from its floor to its ceiling) within two gaps between the data's levels (`beyond_ends`: or
+// between an end level and a gap beyond it): then its likelihood has a minimum for each gap its
+// step may sit in.
+bool rises_within_two_gaps(const Data& data, const FitResult& fitted, bool beyond_ends = false);
+
 // The gradient solver's settings of every fit.
 ceres::GradientProblemSolver::Options solver_options();
 

@@ -139,19 +139,6 @@ QuasiNewtonSummary minimise_from_curvature(const Model& m, const Eigen::Matrix4d
 
 namespace ballistic::analysis::detail {
 
-namespace {
-
-// Whether the fitted function does most of its rising (from a tenth to nine tenths of the way
-// from its floor to its ceiling) within two gaps between levels.
-bool rises_within_two_gaps(const Data& data, const FitResult& fitted) {
-  const double low = fitted.params.gamma, span = 1 - fitted.params.gamma - fitted.params.lambda;
-  for (std::size_t i = 0; i + 2 < data.level.size(); ++i)
-    if (fitted.probability(data.level[i]) < low + 0.1 * span && fitted.probability(data.level[i + 2]) > low + 0.9 * span) return true;
-  return false;
-}
-
-}  // namespace
-
 Refitter::Refitter(const Data& data, const FitOptions& options, const FitResult& fitted)
     : options_(options), steep_(rises_within_two_gaps(data, fitted)) {
   options_.family = fitted.family;

@@ -1,4 +1,4 @@
-// The refits of earlier versions, kept as the reference the tests check the fast ones against.
+// The fits and refits of earlier versions, kept as the reference the tests check the fast ones against.
 // Internal to the analysis library.
 #pragma once
 
@@ -6,6 +6,10 @@
 #include "ballistic/analysis/fit.h"
 
 namespace ballistic::analysis::detail {
+
+// fit() as it was: Ceres' L-BFGS line search from the grid's best cell (and the canonical starts
+// for a degenerate-looking solution), with the same standard errors.
+FitResult line_search_fit(const Data& data, const FitOptions& options);
 
 // refit() as it was: Ceres' L-BFGS line search from the earlier fit, from an identity curvature.
 FitResult line_search_refit(const Data& data, const FitOptions& options, const FitResult& start);

@@ -127,12 +127,13 @@ TEST(Study, SimulatedStudy1RecoversThePlantedThresholds) {
     const std::string family = c["family"];
     EXPECT_TRUE(family == "sdt" || family == "sdt-linear" || family == "cumnorm" || family == "logistic" || family == "weibull") << family;
     EXPECT_EQ(c["pooled"], c["threshold"]);
-    // The group is the participants' own thresholds averaged: mean, standard error and the t
-    // interval recomputed here from per_participant (t at 97.5 % for 11 degrees of freedom).
+    // The group is the participants' own thresholds averaged, those of flagged fits (at a slope
+    // bound, say) left out: mean, standard error and the t interval recomputed here from
+    // per_participant (t at 97.5 % for 11 degrees of freedom).
     ASSERT_EQ(c["per_participant"].size(), 12u);
     std::vector<double> own;
     for (const auto& p : c["per_participant"]) {
-      if (p["threshold"].is_null()) continue;
+      if (p["threshold"].is_null() || !p["flags"].empty()) continue;
       own.push_back(p["threshold"].get<double>());
       EXPECT_LE(p["threshold_ci"][0].get<double>(), own.back()) << c["id"];
       EXPECT_GE(p["threshold_ci"][1].get<double>(), own.back()) << c["id"];

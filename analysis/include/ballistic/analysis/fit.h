@@ -1,4 +1,4 @@
-// Maximum-likelihood fits of psychometric functions with Ceres, and their thresholds.
+// Maximum-likelihood fits of psychometric functions, and their thresholds.
 //
 //   Data d = Data::grouped({0.05, 0.1, 0.2}, {12, 15, 19}, {20, 20, 20});
 //   FitOptions o;  o.task = Task::TwoInterval;
@@ -55,10 +55,14 @@ struct FitResult {
   double probability(double x) const;
 };
 
-// Fits by maximum likelihood: a coarse grid picks the start, then Ceres' gradient solver
-// (L-BFGS) finishes. Throws std::invalid_argument for data that cannot be fitted (no rows, one
-// level, weibull/sdt with non-positive levels); returns converged = false with a message when the
-// solver does not converge. Never returns NaN parameters.
+// Fits by maximum likelihood: Newton's method on the likelihood's exact derivatives, from a
+// straight line through the data's response rates on the family's scale, in coordinates where
+// every bound is reached at a finite point. A result that may be a poor minimum of a likelihood
+// with several (a step function, a rate at its bound, a poor fit...) is searched again from a
+// grid of starts and by Ceres' gradient solver (L-BFGS), and the lowest minimum is kept. Throws
+// std::invalid_argument for data that cannot be fitted (no rows, one level, weibull/sdt with
+// non-positive levels); returns converged = false with a message when the solver does not
+// converge. Never returns NaN parameters. About 4.4 us for 7 levels (bench_analysis).
 FitResult fit(const Data& data, const FitOptions& options = {});
 
 // Whether a fit's slope (beta) lies at an edge of the range fits search (within 1e-3 of it in the

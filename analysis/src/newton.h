@@ -1,0 +1,50 @@
+// The negative log-likelihood with its exact gradient and Hessian, and Newton's method on it: the
+// cold fits' minimiser. Internal to the analysis library.
+//
+// Per level the probability depends on the threshold and slope only through one location z (the
+// sigmoid's argument, the log of d', or d' itself), and on the lapse and the guess rate or
+// criterion directly; each family's F, F' and F'' are closed forms. So the Hessian costs little
+// more than the gradient, and Newton's method converges in a few steps where a gradient method
+// needs twenty or more (measured on the benchmark's data: 6 steps against L-BFGS's 24).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "likelihood_model.h"
+
+namespace ballistic::analysis::detail {
+
+// The negative log-likelihood of `m` at w (search coordinates, quasi_newton.h's to_search):
+// infinity outside the model's box or where it is not finite.
+double cost_at(const Model& m, const Eigen::Vector4d& w);
+
+// The same with its gradient and Hessian in w. The coordinates the model holds fixed have a zero
+// gradient and identity rows.
+double cost_with_derivatives(const Model& m, const Eigen::Vector4d& w, Eigen::Vector4d& gradient, Eigen::Matrix4d& hessian);
+
+struct NewtonOptions {
+  int max_iterations = 500;
+  double function_tolerance = 1e-14;  // relative: the Newton decrement or a step's decrease
+  double gradient_tolerance = 1e-9;   // max-norm of the gradient
+  // After this many steps, a step's relative decrease below crawl_tolerance is convergence too.
+  int crawl_after = 20;
+  double crawl_tolerance = 1e-11;
+};
+
+struct NewtonSummary {
+  bool converged = false;  // by a tolerance, not by the iteration limit or a failed search
+  int iterations = 0;
+  double cost = 0;          // the negative log-likelihood at the end
+  Eigen::Matrix4d hessian;  // in w, at the end
+};
+
+// Minimises from w (kept where it ends) by Newton steps, each damped towards steepest descent
+// until the Hessian is positive definite, with a backtracking (Armijo) line search. Allocates
+// nothing.
+NewtonSummary minimise_newton(const Model& m, Eigen::Vector4d& w, const NewtonOptions& options = {});
+
+// d natural_i / d w_i at w: the scale from search to natural coordinates, per coordinate (alpha,
+// beta, lambda, fourth), 0 for fixed ones.
+Eigen::Vector4d natural_scale(const Model& m, const Eigen::Vector4d& w);
+
+}  // namespace ballistic::analysis::detail
