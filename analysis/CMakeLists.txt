@@ -12,7 +12,7 @@ ballistic_add_module(analysis
     src/data_start.cpp
     src/start_grid.cpp
     src/newton.cpp
-    src/quasi_newton.cpp
+    src/refitter.cpp
     src/group.cpp
     src/data_tsv.cpp
     src/bootstrap.cpp

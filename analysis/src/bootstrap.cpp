@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "ballistic/core/random.h"
-#include "quasi_newton.h"
+#include "refitter.h"
 #include "reference_fits.h"
 
 namespace ballistic::analysis {

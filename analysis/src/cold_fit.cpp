@@ -8,7 +8,6 @@
 #include <ceres/gradient_problem.h>
 
 #include "data_start.h"
-#include "quasi_newton.h"
 
 namespace ballistic::analysis::detail {
 namespace {

@@ -17,7 +17,7 @@
 #include "likelihood_model.h"
 #include "cold_fit.h"
 #include "newton.h"
-#include "quasi_newton.h"
+#include "refitter.h"
 #include "reference_fits.h"
 #include "start_grid.h"
 

@@ -267,7 +267,7 @@ bool line_search(const Model& m, const Point& at, const Eigen::Vector4d& free_g,
   if (evaluate_at(m, step(1), next) && armijo(next.w, next.f)) return true;
   double t = 1, best_f = f, c = std::isfinite(next.f) ? next.f : std::numeric_limits<double>::infinity();
   Eigen::Vector4d best_w = at.w;
-  for (int halvings = 0; halvings <= 50; ++halvings) {
+  for (int halvings = 0; halvings <= 20; ++halvings) {
     if (c < best_f) {
       best_f = c;
       best_w = step(t);
@@ -305,6 +305,40 @@ bool leave_saddle(const Model& m, const Eigen::Matrix4d& h, const Box& b, Eigen:
 }
 
 }  // namespace
+
+namespace {
+
+template <class T>
+bool natural_at(const Model& m, const T* w, T& alpha, T& beta, T& lambda, T& fourth) {
+  using std::exp;
+  using std::sin;
+  for (int i = 0; i < 2; ++i)
+    if (w[i] < T(m.u_lo[i]) || w[i] > T(m.u_hi[i])) return false;
+  alpha = m.log_alpha() ? exp(w[0]) : w[0];
+  beta = m.log_beta() ? exp(w[1]) : w[1];
+  const T s2 = sin(w[2]), s3 = sin(w[3]);
+  lambda = m.lambda_free ? T(m.lmin) + T(m.lmax - m.lmin) * s2 * s2 : T(m.lmin);
+  if (!m.fourth_free) fourth = T(m.fourth_fixed);
+  else if (m.sdt_yes_no()) fourth = w[3];
+  else fourth = T(m.gmax) * s3 * s3;
+  return true;
+}
+
+}  // namespace
+
+Eigen::Vector4d to_search(const Model& m, const double u[4]) {
+  double a, b, l, f;
+  m.natural(u, a, b, l, f);
+  const auto angle = [](double share) { return std::asin(std::sqrt(std::clamp(share, 1e-4, 1 - 1e-4))); };
+  Eigen::Vector4d w(u[0], u[1], 0, 0);
+  if (m.lambda_free) w[2] = angle((l - m.lmin) / (m.lmax - m.lmin));
+  if (m.fourth_free) w[3] = m.sdt_yes_no() ? f : angle(f / m.gmax);
+  return w;
+}
+
+void natural_of_search(const Model& m, const Eigen::Vector4d& w, double natural[4]) {
+  (void)natural_at(m, w.data(), natural[0], natural[1], natural[2], natural[3]);
+}
 
 double cost_at(const Model& m, const Eigen::Vector4d& w) { return evaluate<false>(m, w, nullptr, nullptr); }
 

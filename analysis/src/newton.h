@@ -14,8 +14,15 @@
 
 namespace ballistic::analysis::detail {
 
-// The negative log-likelihood of `m` at w (search coordinates, quasi_newton.h's to_search):
-// infinity outside the model's box or where it is not finite.
+// Search coordinates w: threshold and slope as the model's box coordinates (infinity outside
+// it); lapse lambda = min + (max - min) sin^2 w2 and yes/no guess rate gamma = max sin^2 w3, so
+// that a bound is reached at a finite w, where the gradient vanishes (a logit would crawl
+// towards it forever); a criterion c = w3.
+Eigen::Vector4d to_search(const Model& m, const double u[4]);
+void natural_of_search(const Model& m, const Eigen::Vector4d& w, double natural[4]);
+
+// The negative log-likelihood of `m` at w (search coordinates): infinity outside the model's box
+// or where it is not finite.
 double cost_at(const Model& m, const Eigen::Vector4d& w);
 
 // The same with its gradient and Hessian in w. The coordinates the model holds fixed have a zero
@@ -27,7 +34,7 @@ struct NewtonOptions {
   double function_tolerance = 1e-14;  // relative: the Newton decrement or a step's decrease
   double gradient_tolerance = 1e-9;   // max-norm of the gradient
   // After this many steps, a step's relative decrease below crawl_tolerance is convergence too.
-  int crawl_after = 20;
+  int crawl_after = 8;
   double crawl_tolerance = 1e-11;
 };
 

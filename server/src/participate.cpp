@@ -93,7 +93,7 @@ long run_one(const ParticipateOptions& o, const experiment::StudyConfig& c, cons
   const std::uint64_t stream = experiment::participant_stream(id);
   Remote remote(o, stream, retries);
   const std::string secret = secret_for(stream);
-  Reply started = remote.call("POST", "/api/v1/sessions", to_json(StartRequest{id, secret, "none"}), "");
+  Reply started = remote.call("POST", "/api/v1/sessions", to_json(StartRequest{id, secret, "none", ""}), "");
   if (started.status != 200 && started.status != 201)
     throw std::runtime_error("start: HTTP " + std::to_string(started.status) + ": " + started.body.value("error", std::string()));
   experiment::SessionEngine engine(c, sources, stream);

@@ -10,8 +10,8 @@
 #include "ballistic/core/random.h"
 #include "likelihood_model.h"
 #include "newton.h"
-#include "quasi_newton.h"
 #include "reference_fits.h"
+#include "refitter.h"
 
 using namespace ballistic::analysis;
 using namespace ballistic::core;
@@ -204,5 +204,45 @@ TEST(Newton, FitsLowerThanTheLineSearchOnDataSetsOfEveryKind) {
   }
   std::printf("all: lower %d, equal %d, higher %d, unconverged %d\n", all.lower, all.equal, all.higher, all.unconverged);
   EXPECT_GT(all.lower, 50 * all.higher);
+  EXPECT_EQ(all.unconverged, 0);
+}
+
+// The bootstrap's refits (Newton's method from the fit) against the line-search refits they
+// replaced (Ceres' L-BFGS from the fit), on the same parametric bootstrap samples: 200 samples of
+// each of 20 typical data sets in four cases. Both are searches from the fit, and a sample's
+// likelihood may have another minimum nearby (measured: lower on 7900 of 16000, higher on 220):
+// Newton's ends lower more than 20 times as often as higher, and converges wherever the line
+// search did.
+TEST(Newton, RefitsAsWellAsTheLineSearchOnBootstrapSamples) {
+  std::mt19937_64 rng(13);
+  Paired all;
+  for (const Case& c : {Case{Family::CumulativeNormal, Task::TwoInterval, true, true}, Case{Family::CumulativeNormal, Task::YesNo, true, true},
+                        Case{Family::Weibull, Task::TwoInterval, true, true}, Case{Family::SignalDetection, Task::YesNo, false, true}}) {
+    const FitOptions o = options_of(c);
+    Paired p;
+    for (int set = 0; set < 20; ++set) {
+      const Data d = random_case_data(c, Spread::Typical, rng);
+      const FitResult fitted = fit(d, o);
+      const detail::Refitter refitter(d, o, fitted);
+      for (int sample = 0; sample < 200; ++sample) {
+        Data s = d;
+        for (std::size_t i = 0; i < d.level.size(); ++i) {
+          const double prob = fitted.probability(d.level[i]);
+          s.k[i] = 0;
+          for (int t = 0; t < static_cast<int>(d.n[i]); ++t) s.k[i] += uniform_unit(rng) < prob;
+        }
+        const FitResult now = refitter.refit(s), before = detail::line_search_refit(s, o, fitted);
+        const double tolerance = 1e-9 * std::max(1.0, before.deviance);
+        p.unconverged += !now.converged && before.converged;
+        if (now.deviance < before.deviance - tolerance) ++p.lower;
+        else if (now.deviance <= before.deviance + tolerance) ++p.equal;
+        else ++p.higher;
+      }
+    }
+    std::printf("%-42s lower %4d, equal %4d, higher %d, unconverged %d\n", name_of(c).c_str(), p.lower, p.equal, p.higher, p.unconverged);
+    all.lower += p.lower, all.equal += p.equal, all.higher += p.higher, all.unconverged += p.unconverged;
+  }
+  std::printf("all: lower %d, equal %d, higher %d, unconverged %d\n", all.lower, all.equal, all.higher, all.unconverged);
+  EXPECT_GT(all.lower, 20 * all.higher);
   EXPECT_EQ(all.unconverged, 0);
 }

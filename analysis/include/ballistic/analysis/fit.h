@@ -78,9 +78,10 @@ struct Target;
 FitResult fit_best(const Data& data, FitOptions options, const std::vector<core::Family>& families,
                    const Target* reaching = nullptr);
 
-// A refit starting from an earlier fit (a bootstrap sample, say): BFGS from the earlier fit's
-// parameters and exact curvature, which reaches a nearby optimum in about ten steps; no grid,
-// and no standard errors unless asked for. The earlier fit's family is used.
+// A refit starting from an earlier fit (a bootstrap sample, say): Newton's method from the
+// earlier fit's parameters, which reaches a nearby optimum in a handful of steps (and, where the
+// earlier function is a step, from the sample's grid start too); no standard errors unless asked
+// for. The earlier fit's family is used.
 FitResult refit(const Data& data, const FitOptions& options, const FitResult& start, bool standard_errors = false);
 
 // What a threshold is the level of: a probability of a positive response (lapses and guesses
