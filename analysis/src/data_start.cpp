@@ -40,7 +40,8 @@ std::vector<Pooled> monotone_rates(const Data& d) {
 
 // The family's standard scale at a rate p (lapse lambda, guess rate or criterion `fourth`): the
 // quantile of F for the sigmoids (the Gumbel's for the Weibull), log d' for sdt, d' for
-// sdt-linear. False where p lies within 2 % of the function's floor or ceiling.
+// sdt-linear. False where p lies within 2 % of the function's floor or ceiling, or d' is at most
+// 0.05.
 bool standard_scale(const Model& m, double p, double lambda, double fourth, double& z) {
   if (!is_sdt(m.family)) {
     const double gamma = m.task == Task::TwoInterval ? 0.5 : fourth;
@@ -57,12 +58,8 @@ bool standard_scale(const Model& m, double p, double lambda, double fourth, doub
   if (!(core > 0.02 && core < 0.98)) return false;
   const double y = core::normal_quantile(core);
   const double d = m.task == Task::TwoInterval ? std::sqrt(2.0) * y : y + fourth;
-  if (m.family == Family::SignalDetectionLinear) {
-    z = d;
-    return true;
-  }
-  if (!(d > 0.05)) return false;
-  z = std::log(d);
+  if (!(d > 0.05)) return false;  // at chance: d' clipped at 0 tells nothing of the line
+  z = m.family == Family::SignalDetectionLinear ? d : std::log(d);
   return true;
 }
 

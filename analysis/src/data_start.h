@@ -10,7 +10,7 @@ namespace ballistic::analysis::detail {
 // trials, through the data's response rates made monotone (pool-adjacent-violators) and put on
 // the family's standard scale at the lapse and guess rate or criterion that u[2] and u[3] hold
 // (the sigmoid's quantile, or d', or log d'). Levels whose rate lies within 2 % of the
-// function's floor or ceiling say little and are left out. False, with u unchanged, when fewer
+// function's floor or ceiling, or whose d' is at most 0.05, say little and are left out. False, with u unchanged, when fewer
 // than two levels are left or the line does not rise.
 bool data_start(const Model& m, double u[4]);
 

@@ -1,7 +1,6 @@
 #include "ballistic/analysis/fit.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -9,8 +8,6 @@
 #include <stdexcept>
 
 #include <Eigen/Dense>
-#include <ceres/autodiff_first_order_function.h>
-#include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
 
 #include "ballistic/core/normal.h"
@@ -189,7 +186,12 @@ void add_standard_errors(const Model& m, const FitOptions& o, const Eigen::Vecto
   const bool finite = h_search.allFinite();
   const Eigen::Vector4d scale = natural_scale(m, w);
   const double l = r.params.lambda, f = m.sdt_yes_no() ? r.criterion : r.params.gamma;
-  int free_params[4] = {0, 1, 0, 0}, q = 2;
+  // A threshold or slope held at the box's edge has a gradient there: H / (J_i J_j) would not be
+  // the natural Hessian, and the data do not pin it down anyway.
+  const auto inside = [&](int i) { return w[i] > m.u_lo[i] + 1e-9 && w[i] < m.u_hi[i] - 1e-9; };
+  int free_params[4] = {0, 0, 0, 0}, q = 0;
+  for (int i : {0, 1})
+    if (inside(i)) free_params[q++] = i;
   if (m.lambda_free && l > o.lambda_min + 1e-4 && l < o.lambda_max - 1e-4) free_params[q++] = 2;
   if (m.fourth_free && (m.sdt_yes_no() || (f > 1e-4 && f < o.gamma_max - 1e-4))) free_params[q++] = 3;
   Eigen::MatrixXd h(q, q);
@@ -203,7 +205,7 @@ void add_standard_errors(const Model& m, const FitOptions& o, const Eigen::Vecto
   if (finite && h.allFinite() && ldlt.info() == Eigen::Success && ldlt.isPositive() && (ldlt.vectorD().array() > 0).all()) {
     const Eigen::MatrixXd cov = ldlt.solve(Eigen::MatrixXd::Identity(q, q));
     for (int i = 0; i < q; ++i) *se[free_params[i]] = std::sqrt(std::max(0.0, cov(i, i)));
-    if (m.sdt_yes_no() && q == 4) r.se.gamma *= std::exp(-0.5 * f * f) / std::sqrt(2 * M_PI);  // delta method for Phi(-c)
+    if (m.sdt_yes_no() && m.fourth_free) r.se.gamma *= std::exp(-0.5 * f * f) / std::sqrt(2 * M_PI);  // delta method for Phi(-c)
   } else if (r.message.empty()) {
     r.message = "standard errors unavailable: the information matrix is not positive definite";
   }
@@ -228,8 +230,8 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
   StartGrid grid = start_grid(data, o, m, range);
   double u[4] = {0, 0, 0, 0};
   if (solver == Solver::LineSearch) starting_point(m, o, grid, start, u);
-  else std::copy_n(cell_start(grid, 3, 1).begin(), 4, u);  // the middle cell, should the fit end nowhere
-  const double grid_best[4] = {u[0], u[1], 0.0, m.fourth_free ? grid.fourth : 0.0};
+  else std::copy_n(cell_start(grid, 3, 1).begin(), 4, u);  // the middle cell
+  const double fallback[4] = {u[0], u[1], 0.0, m.fourth_free ? grid.fourth : 0.0};  // reported should a fit end nowhere
   double natural[4];
   bool converged = false;
   std::string why;
@@ -254,7 +256,7 @@ FitResult fit_impl(const Data& data, const FitOptions& o, const FitResult* start
   r.converged = converged && finite;
   if (!r.converged) {
     r.message = "the solver did not converge: " + why;
-    if (!finite) m.natural(grid_best, natural[0], natural[1], natural[2], natural[3]);  // report the start rather than NaN
+    if (!finite) m.natural(fallback, natural[0], natural[1], natural[2], natural[3]);  // rather than NaN
   }
   set_parameters(m, natural, r);
   add_likelihood(data, r);

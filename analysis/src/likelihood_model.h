@@ -17,7 +17,8 @@ using core::Task;
 
 constexpr double kEps = 1e-12;
 
-// The model in unconstrained coordinates u: alpha (or log alpha), log beta, logit lambda, and
+// The model in unconstrained coordinates u: alpha (or log alpha), log beta (sdt-linear: the
+// intercept beta), logit lambda, and
 // logit gamma (yes/no) or the criterion c (sdt yes/no).
 struct Model {
   const Data* data;

@@ -1,5 +1,6 @@
 #include "newton.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -143,10 +144,12 @@ Response response_of(const Model& m, const Location& at, const Nuisance& nu) {
   const double d = at.constant ? 0 : m.family == Family::SignalDetection ? std::exp(at.z) : at.z;
   const double d1 = at.constant ? 0 : m.family == Family::SignalDetection ? d : 1;
   const double d2 = m.family == Family::SignalDetection ? d1 : 0;
-  const double k = two ? core::kSqrtHalf : 1.0, y = k * d - (two ? 0 : nu.fourth), yz = k * d1, yzz = k * d2;
+  const double k = two ? core::kSqrtHalf : 1.0, y = k * d - (two ? 0 : nu.fourth);
+  double yz = k * d1, yzz = k * d2;
   const double tail = 0.5 * std::erfc(std::abs(y) * core::kSqrtHalf), phi_y = y < 0 ? tail : 1 - tail, phi_minus = y < 0 ? 1 - tail : tail;
   const double density = kInvSqrt2Pi * std::exp(-0.5 * y * y);
-  const double py = (1 - lambda) * density, pyy = -y * py;
+  if (density == 0) yz = yzz = 0;  // d' overflowed (or y is far in a tail): P is flat in z there
+  const double py = (1 - lambda) * density, pyy = density == 0 ? 0 : -y * py;
   r.p = 0.5 * lambda + (1 - lambda) * phi_y;
   r.q = 0.5 * lambda + (1 - lambda) * phi_minus;
   r.pz = py * yz, r.pzz = pyy * yz * yz + py * yzz;
@@ -226,7 +229,7 @@ Eigen::Vector4d newton_direction(const Eigen::Matrix4d& h, const Eigen::Vector4d
 }
 
 // The box of w, and the longest move of one step per coordinate: a tenth of the box (threshold,
-// slope), a quarter turn of sin^2's angle, a unit of d' for a criterion. A step from a poor start
+// slope), half a radian of sin^2's angle, a unit of d' for a criterion. A step from a poor start
 // stays in its basin instead of leaping to a far one.
 struct Box {
   Eigen::Vector4d lo, hi, reach;
@@ -241,9 +244,9 @@ Box box_of(const Model& m) {
 
 // A point of the search: w, its cost f, and the cost's gradient and Hessian there.
 struct Point {
-  Eigen::Vector4d w, g;
-  Eigen::Matrix4d h;
-  double f;
+  Eigen::Vector4d w = Eigen::Vector4d::Zero(), g = Eigen::Vector4d::Zero();
+  Eigen::Matrix4d h = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double f = std::numeric_limits<double>::infinity();
 };
 
 bool evaluate_at(const Model& m, const Eigen::Vector4d& w, Point& p) {
@@ -277,6 +280,10 @@ bool line_search(const Model& m, const Point& at, const Eigen::Vector4d& free_g,
     c = cost_at(m, step(t));
     if (armijo(step(t), c)) return evaluate_at(m, step(t), next);
   }
+  if (c < best_f) {
+    best_f = c;
+    best_w = step(t);
+  }
   // At a kink (a level's d' clipped at 0) the slope beyond it is not the gradient's, and no step
   // may meet Armijo's condition though the cost decreases: the best decrease found is taken.
   return best_f < f && evaluate_at(m, best_w, next);
@@ -306,26 +313,6 @@ bool leave_saddle(const Model& m, const Eigen::Matrix4d& h, const Box& b, Eigen:
 
 }  // namespace
 
-namespace {
-
-template <class T>
-bool natural_at(const Model& m, const T* w, T& alpha, T& beta, T& lambda, T& fourth) {
-  using std::exp;
-  using std::sin;
-  for (int i = 0; i < 2; ++i)
-    if (w[i] < T(m.u_lo[i]) || w[i] > T(m.u_hi[i])) return false;
-  alpha = m.log_alpha() ? exp(w[0]) : w[0];
-  beta = m.log_beta() ? exp(w[1]) : w[1];
-  const T s2 = sin(w[2]), s3 = sin(w[3]);
-  lambda = m.lambda_free ? T(m.lmin) + T(m.lmax - m.lmin) * s2 * s2 : T(m.lmin);
-  if (!m.fourth_free) fourth = T(m.fourth_fixed);
-  else if (m.sdt_yes_no()) fourth = w[3];
-  else fourth = T(m.gmax) * s3 * s3;
-  return true;
-}
-
-}  // namespace
-
 Eigen::Vector4d to_search(const Model& m, const double u[4]) {
   double a, b, l, f;
   m.natural(u, a, b, l, f);
@@ -337,7 +324,15 @@ Eigen::Vector4d to_search(const Model& m, const double u[4]) {
 }
 
 void natural_of_search(const Model& m, const Eigen::Vector4d& w, double natural[4]) {
-  (void)natural_at(m, w.data(), natural[0], natural[1], natural[2], natural[3]);
+  if (!in_box(m, w)) {
+    std::fill(natural, natural + 4, std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  const Nuisance nu = nuisance_at(m, w);
+  natural[0] = m.log_alpha() ? std::exp(w[0]) : w[0];
+  natural[1] = m.log_beta() ? std::exp(w[1]) : w[1];
+  natural[2] = nu.lambda;
+  natural[3] = nu.fourth;
 }
 
 double cost_at(const Model& m, const Eigen::Vector4d& w) { return evaluate<false>(m, w, nullptr, nullptr); }
@@ -442,12 +437,12 @@ NewtonSummary newton_on_kink(const Model& m, double x, Eigen::Vector4d& w, const
     double t = 1, f_new = 0;
     Eigen::Vector4d w_new;
     int halvings = 0;
-    for (; halvings <= 50; ++halvings, t *= 0.5) {
+    for (; halvings <= 20; ++halvings, t *= 0.5) {
       w_new = on_curve(w + t * direction);
       f_new = cost_at(m, w_new);
       if (f_new <= f + 1e-4 * t * slope) break;
     }
-    if (halvings > 50 || !(f_new < f)) {
+    if (halvings > 20 || !(f_new < f)) {
       s.converged = true;  // no decrease along the curve: its minimum as far as the arithmetic tells
       break;
     }
@@ -472,10 +467,13 @@ NewtonSummary newton_beyond_saddles(const Model& m, Eigen::Vector4d& w, const Ne
   const Box b = box_of(m);
   for (int round = 0; round < 4 && std::isfinite(s.cost); ++round) {
     double f = s.cost;
-    if (!leave_saddle(m, s.hessian, b, w, f)) break;
-    const int iterations = s.iterations;
-    s = newton_loop(m, w, o);
-    s.iterations += iterations;
+    Eigen::Vector4d v = w;
+    if (!leave_saddle(m, s.hessian, b, v, f)) break;
+    NewtonSummary onwards = newton_loop(m, v, o);
+    onwards.iterations += s.iterations;
+    if (!(onwards.cost < s.cost)) break;  // a failed evaluation: keep the saddle's point
+    s = onwards;
+    w = v;
   }
   return s;
 }
@@ -494,16 +492,16 @@ NewtonSummary minimise_newton(const Model& m, Eigen::Vector4d& w, const NewtonOp
     const double near = o.function_tolerance * std::max(1.0, std::abs(s.cost));
     if (!(along.cost < s.cost - near) && !(along.converged && !s.converged && along.cost <= s.cost + near)) break;
     Eigen::Vector4d u = v;
-    NewtonSummary onwards = newton_beyond_saddles(m, u, o);
+    const NewtonSummary onwards = newton_beyond_saddles(m, u, o);
+    const int iterations = s.iterations + along.iterations + onwards.iterations;
     if (onwards.cost < along.cost) {
       w = u;
       s = onwards;
     } else {
       w = v;
       s = along;
-      s.converged = along.converged;
     }
-    s.iterations += along.iterations;
+    s.iterations = iterations;
   }
   return s;
 }

@@ -8,6 +8,8 @@
 // needs twenty or more (measured on the benchmark's data: 6 steps against L-BFGS's 24).
 #pragma once
 
+#include <limits>
+
 #include <Eigen/Core>
 
 #include "likelihood_model.h"
@@ -42,7 +44,7 @@ struct NewtonSummary {
   bool converged = false;  // by a tolerance, not by the iteration limit or a failed search
   int iterations = 0;
   double cost = 0;          // the negative log-likelihood at the end
-  Eigen::Matrix4d hessian;  // in w, at the end
+  Eigen::Matrix4d hessian = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());  // in w, at the end
 };
 
 // Minimises from w (kept where it ends) by Newton steps, each damped towards steepest descent

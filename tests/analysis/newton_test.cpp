@@ -144,7 +144,7 @@ TEST(Newton, ExactDerivativesMatchDifferencesOfTheCost) {
 namespace {
 
 // Newton's fit against the line search it replaced (Ceres' L-BFGS from the best cell of a grid of
-// starts), on the same 500 random data sets of each of the 28 cases: how many it fits lower,
+// starts), on the same 500 random data sets of each of the 36 cases: how many it fits lower,
 // equally (deviances within 1e-9 relative, or 1e-9 absolute near 0) and higher, and on how many
 // it does not converge where the line search did.
 struct Paired {
@@ -180,14 +180,17 @@ Paired compare_fits(const Case& c, Spread spread, std::mt19937_64& rng) {
 }  // namespace
 
 // Data sets as studies aim to collect: Newton's deviance is equal or lower on every one of the
-// 14000, and it converges wherever the line search did.
+// 18000, and it converges wherever the line search did.
 TEST(Newton, FitsAsWellAsTheLineSearchOnEveryTypicalDataSet) {
   std::mt19937_64 rng(11);
+  Paired all;
   for (const Case& c : every_case()) {
     const Paired p = compare_fits(c, Spread::Typical, rng);
     EXPECT_EQ(p.higher, 0) << name_of(c);
     EXPECT_EQ(p.unconverged, 0) << name_of(c);
+    all.lower += p.lower, all.equal += p.equal, all.higher += p.higher, all.unconverged += p.unconverged;
   }
+  std::printf("all: lower %d, equal %d, higher %d, unconverged %d\n", all.lower, all.equal, all.higher, all.unconverged);
 }
 
 // Data sets of every kind, steep functions beyond the levels and flat ones among them: their
