@@ -130,8 +130,13 @@ struct Coverage {
 
 using BootstrapFunction = BootstrapResult (*)(const Data&, const FitOptions&, const FitResult&, const BootstrapOptions&);
 
+using FitFunction = FitResult (*)(const Data&, const FitOptions&);
+
+// Each data set's fit by `fit_with` and its bootstrap by `run`; covered_sets and deviances, when
+// given, receive each set's coverage and fit deviance.
 Coverage coverage(Task task, Family family, Parameters truth, double fourth, Target target, double true_threshold, int sets,
-                  std::uint64_t first_seed, BootstrapFunction run = bootstrap, std::vector<int>* covered_sets = nullptr) {
+                  std::uint64_t first_seed, BootstrapFunction run = bootstrap, std::vector<int>* covered_sets = nullptr,
+                  FitFunction fit_with = fit, std::vector<double>* deviances = nullptr) {
   Coverage c;
   c.sets = sets;
   std::vector<double> fitted;
@@ -145,7 +150,8 @@ Coverage coverage(Task task, Family family, Parameters truth, double fourth, Tar
   for (int s = 0; s < sets; ++s) {
     std::mt19937_64 rng(derive_seed(first_seed + s, {1}));
     const Data d = simulated(family, task, truth, fourth, 200 / 7 + 1, rng);  // 203 trials, 7 levels
-    const FitResult r = fit(d, o);
+    const FitResult r = fit_with(d, o);
+    if (deviances) deviances->push_back(r.deviance);
     b.seed = first_seed + s;
     const BootstrapResult br = run(d, o, r, b);
     const bool in = br.threshold_ci[0] <= true_threshold && true_threshold <= br.threshold_ci[1];
@@ -194,23 +200,31 @@ TEST(Bootstrap, YesNoCoverageWithFreeGuessRate) {
                   kYesNoRate);
 }
 
-// The fast refits against the line-search refits they replaced, on the same 1000 data sets and
-// the same bootstrap samples: the two coverages agree within 2 Monte Carlo s.e. of a count.
+// The fits and fast refits against the line-search fits and refits they replaced, on the same
+// 1000 data sets and the same bootstrap samples: the two coverages agree within 2 Monte Carlo
+// s.e. of a count, and the new fit's deviance is equal or lower on every data set (1e-9 relative).
 namespace {
 void expect_paired_coverage(Task task, Parameters truth, double fourth, Target target) {
   std::vector<int> fast_in, old_in;
-  const Coverage fast = coverage(task, Family::CumulativeNormal, truth, fourth, target, 0.25, 1000, 200000, bootstrap, &fast_in);
+  std::vector<double> fast_deviance, old_deviance;
+  const Coverage fast =
+      coverage(task, Family::CumulativeNormal, truth, fourth, target, 0.25, 1000, 200000, bootstrap, &fast_in, fit, &fast_deviance);
   const Coverage old = coverage(task, Family::CumulativeNormal, truth, fourth, target, 0.25, 1000, 200000,
-                                ballistic::analysis::detail::line_search_bootstrap, &old_in);
-  int only_fast = 0, only_old = 0;
+                                ballistic::analysis::detail::line_search_bootstrap, &old_in, ballistic::analysis::detail::line_search_fit,
+                                &old_deviance);
+  int only_fast = 0, only_old = 0, lower = 0, higher = 0;
   for (std::size_t i = 0; i < fast_in.size(); ++i) {
     only_fast += fast_in[i] && !old_in[i];
     only_old += old_in[i] && !fast_in[i];
+    const double tolerance = 1e-9 * std::max(1.0, old_deviance[i]);
+    lower += fast_deviance[i] < old_deviance[i] - tolerance;
+    higher += fast_deviance[i] > old_deviance[i] + tolerance;
   }
   const double c = old.covered / 1000.0, se = std::sqrt(1000 * c * (1 - c));
-  std::printf("fast %d, line search %d of 1000 (s.e. %.1f); covered by one only: fast %d, line search %d\n", fast.covered, old.covered, se,
-              only_fast, only_old);
+  std::printf("fast %d, line search %d of 1000 (s.e. %.1f); covered by one only: fast %d, line search %d; fit deviance lower on %d, higher on %d\n",
+              fast.covered, old.covered, se, only_fast, only_old, lower, higher);
   EXPECT_LE(std::abs(fast.covered - old.covered), 2 * se);
+  EXPECT_EQ(higher, 0);
 }
 }  // namespace
 
