@@ -93,20 +93,16 @@ class Searches {
   Eigen::Vector4d w_ = Eigen::Vector4d::Zero();
 };
 
-// Whether Newton's minimum w may not be the likelihood's lowest: see minimise_cold. `steep` says
-// whether it rises within two gaps between levels.
-bool doubtful(const Model& m, const LevelRange& range, const NewtonSummary& s, const Eigen::Vector4d& w, bool steep) {
-  double natural[4];
-  natural_of_search(m, w, natural);
+// Whether Newton's minimum (summary s, natural parameters `natural`) may not be the likelihood's
+// lowest: see minimise_cold. `steep` says whether it rises within two gaps between levels.
+bool doubtful(const Model& m, const LevelRange& range, const NewtonSummary& s, const double natural[4], bool steep) {
   const bool kinked = m.family == Family::SignalDetectionLinear;
   const bool both_rates = m.lambda_free && m.fourth_free && !m.sdt_yes_no();
   return !s.converged || kinked || both_rates || steep || at_a_bound(m, natural) || fits_poorly(*m.data, s.cost) ||
          suspicious_natural(m, range, natural[0], natural[1]);
 }
 
-bool is_steep(const Model& m, const Eigen::Vector4d& w) {
-  double natural[4];
-  natural_of_search(m, w, natural);
+bool is_steep(const Model& m, const double natural[4]) {
   FitResult r;
   r.family = m.family;
   r.task = m.task;
@@ -148,8 +144,10 @@ NewtonSummary minimise_cold(const Model& m, const LevelRange& range, StartGrid& 
     best_cell(g, first.data());
   }
   searches.from(first);
-  const bool steep = is_steep(m, searches.where());
-  if (doubtful(m, range, searches.best(), searches.where(), steep)) search_everywhere(m, range, g, steep, searches);
+  double natural[4];
+  natural_of_search(m, searches.where(), natural);
+  const bool steep = is_steep(m, natural);
+  if (doubtful(m, range, searches.best(), natural, steep)) search_everywhere(m, range, g, steep, searches);
   w = searches.where();
   return searches.best();
 }

@@ -217,8 +217,8 @@ void add_standard_errors(const Model& m, const FitOptions& o, FitResult& r) {
   to_unconstrained(m, o, r, u);
   const Eigen::Vector4d w = to_search(m, u);
   Eigen::Vector4d gradient;
-  Eigen::Matrix4d h = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());
-  if (!std::isfinite(cost_with_derivatives(m, w, gradient, h))) h.setConstant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Matrix4d h = Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN());  // left so where the cost is not finite
+  (void)cost_with_derivatives(m, w, gradient, h);
   add_standard_errors(m, o, w, h, r);
 }
 
